@@ -1,0 +1,36 @@
+# sun_sensor_ros developer entry points. Each target creates .venv and installs from PyPI.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed-stamp
+# Keep a make run's DDS traffic on this machine and away from other runs.
+export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
+
+.PHONY: venv demo test bench soak colcon clean
+
+venv: $(STAMP)
+
+$(STAMP): requirements.txt setup.py package.xml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -r requirements.txt
+	$(PY) -m pip install -q --no-deps -e .
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(VENV)/bin/sun_sensor_demo $(DEMO_ARGS)
+
+test: $(STAMP)
+	$(PY) -m pytest -q -p no:cacheprovider test $(TEST_ARGS)
+
+bench: $(STAMP)
+	$(PY) bench/run.py $(BENCH_ARGS)
+
+soak: $(STAMP)
+	$(PY) bench/run.py --only soak $(BENCH_ARGS)
+
+colcon: $(STAMP)
+	$(VENV)/bin/colcon build --base-paths . --build-base build --install-base install
+
+clean:
+	rm -rf build install log .pytest_cache

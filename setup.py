@@ -1,0 +1,41 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Packaging for sun_sensor_ros (ament_python)."""
+
+from glob import glob
+import os
+
+from setuptools import find_packages, setup
+
+package_name = 'sun_sensor_ros'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test', 'test.*', 'bench']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        (os.path.join('share', package_name, 'config'), glob('config/*.yaml')),
+        (os.path.join('share', package_name, 'launch'), glob('launch/*.launch.py')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='sun_sensor_ros maintainers',
+    maintainer_email='maintainers@sun-sensor-ros.org',
+    description='Sun-sensor decoding, simulation, calibration and gap diagnosis for ROS 2.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'quadrant_sun_sensor = sun_sensor_ros.nodes.quadrant_node:main',
+            'array_sun_sensor = sun_sensor_ros.nodes.array_node:main',
+            'sun_sensor_sim = sun_sensor_ros.nodes.sim_node:main',
+            'sun_sensor_demo = sun_sensor_ros.cli.demo:main',
+            'sun_sensor_simulate = sun_sensor_ros.cli.simulate:main',
+            'sun_sensor_calibrate = sun_sensor_ros.cli.calibrate:main',
+            'sun_sensor_gap = sun_sensor_ros.cli.gap:main',
+            'sun_sensor_bag = sun_sensor_ros.cli.bag:main',
+        ],
+    },
+)

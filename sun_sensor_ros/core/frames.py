@@ -1,0 +1,79 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Sensor-frame geometry shared by both sensors.
+
+Sensor frame: +Z is the boresight, out of the sensor face; X and Y lie in the detector
+plane. The sun vector ``s`` is the unit vector from the sensor toward the sun. The per-axis
+angles are ``alpha_x = atan2(s_x, s_z)`` and ``alpha_y = atan2(s_y, s_z)`` (rad), which is
+what a turntable rotating about the sensor's Y (resp. X) axis sweeps. Light entering an
+aperture at detector-plane height ``h`` lands at ``-h * (s_x / s_z, s_y / s_z)`` relative
+to the aperture: the spot moves *away* from the sun.
+"""
+
+import numpy as np
+
+__all__ = [
+    'angles_to_vector',
+    'angular_error_deg',
+    'normalize',
+    'spot_to_vector',
+    'vector_to_angles',
+    'vector_to_spot',
+]
+
+
+def normalize(v: np.ndarray) -> np.ndarray:
+    """Return ``v / |v|`` along the last axis; zero or non-finite rows become NaN.
+
+    Shape (..., 3) in, (..., 3) out.
+    """
+    v = np.asarray(v, dtype=np.float64)
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    with np.errstate(invalid='ignore', divide='ignore'):
+        out = v / n
+    bad = ~np.isfinite(out).all(axis=-1) | (n[..., 0] == 0)
+    out[bad] = np.nan
+    return out
+
+
+def angles_to_vector(alpha_x_rad: np.ndarray, alpha_y_rad: np.ndarray) -> np.ndarray:
+    """Sun unit vector (..., 3) from the per-axis angles (rad), for ``s_z > 0``.
+
+    ``s ∝ (tan alpha_x, tan alpha_y, 1)``.
+    """
+    tx = np.tan(np.asarray(alpha_x_rad, dtype=np.float64))
+    ty = np.tan(np.asarray(alpha_y_rad, dtype=np.float64))
+    return normalize(np.stack([tx, ty, np.ones_like(tx)], axis=-1))
+
+
+def vector_to_angles(s: np.ndarray) -> np.ndarray:
+    """Per-axis angles (..., 2) in rad, ``(atan2(s_x, s_z), atan2(s_y, s_z))``."""
+    s = np.asarray(s, dtype=np.float64)
+    return np.stack([np.arctan2(s[..., 0], s[..., 2]), np.arctan2(s[..., 1], s[..., 2])],
+                    axis=-1)
+
+
+def vector_to_spot(s: np.ndarray, height_mm: float) -> np.ndarray:
+    """Light-spot centre (..., 2) in mm, ``-h * (s_x/s_z, s_y/s_z)``, aperture at origin."""
+    s = np.asarray(s, dtype=np.float64)
+    with np.errstate(invalid='ignore', divide='ignore'):
+        return -height_mm * s[..., :2] / s[..., 2:3]
+
+
+def spot_to_vector(spot_mm: np.ndarray, height_mm: float) -> np.ndarray:
+    """Sun unit vector (..., 3) from the spot centre (..., 2) in mm: inverse of vector_to_spot."""
+    spot = np.asarray(spot_mm, dtype=np.float64)
+    return normalize(np.concatenate(
+        [-spot, np.full(spot.shape[:-1] + (1,), float(height_mm))], axis=-1))
+
+
+def angular_error_deg(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Angle between unit vectors ``a`` and ``b`` (..., 3), in degrees, robust near 0.
+
+    Uses ``atan2(|a x b|, a . b)``, accurate for tiny angles, unlike ``acos``.
+    """
+    a = np.asarray(a, dtype=np.float64)
+    b = np.asarray(b, dtype=np.float64)
+    cross = np.linalg.norm(np.cross(a, b), axis=-1)
+    dot = np.sum(a * b, axis=-1)
+    return np.degrees(np.arctan2(cross, dot))
