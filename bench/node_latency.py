@@ -1,0 +1,228 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Node latency and drops at 1 kHz, for both sensor nodes (``make bench``).
+
+Three processes per node, all in a private ROS domain (LOCALHOST discovery):
+
+* the node under test, started from its console script with its params file;
+* a publisher process (this file with ``--publisher``) sending raw telemetry on ``raw`` with
+  the sensor-data QoS at the given rate; each message's ``header.stamp`` is the wall-clock
+  time just before ``publish``, and the stamps sent are written to a file at the end;
+* the receiver (this process) subscribed to ``sun_vector`` and ``status``, noting the
+  wall-clock time each output arrives.
+
+Latency of one input = arrival of the later of its two outputs minus its input stamp. A drop
+is an input without both outputs. Targets (issues 2 and 3): no drops, p99 <= 2 ms.
+
+Run alone: ``.venv/bin/python bench/node_latency.py [--duration 10] [--rate 1000]``.
+"""
+
+import argparse
+import os
+from pathlib import Path
+import sys
+import tempfile
+import time
+from typing import Dict, List, Optional, Sequence
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+NODES = {
+    'quadrant': ('quadrant_sun_sensor', 'config/horyu4_quadrant.yaml'),
+    'array': ('array_sun_sensor', 'config/descent_array.yaml'),
+}
+TARGET_P99_MS = 2.0
+
+
+# -- telemetry ---------------------------------------------------------------------------
+
+def _telemetry(sensor: str, n: int, seed: int = 1) -> List[np.ndarray]:
+    """Return ``n`` raw images (2-D arrays, image layout) over the sensor's FOV."""
+    rng = np.random.default_rng(seed)
+    if sensor == 'quadrant':
+        from sun_sensor_ros.core.frames import angles_to_vector
+        from sun_sensor_ros.core.quadrant import QUADRANT_PARAMS, QuadrantConfig
+        from sun_sensor_ros.io.params import resolve_params
+        from sun_sensor_ros.sim.quadrant import QuadrantSimParams, simulate_quadrant
+        cfg = QuadrantConfig.from_params(resolve_params(QUADRANT_PARAMS, {})[0])
+        a = np.radians(rng.uniform(-4.0, 4.0, size=(n, 2)))
+        sun = angles_to_vector(a[:, 0], a[:, 1])
+        sig = simulate_quadrant(sun, QuadrantSimParams.from_config(cfg, noise_sigma_v=0.0066),
+                                rng)
+        # core [A, B, C, D] -> image rows [A, B] / [D, C]
+        return [np.array([[s[0], s[1]], [s[3], s[2]]], dtype=np.float32) for s in sig]
+    from sun_sensor_ros.core.array import ARRAY_PARAMS, ArrayConfig
+    from sun_sensor_ros.core.frames import angles_to_vector
+    from sun_sensor_ros.io.params import resolve_params
+    from sun_sensor_ros.sim.array import ArraySimParams, simulate_array
+    cfg = ArrayConfig.from_params(resolve_params(ARRAY_PARAMS, {})[0])
+    a = np.radians(rng.uniform(-45.0, 45.0, size=(n, 2)))
+    sun = angles_to_vector(a[:, 0], a[:, 1])
+    cx, cy = simulate_array(sun, ArraySimParams.from_config(cfg), rng)
+    return [np.stack([x.reshape(-1), y.reshape(-1)]).astype(np.uint8) for x, y in zip(cx, cy)]
+
+
+def _image(arr: np.ndarray) -> object:
+    from sensor_msgs.msg import Image
+    msg = Image()
+    msg.height, msg.width = arr.shape
+    msg.encoding = '32FC1' if arr.dtype == np.float32 else 'mono8'
+    msg.is_bigendian = 0
+    msg.step = arr.shape[1] * arr.itemsize
+    msg.data = arr.tobytes()
+    return msg
+
+
+# -- publisher process -------------------------------------------------------------------
+
+def _publisher(sensor: str, topic: str, rate_hz: float, duration_s: float, out: str) -> int:
+    import rclpy
+    from rclpy.qos import qos_profile_sensor_data
+    from sensor_msgs.msg import Image
+    msgs = [_image(a) for a in _telemetry(sensor, 500)]
+    rclpy.init()
+    node = rclpy.create_node('latency_publisher')
+    pub = node.create_publisher(Image, topic, qos_profile_sensor_data)
+    deadline = time.monotonic() + 20.0
+    while pub.get_subscription_count() < 1 and time.monotonic() < deadline:
+        time.sleep(0.01)
+    time.sleep(0.5)  # let the node's data reader see this writer
+    n = int(round(rate_hz * duration_s))
+    stamps = np.zeros(n, dtype=np.int64)
+    period_ns = int(round(1e9 / rate_hz))
+    start = time.monotonic_ns() + 10_000_000
+    for i in range(n):
+        wait_ns = start + i * period_ns - time.monotonic_ns()
+        if wait_ns > 0:
+            time.sleep(wait_ns * 1e-9)
+        msg = msgs[i % len(msgs)]
+        now = time.time_ns()
+        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(now, 1_000_000_000)
+        pub.publish(msg)
+        stamps[i] = now
+    np.save(out, stamps)
+    node.destroy_node()
+    rclpy.try_shutdown()
+    return 0
+
+
+# -- one node run ------------------------------------------------------------------------
+
+def measure(sensor: str, rate_hz: float = 1000.0, duration_s: float = 10.0,
+            env: Optional[Dict[str, str]] = None) -> Dict[str, float]:
+    """Run one node at ``rate_hz`` for ``duration_s``; return counts and latencies (ms)."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from geometry_msgs.msg import Vector3Stamped
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+    from sun_sensor_ros.launching import Launcher
+
+    exe, params = NODES[sensor]
+    ns = f'bench_{sensor}'
+    with tempfile.TemporaryDirectory() as tmp, Launcher(env=env) as launcher:
+        pfiles = [ROOT / params] if (ROOT / params).is_file() else []
+        launcher.start(exe, name=exe, namespace=ns, params_files=pfiles)
+        ctx = launcher.context()
+        node = rclpy.create_node('latency_receiver', context=ctx)
+        arrivals: Dict[str, Dict[int, int]] = {'v': {}, 's': {}}
+        qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+
+        def recorder(key: str):
+            table = arrivals[key]
+
+            def cb(msg) -> None:
+                t = time.time_ns()
+                st = msg.header.stamp
+                table[st.sec * 1_000_000_000 + st.nanosec] = t
+            return cb
+
+        node.create_subscription(Vector3Stamped, f'/{ns}/sun_vector', recorder('v'), qos)
+        node.create_subscription(DiagnosticArray, f'/{ns}/status', recorder('s'), qos)
+        executor = SingleThreadedExecutor(context=ctx)
+        executor.add_node(node)
+        launcher.wait_for_topics(publishers=[f'/{ns}/sun_vector', f'/{ns}/status'],
+                                 subscribers=[f'/{ns}/raw'])
+        deadline = time.monotonic() + 10.0
+        while (node.count_publishers(f'/{ns}/status') < 1 and time.monotonic() < deadline):
+            executor.spin_once(timeout_sec=0.01)
+        stamps_file = os.path.join(tmp, 'stamps.npy')
+        pub = launcher.start(sys.executable, name='publisher',
+                             args=[str(Path(__file__).resolve()), '--publisher', sensor,
+                                   '--topic', f'/{ns}/raw', '--rate', str(rate_hz),
+                                   '--duration', str(duration_s), '--stamps', stamps_file])
+        end = time.monotonic() + duration_s + 40.0
+        while pub.poll() is None and time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.01)
+        grace = time.monotonic() + 1.0
+        while time.monotonic() < grace:
+            executor.spin_once(timeout_sec=0.01)
+        if pub.poll() != 0 or not os.path.exists(stamps_file):
+            raise RuntimeError(f'publisher failed:\n{pub.output()[-2000:]}')
+        stamps = np.load(stamps_file)
+        node.destroy_node()
+        codes = launcher.stop()
+        node_rc = codes.get(exe)
+    return _summarise(stamps, arrivals, node_rc)
+
+
+def _summarise(stamps: np.ndarray, arrivals: Dict[str, Dict[int, int]],
+               node_rc: Optional[int]) -> Dict[str, float]:
+    lat = []
+    drops = 0
+    for s in stamps.tolist():
+        tv = arrivals['v'].get(s)
+        ts = arrivals['s'].get(s)
+        if tv is None or ts is None:
+            drops += 1
+            continue
+        lat.append((max(tv, ts) - s) * 1e-6)
+    lat_ms = np.asarray(lat) if lat else np.full(1, np.nan)
+    return {'inputs': float(stamps.size), 'pairs': float(len(lat)), 'drops': float(drops),
+            'p50_ms': float(np.percentile(lat_ms, 50)), 'p99_ms': float(np.percentile(lat_ms, 99)),
+            'max_ms': float(np.max(lat_ms)), 'node_rc': float(-1 if node_rc is None else node_rc)}
+
+
+def _table(rows: Dict[str, Dict[str, float]], rate_hz: float, duration_s: float) -> str:
+    head = (f'Node latency, input stamp -> both outputs received, {rate_hz:.0f} Hz for '
+            f'{duration_s:.0f} s from another process (target: 0 drops, p99 <= '
+            f'{TARGET_P99_MS:.1f} ms)')
+    lines = [head, '',
+             '| node | inputs | output pairs | drops | p50 ms | p99 ms | max ms | exit | met |',
+             '|---|---:|---:|---:|---:|---:|---:|---:|---|']
+    for name, r in rows.items():
+        met = r['drops'] == 0 and r['p99_ms'] <= TARGET_P99_MS
+        lines.append(f"| {name} | {r['inputs']:.0f} | {r['pairs']:.0f} | {r['drops']:.0f} | "
+                     f"{r['p50_ms']:.3f} | {r['p99_ms']:.3f} | {r['max_ms']:.3f} | "
+                     f"{r['node_rc']:.0f} | {'yes' if met else 'NO'} |")
+    return '\n'.join(lines)
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Measure both nodes and print the table; ``argv`` defaults to no options."""
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument('--duration', type=float, default=10.0, help='seconds per node')
+    parser.add_argument('--rate', type=float, default=1000.0, help='input rate (Hz)')
+    parser.add_argument('--sensors', nargs='+', choices=sorted(NODES),
+                        default=['quadrant', 'array'])
+    parser.add_argument('--executor', choices=('events', 'single_threaded'), default=None,
+                        help='executor of the node (default: its parameter, events)')
+    parser.add_argument('--publisher', choices=sorted(NODES), help=argparse.SUPPRESS)
+    parser.add_argument('--topic', help=argparse.SUPPRESS)
+    parser.add_argument('--stamps', help=argparse.SUPPRESS)
+    args = parser.parse_args(list(argv) if argv is not None else [])
+    if args.publisher:
+        return _publisher(args.publisher, args.topic, args.rate, args.duration, args.stamps)
+    env = {'SUN_SENSOR_EXECUTOR': args.executor} if args.executor else None
+    rows = {}
+    for sensor in args.sensors:
+        rows[NODES[sensor][0]] = measure(sensor, args.rate, args.duration, env)
+    print(_table(rows, args.rate, args.duration))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main(sys.argv[1:]))

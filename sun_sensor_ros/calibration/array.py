@@ -1,0 +1,243 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Calibration of the DESCENT array sensor from a measurement set.
+
+Stages:
+
+1. ``pixels``: dead and stuck pixels are found from the data. Among the samples in which
+   both neighbours of a pixel are lit (codes at or above half the largest code), a pixel
+   that is dark in more than 90 % of them is dead; among those in which both neighbours are
+   dark, one lit in more than 90 % is stuck. A pixel needs at least 10 such samples to be
+   judged; both lists are merged with the base ``dead_pixels``.
+2. ``decode`` (angle space): the mask offset per axis, the mask height, the readout
+   threshold (multi-bit readout only: with 1-bit codes every threshold in (0, 1) decodes
+   alike, so it is reported as not constrained), and the per-side linear calibration
+   alpha, beta of each axis (eq. 3-4) are fitted jointly by decoding the samples with
+   :class:`ArrayDecoder` (residuals: decoded minus truth angles, deg). Jump rejection is
+   switched off while fitting (the samples of a set need not form a smooth stream); the
+   written YAML keeps the base jump limit. Joint fitting keeps the strong correlation
+   between offset and beta (and height and alpha) inside the reported uncertainties.
+
+An axis the data does not sweep keeps its base alpha / beta and mask offset. A side (the
+negative or positive angles of an axis) with fewer than 10 samples keeps its base values.
+"""
+
+import math
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+
+from sun_sensor_ros.calibration.common import make_config
+from sun_sensor_ros.calibration.fitting import find_unconstrained, FitParam, robust_least_squares
+from sun_sensor_ros.calibration.quadrant import QuadrantFit as ArrayFit
+from sun_sensor_ros.core.frames import vector_to_angles
+from sun_sensor_ros.errors import CalibrationError, ParameterError
+from sun_sensor_ros.io.measurements import MeasurementSet
+
+__all__ = ['ArrayFit', 'MIN_AXIS_SPAN_DEG', 'find_bad_pixels', 'fit_array',
+           'min_samples_array']
+
+MIN_AXIS_SPAN_DEG = 2.0
+_MIN_SIDE_SAMPLES = 10
+Progress = Optional[Callable[[int], None]]
+
+
+def min_samples_array() -> int:
+    """Fewest samples an array fit accepts."""
+    return 30
+
+
+def find_bad_pixels(codes: np.ndarray, max_code: int, min_cases: int = 10,
+                    fraction: float = 0.9) -> Tuple[List[int], List[int], List[int]]:
+    """Find dead and stuck pixels of one array from its codes (N, P).
+
+    Returns ``(dead, stuck, unjudged)`` pixel index lists (see the module docstring).
+    """
+    lit = np.asarray(codes, dtype=np.float64) >= 0.5 * max_code
+    n, p = lit.shape
+    dead, stuck, unjudged = [], [], []
+    for i in range(p):
+        nb = [j for j in (i - 1, i + 1) if 0 <= j < p]
+        if len(nb) == 1:  # an end pixel: use the two pixels on its inner side
+            nb = [nb[0], nb[0] + (1 if i == 0 else -1)]
+        both_lit = lit[:, nb[0]] & lit[:, nb[1]]
+        both_dark = ~lit[:, nb[0]] & ~lit[:, nb[1]]
+        judged = False
+        if both_lit.sum() >= min_cases:
+            judged = True
+            if np.mean(~lit[both_lit, i]) > fraction:
+                dead.append(i)
+                continue
+        if both_dark.sum() >= min_cases:
+            judged = True
+            if np.mean(lit[both_dark, i]) > fraction:
+                stuck.append(i)
+                continue
+        if not judged:
+            unjudged.append(i)
+    return dead, stuck, unjudged
+
+
+def _get(values: Mapping[str, Any], name: str) -> float:
+    return float(values[name])
+
+
+def fit_array(ms: MeasurementSet, base: Mapping[str, Any],
+              fit: Optional[Sequence[str]] = None, clip_sigma: float = 4.0,
+              progress: Progress = None) -> ArrayFit:
+    """Fit the array sensor to ``ms`` (stages in the module docstring).
+
+    ``fit`` lists parameter names to fit (default: all the data constrains); a listed
+    parameter the data cannot constrain raises :class:`CalibrationError` naming it.
+    """
+    from sun_sensor_ros.core.array import ArrayDecoder
+    if ms.sensor != 'array':
+        raise CalibrationError(f"measurement set is for the '{ms.sensor}' sensor, not array")
+    if len(ms) < min_samples_array():
+        raise CalibrationError(f'too few samples: {len(ms)}, an array calibration needs at '
+                               f'least {min_samples_array()}')
+    values = dict(base)
+    cfg0 = make_config('array', values)
+    if ms.pixel_count != cfg0.x.pixel_count:
+        raise CalibrationError(f'the set has {ms.pixel_count} pixels per array, '
+                               f'geometry.pixel_count is {cfg0.x.pixel_count}')
+    top = int(max(ms.codes_x.max(), ms.codes_y.max()))
+    if top > cfg0.max_code:
+        raise CalibrationError(f'codes up to {top} exceed {cfg0.max_code} of readout.bits '
+                               f'{cfg0.readout_bits}; set readout.bits in --base-params')
+    notes: List[str] = []
+    params: List[FitParam] = []
+    explicit = set(fit or ())
+
+    def wanted(name: str) -> bool:
+        return fit is None or name in explicit or any(name.startswith(f + '.') for f in
+                                                      explicit)
+
+    # Stage 1: pixels.
+    for axis, codes in (('x', ms.codes_x), ('y', ms.codes_y)):
+        name = f'dead_pixels.{axis}'
+        if not wanted(name):
+            continue
+        dead, stuck, unjudged = find_bad_pixels(codes, cfg0.max_code)
+        merged = sorted(set(int(i) for i in values[name]) | set(dead) | set(stuck))
+        values[name] = merged
+        found = ', '.join([f'{i} dead' for i in dead] + [f'{i} stuck' for i in stuck])
+        notes.append(f'{name}: {found or "no dead or stuck pixel found"}'
+                     + (f'; {len(unjudged)} pixel(s) never seen with both neighbours lit '
+                        'or dark could not be judged' if unjudged else '')
+                     + f'; written: {merged}')
+    # Stage 2: decode-space fit.
+    ang = ms.angles_deg()
+    span = ang.max(axis=0) - ang.min(axis=0)
+    if (span < MIN_AXIS_SPAN_DEG).all():
+        raise CalibrationError(
+            'coverage cannot constrain calibration.x.*, calibration.y.* or the mask geometry: '
+            f'the truth angles span only {span[0]:.3g} x {span[1]:.3g} deg (all samples at '
+            'one angle?)')
+    fit_vals = dict(values, **{'decoder.jump_limit_deg': 0.0})
+    first = ArrayDecoder(make_config('array', fit_vals)).decode(ms.codes_x, ms.codes_y)
+    use = first.valid
+    if use.sum() < min_samples_array():
+        raise CalibrationError(f'too few samples decoded as valid: {int(use.sum())}, at least '
+                               f'{min_samples_array()} needed (check coverage and geometry)')
+    names: List[str] = []
+    kept: List[Tuple[str, str]] = []
+    per_axis_h = [a for a in ('x', 'y') if values[f'geometry.{a}.mask_height_mm'] > 0]
+    h_names = [f'geometry.{a}.mask_height_mm' for a in per_axis_h] or \
+        ['geometry.mask_height_mm']
+    for n in h_names:
+        names.append(n)
+    if cfg0.readout_bits > 1:
+        names.append('readout.threshold')
+    else:
+        kept.append(('readout.threshold', '1-bit codes decode alike for every threshold'))
+    for k, axis in enumerate(('x', 'y')):
+        axis_names = [f'geometry.mask_offset_{axis}_mm']
+        for side, sel in (('neg', ang[use, k] < 0), ('pos', ang[use, k] >= 0)):
+            side_names = [f'calibration.{axis}.alpha_{side}', f'calibration.{axis}.beta_{side}_deg']
+            if span[k] < MIN_AXIS_SPAN_DEG:
+                kept += [(n, f'axis {axis} spans {span[k]:.3g} deg only') for n in side_names]
+            elif sel.sum() < _MIN_SIDE_SAMPLES:
+                kept += [(n, f'{int(sel.sum())} valid samples on that side') for n in side_names]
+            else:
+                axis_names += side_names
+        if span[k] < MIN_AXIS_SPAN_DEG:
+            kept.append((axis_names[0], f'axis {axis} spans {span[k]:.3g} deg only'))
+            axis_names = axis_names[1:]
+        names += axis_names
+    names = [n for n in names if wanted(n)]
+    for n, why in kept:
+        if n in explicit:
+            raise CalibrationError(f"parameter '{n}' cannot be fitted from this set: {why}")
+        params.append(FitParam(n, _get(values, n), math.nan, _get(base, n), False, why,
+                               'decode'))
+        notes.append(f"'{n}' is not constrained by the data ({why}): kept at its base value")
+    idx_use = np.flatnonzero(use)
+    cx, cy, ang_u = ms.codes_x[idx_use], ms.codes_y[idx_use], ang[idx_use]
+    penalty = 5.0
+
+    def resid(theta: np.ndarray, idx: np.ndarray) -> np.ndarray:
+        v = dict(fit_vals)
+        for n, x in zip(names, theta):
+            v[n] = float(x)
+        try:
+            cfg = make_config('array', v)
+        except ParameterError:
+            return np.full((idx.size, 2), 1e3)
+        r = ArrayDecoder(cfg).decode(cx[idx], cy[idx])
+        out = np.degrees(vector_to_angles(r.vector)) - ang_u[idx]
+        out[~np.isfinite(out)] = penalty  # a sample lost during the fit costs a fixed penalty
+        if span[0] < MIN_AXIS_SPAN_DEG:
+            out[:, 0] = 0.0
+        if span[1] < MIN_AXIS_SPAN_DEG:
+            out[:, 1] = 0.0
+        return out
+
+    stages = []
+    rejected, reason = 0, ''
+    if names:
+        theta0 = np.array([_get(values, n) for n in names])
+        scale = np.array([_scale(n) for n in names])
+        lsq = robust_least_squares(resid, theta0, idx_use.size, x_scale=scale,
+                                   clip_sigma=clip_sigma, progress=progress,
+                                   diff_step=scale * 1e-2)
+        weak = find_unconstrained(lsq.extra['jacobian'], names, scale)
+        for n in weak:
+            if n in explicit:
+                raise CalibrationError(f"parameter '{n}' is not constrained by the data")
+        if weak:
+            notes += [f"'{n}' is not constrained by the data: kept at its base value"
+                      for n in weak]
+            names = [n for n in names if n not in weak]
+            lsq = robust_least_squares(resid, np.array([_get(values, n) for n in names]),
+                                       idx_use.size, x_scale=np.array([_scale(n) for n in names]),
+                                       clip_sigma=clip_sigma, progress=progress,
+                                       diff_step=np.array([_scale(n) for n in names]) * 1e-2)
+            params += [FitParam(n, _get(values, n), math.nan, _get(base, n), False,
+                                'not constrained', 'decode') for n in weak]
+        for i, n in enumerate(names):
+            values[n] = float(lsq.theta[i])
+            params.append(FitParam(n, float(lsq.theta[i]), float(lsq.sigma[i]), _get(base, n),
+                                   True, '', 'decode'))
+        rms = float(np.sqrt(np.mean(lsq.residuals[lsq.kept] ** 2)))
+        stages.append({'name': 'decode (decoded angles, jump rejection off)',
+                       'n_used': int(lsq.kept.sum()), 'n_rejected': lsq.n_rejected,
+                       'rms': rms, 'unit': 'deg per axis'})
+        rejected, reason = lsq.n_rejected, lsq.rejected_reason
+    n_invalid = int((~use).sum())
+    if n_invalid:
+        notes.append(f'{n_invalid} sample(s) decoded invalid with the base values were not '
+                     'used in the fit')
+    values['calibration.status'] = 'fitted'
+    params.sort(key=lambda p: p.name)
+    return ArrayFit(values, params, notes, stages, rejected, reason)
+
+
+def _scale(name: str) -> float:
+    if 'alpha' in name:
+        return 0.01
+    if 'beta' in name:
+        return 0.05
+    if 'threshold' in name:
+        return 0.02
+    return 0.005  # mm

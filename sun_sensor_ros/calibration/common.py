@@ -1,0 +1,165 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Decode a measurement set exactly as the node would, and score it against the truth.
+
+The node path is ``load_params_file`` -> ``resolve_params(SPECS, ...)`` ->
+``Config.from_params`` -> the core decoder; :func:`load_sensor_params` and
+:func:`decode_set` follow it step by step, so a calibration is scored by the same code that
+will run on the spacecraft.
+"""
+
+from dataclasses import dataclass
+import os
+from typing import Any, Dict, List, Mapping, Optional, Tuple, Union
+
+import numpy as np
+
+from sun_sensor_ros.core.frames import angular_error_deg
+from sun_sensor_ros.core.result import DecodeResult
+from sun_sensor_ros.errors import CalibrationError, ParameterError
+from sun_sensor_ros.io.measurements import MeasurementSet
+from sun_sensor_ros.io.params import load_params_file, resolve_params
+
+__all__ = [
+    'ErrorStats',
+    'NODE_NAMES',
+    'decode_set',
+    'error_stats',
+    'load_sensor_params',
+    'make_config',
+    'sample_errors',
+    'sensor_specs',
+]
+
+NODE_NAMES = {'quadrant': 'quadrant_sun_sensor', 'array': 'array_sun_sensor'}
+
+
+def sensor_specs(sensor: str) -> tuple:
+    """Return the ParamSpec tuple of ``sensor`` ('quadrant' | 'array')."""
+    if sensor == 'quadrant':
+        from sun_sensor_ros.core.quadrant.config import QUADRANT_PARAMS
+        return tuple(QUADRANT_PARAMS)
+    if sensor == 'array':
+        from sun_sensor_ros.core.array import ARRAY_PARAMS
+        return tuple(ARRAY_PARAMS)
+    raise CalibrationError(f"sensor '{sensor}' is not 'quadrant' or 'array'")
+
+
+def load_sensor_params(path: Optional[Union[str, os.PathLike]], sensor: str,
+                       overrides: Optional[Mapping[str, Any]] = None
+                       ) -> Tuple[Dict[str, Any], List[str]]:
+    """Resolve a sensor's parameters from a YAML file (or the defaults if ``path`` is None).
+
+    Returns ``(values, unknown)`` as :func:`resolve_params` does; raises ParameterError.
+    """
+    flat: Dict[str, Any] = {}
+    if path is not None:
+        flat = load_params_file(path, NODE_NAMES[sensor])
+    if overrides:
+        flat.update(overrides)
+    return resolve_params(sensor_specs(sensor), flat)
+
+
+def make_config(sensor: str, values: Mapping[str, Any]) -> Any:
+    """Build the core config with ``Config.from_params(values)``, as the node does."""
+    if sensor == 'quadrant':
+        from sun_sensor_ros.core.quadrant.config import QuadrantConfig
+        return QuadrantConfig.from_params(values)
+    from sun_sensor_ros.core.array import ArrayConfig
+    return ArrayConfig.from_params(values)
+
+
+def decode_set(ms: MeasurementSet, values: Mapping[str, Any],
+               cfg: Optional[Any] = None) -> DecodeResult:
+    """Decode every sample of ``ms`` with the node's decoder and the resolved ``values``.
+
+    The array decoder keeps its jump-rejection history across the samples, in file order,
+    exactly as the node sees a stream.
+    """
+    cfg = make_config(ms.sensor, values) if cfg is None else cfg
+    if ms.sensor == 'quadrant':
+        from sun_sensor_ros.core.quadrant import decode_quadrant
+        return decode_quadrant(np.asarray(ms.raw, dtype=np.float64), cfg)
+    from sun_sensor_ros.core.array import ArrayDecoder
+    return ArrayDecoder(cfg).decode(ms.codes_x, ms.codes_y)
+
+
+def sample_errors(ms: MeasurementSet, res: DecodeResult) -> Dict[str, np.ndarray]:
+    """Per-sample errors: 'err_x_deg', 'err_y_deg' (decoded minus truth angle), 'err_deg'."""
+    truth = ms.angles_deg()
+    v = res.vector
+    with np.errstate(invalid='ignore'):
+        dec = np.degrees(np.stack([np.arctan2(v[:, 0], v[:, 2]),
+                                   np.arctan2(v[:, 1], v[:, 2])], axis=1))
+    return {'err_x_deg': dec[:, 0] - truth[:, 0], 'err_y_deg': dec[:, 1] - truth[:, 1],
+            'err_deg': angular_error_deg(v, ms.sun)}
+
+
+@dataclass
+class ErrorStats:
+    """Error statistics (deg) over the valid samples of a set."""
+
+    n: int
+    n_valid: int
+    rms_x: float
+    rms_y: float
+    rms: float
+    mean_x: float
+    mean_y: float
+    mean: float
+    max_x: float
+    max_y: float
+    max: float
+
+    @property
+    def valid_fraction(self) -> float:
+        """Fraction of samples decoded as valid."""
+        return self.n_valid / self.n if self.n else float('nan')
+
+    def as_dict(self) -> Dict[str, float]:
+        """JSON-friendly dict (rms/mean/max per axis and total, valid fraction)."""
+        d = dict(self.__dict__)
+        d['valid_fraction'] = self.valid_fraction
+        return {k: (None if isinstance(v, float) and not np.isfinite(v) else v)
+                for k, v in d.items()}
+
+    def line(self) -> str:
+        """One-line summary."""
+        return (f'RMS {self.rms:.4f} deg (x {self.rms_x:.4f}, y {self.rms_y:.4f}), mean '
+                f'{self.mean:.4f}, max {self.max:.4f} deg, valid {self.n_valid}/{self.n} '
+                f'({100 * self.valid_fraction:.1f}%)')
+
+
+def error_stats(ms: MeasurementSet, res: DecodeResult,
+                mask: Optional[np.ndarray] = None) -> ErrorStats:
+    """Statistics of :func:`sample_errors` over the valid samples (optionally a subset).
+
+    Per-axis mean is the signed mean (bias); total mean and max are of the angle between the
+    decoded and the truth vectors; RMS is the root mean square.
+    """
+    sel = np.ones(len(ms), dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
+    e = sample_errors(ms, res)
+    ok = sel & res.valid & np.isfinite(e['err_deg'])
+    n = int(sel.sum())
+    nv = int(ok.sum())
+    if nv == 0:
+        nan = float('nan')
+        return ErrorStats(n, 0, nan, nan, nan, nan, nan, nan, nan, nan, nan)
+    ex, ey, et = e['err_x_deg'][ok], e['err_y_deg'][ok], e['err_deg'][ok]
+
+    def rms(a: np.ndarray) -> float:
+        return float(np.sqrt(np.mean(a ** 2)))
+    return ErrorStats(n, nv, rms(ex), rms(ey), rms(et), float(ex.mean()), float(ey.mean()),
+                      float(et.mean()), float(np.abs(ex).max()), float(np.abs(ey).max()),
+                      float(et.max()))
+
+
+def check_values(sensor: str, values: Mapping[str, Any]) -> Dict[str, Any]:
+    """Validate fitted values against the spec (ParameterError -> CalibrationError)."""
+    try:
+        out, unknown = resolve_params(sensor_specs(sensor), values)
+    except ParameterError as exc:
+        raise CalibrationError(f'fitted value rejected by the parameter spec: {exc}') from None
+    if unknown:
+        raise CalibrationError(f"internal: unknown parameter(s) {', '.join(unknown)}")
+    return out

@@ -1,0 +1,223 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Robust nonlinear least squares with parameter uncertainties, shared by both sensors.
+
+The residual function maps a parameter vector to per-sample residuals (M, K) (K components
+per sample: two angle axes, four channels, ...). Outlying samples are removed by iterative
+sigma clipping on the per-sample residual norm (threshold ``clip_sigma`` times a MAD-based
+robust scale), the fit repeated until the kept set is stable. Uncertainties are the
+heteroscedasticity-robust sandwich covariance ``(J'J)^-1 J' diag(r^2) J (J'J)^-1 * M/(M-P)``
+(HC1), never smaller than the classic ``s^2 (J'J)^-1``; the reported sigma is its square
+root (1 sigma) and the reports quote intervals with :data:`COVERAGE_FACTOR`.
+"""
+
+from dataclasses import dataclass, field
+from typing import Callable, Dict, List, Optional, Sequence
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from sun_sensor_ros.errors import CalibrationError
+
+__all__ = [
+    'COVERAGE_FACTOR',
+    'FitParam',
+    'LsqResult',
+    'find_unconstrained',
+    'robust_least_squares',
+]
+
+#: Reported uncertainties are quoted as +- COVERAGE_FACTOR * sigma (about 95 %).
+COVERAGE_FACTOR = 2.0
+
+ResidualFn = Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+
+@dataclass
+class FitParam:
+    """One scalar parameter of a calibration.
+
+    ``name`` is the full parameter name, with ``[i]`` for an array element
+    (``calibration.poly_x[0]``). ``fitted`` False means the data did not constrain it and the
+    base value was kept; ``note`` says why. ``sigma`` is 1 sigma (NaN if not fitted).
+    """
+
+    name: str
+    value: float
+    sigma: float
+    base: float
+    fitted: bool = True
+    note: str = ''
+    stage: str = ''
+
+    def as_dict(self) -> Dict[str, object]:
+        """Return a JSON-friendly dict."""
+        return {'name': self.name, 'value': float(self.value),
+                'sigma': None if not np.isfinite(self.sigma) else float(self.sigma),
+                'base': float(self.base), 'fitted': self.fitted, 'note': self.note,
+                'stage': self.stage}
+
+
+@dataclass
+class LsqResult:
+    """Outcome of :func:`robust_least_squares`."""
+
+    theta: np.ndarray
+    sigma: np.ndarray
+    cov: np.ndarray
+    kept: np.ndarray            # (N,) bool: samples used in the final fit
+    residuals: np.ndarray       # (N, K) residuals of every sample at the final theta
+    rejected_reason: str = ''
+    iterations: int = 0
+    extra: Dict[str, object] = field(default_factory=dict)
+
+    @property
+    def n_rejected(self) -> int:
+        """Number of samples removed as outliers."""
+        return int((~self.kept).sum())
+
+
+def _robust_scale(norms: np.ndarray) -> float:
+    """Robust RMS of per-sample residual norms (MAD based, consistent for Gaussians)."""
+    med = float(np.median(norms))
+    mad = float(np.median(np.abs(norms - med)))
+    # For a chi distribution the MAD rule is rough; combine with the median as a floor.
+    return max(1.4826 * mad + med, 1e-300)
+
+
+def _covariance(jac: np.ndarray, res: np.ndarray) -> np.ndarray:
+    """Sandwich (HC1) covariance, floored by the classic estimate, from J (M,P), r (M,)."""
+    m, p = jac.shape
+    dof = max(m - p, 1)
+    jtj_inv = np.linalg.pinv(jac.T @ jac)
+    s2 = float(res @ res) / dof
+    classic = s2 * jtj_inv
+    meat = (jac * (res ** 2)[:, None]).T @ jac
+    sandwich = jtj_inv @ meat @ jtj_inv * (m / dof)
+    d = np.sqrt(np.maximum(np.diag(sandwich), np.diag(classic))
+                / np.maximum(np.diag(sandwich), 1e-300))
+    return sandwich * np.outer(d, d)
+
+
+def robust_least_squares(residual_fn: ResidualFn, theta0: Sequence[float], n_samples: int,
+                         x_scale: Optional[Sequence[float]] = None,
+                         clip_sigma: float = 4.0, max_clip_iter: int = 6,
+                         diff_step: Optional[Sequence[float]] = None,
+                         progress: Optional[Callable[[int], None]] = None) -> LsqResult:
+    """Fit ``theta`` minimising the residuals of the kept samples, clipping outliers.
+
+    Args:
+        residual_fn: ``f(theta, idx) -> (len(idx), K)`` residuals of samples ``idx``.
+        theta0: (P,) start values.
+        n_samples: N, the number of samples.
+        x_scale: (P,) typical parameter scales (finite-difference steps are relative to them).
+        clip_sigma: samples whose residual norm exceeds ``clip_sigma`` robust sigmas are
+            rejected (0 disables clipping).
+        max_clip_iter: clipping rounds at most.
+        diff_step: (P,) absolute finite-difference steps (default 1e-4 * x_scale).
+        progress: called with 1 after every clipping round (progress bars).
+
+    Returns:
+        :class:`LsqResult`; ``sigma`` is the 1-sigma uncertainty of each parameter.
+
+    """
+    theta = np.asarray(theta0, dtype=np.float64).copy()
+    p = theta.size
+    scale = np.ones(p) if x_scale is None else np.asarray(x_scale, dtype=np.float64)
+    steps = (1e-4 * scale) if diff_step is None else np.asarray(diff_step, dtype=np.float64)
+    all_idx = np.arange(n_samples)
+    kept = np.ones(n_samples, dtype=bool)
+    reason = ''
+    it = 0
+    res_all = None
+    for it in range(1, max_clip_iter + 1):
+        idx = all_idx[kept]
+        if idx.size * 1 < p + 1:
+            raise CalibrationError(f'too few samples left after outlier rejection: {idx.size} '
+                                   f'for {p} parameters')
+
+        def fun(th: np.ndarray, idx=idx) -> np.ndarray:
+            return np.asarray(residual_fn(th, idx), dtype=np.float64).ravel()
+
+        def jac(th: np.ndarray, idx=idx) -> np.ndarray:
+            # Forward differences while iterating (half the cost); central ones at the end.
+            f0 = fun(th, idx)
+            cols = []
+            for i in range(th.size):
+                tp = th.copy()
+                tp[i] += steps[i]
+                cols.append((fun(tp, idx) - f0) / steps[i])
+            return np.stack(cols, axis=1)
+
+        sol = least_squares(fun, theta, jac=jac, x_scale=scale, method='lm'
+                            if fun(theta).size >= p else 'trf', xtol=1e-12, ftol=1e-12,
+                            gtol=1e-12, max_nfev=200)
+        theta = sol.x
+        res_all = np.asarray(residual_fn(theta, all_idx), dtype=np.float64)
+        if res_all.ndim == 1:
+            res_all = res_all[:, None]
+        if progress is not None:
+            progress(1)
+        if clip_sigma <= 0:
+            break
+        norms = np.sqrt(np.sum(res_all ** 2, axis=1))
+        thr = clip_sigma * _robust_scale(norms[kept])
+        new_kept = norms <= thr
+        if np.array_equal(new_kept, kept):
+            break
+        kept = new_kept
+        reason = (f'residual norm above {clip_sigma:g} robust sigmas ({thr:.4g}) after '
+                  'iterative sigma clipping')
+    idx = all_idx[kept]
+    r = np.asarray(residual_fn(theta, idx), dtype=np.float64).ravel()
+    j = _fd_jacobian(lambda t: np.asarray(residual_fn(t, idx), dtype=np.float64).ravel(),
+                     theta, steps)
+    cov = _covariance(j, r)
+    sigma = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    if not kept.all() and not reason:
+        reason = 'sigma clipping'
+    return LsqResult(theta, sigma, cov, kept, res_all, reason if not kept.all() else '', it,
+                     {'jacobian': j})
+
+
+def _fd_jacobian(fun: Callable[[np.ndarray], np.ndarray], theta: np.ndarray,
+                 steps: np.ndarray) -> np.ndarray:
+    """Central finite-difference Jacobian (M, P)."""
+    cols = []
+    for i in range(theta.size):
+        tp = theta.copy()
+        tm = theta.copy()
+        tp[i] += steps[i]
+        tm[i] -= steps[i]
+        cols.append((fun(tp) - fun(tm)) / (2.0 * steps[i]))
+    return np.stack(cols, axis=1)
+
+
+def find_unconstrained(jac: np.ndarray, names: Sequence[str], scale: Sequence[float],
+                       rel_tol: float = 1e-7) -> List[str]:
+    """Return the parameters the data cannot constrain, worst first (greedy).
+
+    Columns of ``jac`` (M, P) are scaled by ``scale``; a zero column is unconstrained; while
+    the scaled matrix is rank deficient (singular value below ``rel_tol`` of the largest),
+    the parameter with the largest weight in the weakest singular vector is removed.
+    """
+    j = np.asarray(jac, dtype=np.float64) * np.asarray(scale, dtype=np.float64)[None, :]
+    names = list(names)
+    out: List[str] = []
+    active = list(range(len(names)))
+    norms = np.linalg.norm(j, axis=0)
+    ref = max(float(norms.max()) if norms.size else 0.0, 1e-300)
+    for i in list(active):
+        if norms[i] <= rel_tol * ref or not np.isfinite(norms[i]):
+            out.append(names[i])
+            active.remove(i)
+    while len(active) > 1:
+        sub = j[:, active]
+        sub = sub / np.linalg.norm(sub, axis=0)[None, :]
+        _, s, vt = np.linalg.svd(sub, full_matrices=False)
+        if s[-1] > np.sqrt(rel_tol) * s[0]:
+            break
+        worst = active[int(np.argmax(np.abs(vt[-1])))]
+        out.append(names[worst])
+        active.remove(worst)
+    return out

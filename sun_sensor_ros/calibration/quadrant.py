@@ -1,0 +1,407 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Calibration of the HORYU-IV quadrant sensor from a measurement set.
+
+Two stages, each a robust least-squares fit with sandwich uncertainties
+(:mod:`sun_sensor_ros.calibration.fitting`):
+
+1. ``signal`` (raw space): the physics simulator (:func:`simulate_quadrant`, noise off,
+   no ADC) is fitted to the measured channel voltages, residuals in units of
+   ``signal.noise_sigma_v``. Free: the source intensity (a nuisance parameter; it gives
+   ``saturation.u_max_v``, the four-channel sum at normal incidence), the pinhole offset
+   (x, y) and height, the relative channel gains of B, C, D (A is the reference, gain 1:
+   an overall gain is indistinguishable from the intensity), the four dark offsets and,
+   when the set holds clipped samples, ``saturation.u_sat_v`` and ``saturation.crosstalk_k``
+   (the paper's eq. 18 crosstalk model, which the simulator implements).
+2. ``polynomial`` (angle space): the odd 7th-order polynomials (eq. 13-14) and, for the
+   gap-accounting decoder, k_G (eq. 12) are fitted by decoding the unsaturated samples with
+   :func:`decode_quadrant` and the stage-1 values, residuals the decoded minus truth angles
+   in deg. Start values come from :func:`fit_odd_polynomial` on the eq. 1-2 ratios.
+
+The polynomial coefficients are conditional on the stage-1 geometry (a polynomial and the
+height are interchangeable); their reference values in the coverage tests are therefore the
+coefficients fitted to noise-free data at the same geometry. An axis the data does not
+sweep (single-axis turntable data) keeps its base polynomial, reported as not constrained.
+"""
+
+from dataclasses import dataclass, field
+import math
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
+
+import numpy as np
+
+from sun_sensor_ros.calibration.common import make_config
+from sun_sensor_ros.calibration.fitting import (
+    find_unconstrained, FitParam, LsqResult, robust_least_squares)
+from sun_sensor_ros.core.frames import vector_to_angles
+from sun_sensor_ros.errors import CalibrationError, ParameterError
+from sun_sensor_ros.io.measurements import MeasurementSet
+
+__all__ = [
+    'MIN_AXIS_SPAN_DEG',
+    'QuadrantFit',
+    'fit_polynomial_stage',
+    'fit_quadrant',
+    'fit_signal_stage',
+    'min_samples_quadrant',
+]
+
+#: An axis whose truth angles span less than this is "not swept": its polynomial is kept.
+MIN_AXIS_SPAN_DEG = 1.0
+_SIGNAL_NAMES = ('intensity_v', 'geometry.pinhole_offset_x_mm', 'geometry.pinhole_offset_y_mm',
+                 'geometry.pinhole_height_mm', 'signal.channel_gain[1]',
+                 'signal.channel_gain[2]', 'signal.channel_gain[3]',
+                 'signal.dark_offset_v[0]', 'signal.dark_offset_v[1]',
+                 'signal.dark_offset_v[2]', 'signal.dark_offset_v[3]',
+                 'saturation.u_sat_v', 'saturation.crosstalk_k')
+_SCALES = {'intensity_v': 0.1, 'geometry.pinhole_offset_x_mm': 0.01,
+           'geometry.pinhole_offset_y_mm': 0.01, 'geometry.pinhole_height_mm': 0.05,
+           'signal.channel_gain[1]': 0.01, 'signal.channel_gain[2]': 0.01,
+           'signal.channel_gain[3]': 0.01, 'signal.dark_offset_v[0]': 0.01,
+           'signal.dark_offset_v[1]': 0.01, 'signal.dark_offset_v[2]': 0.01,
+           'signal.dark_offset_v[3]': 0.01, 'saturation.u_sat_v': 0.01,
+           'saturation.crosstalk_k': 0.01}
+Progress = Optional[Callable[[int], None]]
+
+
+def min_samples_quadrant() -> int:
+    """Fewest samples a quadrant fit accepts (several per free parameter)."""
+    return 30
+
+
+@dataclass
+class QuadrantFit:
+    """Result of :func:`fit_quadrant`: values to write, parameters, bookkeeping."""
+
+    values: Dict[str, Any]
+    params: List[FitParam]
+    notes: List[str] = field(default_factory=list)
+    stages: List[Dict[str, Any]] = field(default_factory=list)
+    rejected: int = 0
+    reject_reason: str = ''
+
+
+def _get(values: Mapping[str, Any], name: str) -> float:
+    if '[' in name:
+        base, i = name[:-1].split('[')
+        return float(values[base][int(i)])
+    return float(values[name])
+
+
+def _set(values: Dict[str, Any], name: str, v: float) -> None:
+    if '[' in name:
+        base, i = name[:-1].split('[')
+        arr = list(values[base])
+        arr[int(i)] = float(v)
+        values[base] = arr
+    else:
+        values[name] = float(v)
+
+
+def _frac(values: Mapping[str, Any]) -> float:
+    from sun_sensor_ros.sim.quadrant import lit_area_fraction
+    return lit_area_fraction(values['geometry.pinhole_diameter_mm'],
+                             values['geometry.element_size_mm'], values['geometry.gap_mm'])
+
+
+def _sim_params(values: Mapping[str, Any], names: Sequence[str], theta: np.ndarray,
+                sat_on: bool) -> Any:
+    """Simulator parameters for ``theta`` over ``values``: noise off, analog."""
+    from sun_sensor_ros.sim.quadrant import QuadrantSimParams
+    v = dict(values)
+    intensity = v['saturation.u_max_v'] / _frac(v)
+    for n, x in zip(names, theta):
+        if n == 'intensity_v':
+            intensity = float(x)
+        else:
+            _set(v, n, x)
+    cfg = make_config('quadrant', _clip_to_spec(v))
+    return QuadrantSimParams.from_config(
+        cfg, intensity_v=intensity, noise_sigma_v=0.0, adc_bits=0,
+        pinhole_offset_mm=(v['geometry.pinhole_offset_x_mm'],
+                           v['geometry.pinhole_offset_y_mm']),
+        pinhole_height_mm=v['geometry.pinhole_height_mm'],
+        channel_gain=tuple(v['signal.channel_gain']),
+        dark_offset_v=tuple(v['signal.dark_offset_v']),
+        saturation_v=v['saturation.u_sat_v'] if sat_on else math.inf,
+        crosstalk_k=v['saturation.crosstalk_k'])
+
+
+def _clip_to_spec(v: Dict[str, Any]) -> Dict[str, Any]:
+    """Keep trial values inside the spec bounds so a wild LSQ step cannot raise."""
+    from sun_sensor_ros.core.quadrant.config import QUADRANT_PARAMS
+    out = dict(v)
+    for s in QUADRANT_PARAMS:
+        if s.name not in out or s.type_name not in ('double', 'double_array'):
+            continue
+        lo = -math.inf if s.min is None else s.min
+        hi = math.inf if s.max is None else s.max
+        if s.is_array:
+            out[s.name] = [min(max(float(x), lo), hi) for x in out[s.name]]
+        else:
+            out[s.name] = min(max(float(out[s.name]), lo), hi)
+    return out
+
+
+def _saturated_mask(ms: MeasurementSet, values: Mapping[str, Any], sigma_v: float
+                    ) -> np.ndarray:
+    """(N, 4) bool: channels within 4 sigma of the highest level seen, if it recurs."""
+    x = ms.raw - np.asarray(values['signal.dark_offset_v'])[None, :]
+    top = float(np.max(x))
+    near = x >= top - 4.0 * sigma_v - 1e-6
+    # A clip level shows as a pile of samples at the same value; a smooth maximum does not.
+    if near.sum() < max(5, 0.005 * len(ms)):
+        return np.zeros_like(near)
+    return near
+
+
+def fit_signal_stage(ms: MeasurementSet, base: Mapping[str, Any], fit_names: Optional[
+        Sequence[str]] = None, clip_sigma: float = 4.0, progress: Progress = None,
+        explicit: bool = False) -> QuadrantFit:
+    """Stage 1: fit the simulator's signal chain to the raw voltages (module docstring).
+
+    ``fit_names`` restricts the free parameters (default: all that the data constrains);
+    with ``explicit`` an unconstrained requested parameter raises CalibrationError.
+    """
+    from sun_sensor_ros.sim.quadrant import simulate_quadrant
+    values = dict(base)
+    sigma_v = max(float(values['signal.noise_sigma_v']), 1e-4)
+    lit = ms.raw.sum(axis=1) - np.sum(values['signal.dark_offset_v']) > float(
+        values['thresholds.sun_presence_v'])
+    idx_all = np.flatnonzero(lit)
+    notes: List[str] = []
+    if idx_all.size < min_samples_quadrant():
+        raise CalibrationError(f'too few lit samples for the signal fit: {idx_all.size} (sum '
+                               f'above thresholds.sun_presence_v), at least '
+                               f'{min_samples_quadrant()} needed')
+    sat = _saturated_mask(ms, values, sigma_v)
+    has_sat = bool(sat[idx_all].any())
+    names = list(fit_names) if fit_names is not None else list(_SIGNAL_NAMES)
+    if not has_sat:
+        for n in ('saturation.u_sat_v', 'saturation.crosstalk_k'):
+            if n in names:
+                if explicit:
+                    raise CalibrationError(f"parameter '{n}' cannot be fitted: no saturated "
+                                           'samples in the set')
+                names.remove(n)
+        notes.append('no saturated samples: saturation.u_sat_v and saturation.crosstalk_k '
+                     'kept at their base values')
+    elif 'saturation.u_sat_v' in names:
+        top = ms.raw - np.asarray(values['signal.dark_offset_v'])[None, :]
+        values['saturation.u_sat_v'] = float(np.median(top[sat]))
+        if values['saturation.crosstalk_k'] <= 0.0:
+            values['saturation.crosstalk_k'] = 0.1
+    sun = ms.sun[idx_all]
+    raw = ms.raw[idx_all]
+    theta0 = np.array([values['saturation.u_max_v'] / _frac(values) if n == 'intensity_v'
+                       else _get(values, n) for n in names])
+    scale = np.array([_SCALES[n] for n in names])
+
+    # Channels at the ADC floor are censored (clipped at 0 V): a value there, or where the
+    # model predicts less than 4 sigma, carries no unbiased information and is left out.
+    floor_v = 4.0 * sigma_v
+    at_floor = raw <= max(float(make_config('quadrant', values).lsb_v), 1e-9)
+
+    def resid(theta: np.ndarray, idx: np.ndarray) -> np.ndarray:
+        p = _sim_params(values, names, theta, has_sat)
+        model = simulate_quadrant(sun[idx], p)
+        r = (model - raw[idx]) / sigma_v
+        r[at_floor[idx] | (model < floor_v)] = 0.0
+        return r
+
+    lsq = robust_least_squares(resid, theta0, len(sun), x_scale=scale,
+                               clip_sigma=clip_sigma, progress=progress)
+    weak = find_unconstrained(lsq.extra['jacobian'], names, scale)
+    fixed_params: List[FitParam] = []
+    for n in weak:
+        if n == 'intensity_v':
+            raise CalibrationError('the source intensity is not constrained: no usable lit '
+                                   'samples')
+        if explicit and fit_names is not None:
+            raise CalibrationError(f"parameter '{n}' is not constrained by the data (coverage "
+                                   'too narrow, for example all samples at one angle)')
+        notes.append(f"'{n}' is not constrained by the data: kept at its base value")
+        fixed_params.append(FitParam(n, _get(values, n), math.nan, _get(base, n), False,
+                                     'not constrained by the data', 'signal'))
+    if weak:  # refit without the unconstrained parameters (kept at their start values)
+        keep = [i for i, n in enumerate(names) if n not in weak]
+        names = [names[i] for i in keep]
+        theta0, scale = theta0[keep], scale[keep]
+        lsq = robust_least_squares(resid, theta0, len(sun), x_scale=scale,
+                                   clip_sigma=clip_sigma, progress=progress)
+    for n, x in zip(names, lsq.theta):
+        if n != 'intensity_v':
+            _set(values, n, x)
+    i_int = names.index('intensity_v')
+    frac = _frac(values)
+    values['saturation.u_max_v'] = float(lsq.theta[i_int] * frac)
+    params = []
+    for i, n in enumerate(names):
+        if n == 'intensity_v':
+            params.append(FitParam('saturation.u_max_v', values['saturation.u_max_v'],
+                                   float(lsq.sigma[i] * frac), float(base['saturation.u_max_v']),
+                                   True, 'four-channel sum at normal incidence (from the '
+                                   'fitted intensity)', 'signal'))
+        else:
+            params.append(FitParam(n, float(lsq.theta[i]), float(lsq.sigma[i]), _get(base, n),
+                                   True, '', 'signal'))
+    params += fixed_params
+    res_rms = float(np.sqrt(np.mean(lsq.residuals[lsq.kept] ** 2)) * sigma_v)
+    if has_sat and values['saturation.method'] == 'none':
+        notes.append("saturated samples present but saturation.method is 'none': the "
+                     'node flags them invalid')
+    stage = {'name': 'signal (raw volts, simulator fit)', 'n_used': int(lsq.kept.sum()),
+             'n_rejected': lsq.n_rejected, 'rms': res_rms, 'unit': 'V'}
+    fit = QuadrantFit(values, params, notes, [stage], lsq.n_rejected, lsq.rejected_reason)
+    fit.extra_lsq = lsq  # type: ignore[attr-defined]
+    fit.lit_index = idx_all  # type: ignore[attr-defined]
+    return fit
+
+
+def _poly_method(values: Mapping[str, Any]) -> str:
+    m = values['decoder.method']
+    return m if m in ('polynomial', 'polynomial_gaps') else 'polynomial_gaps'
+
+
+def fit_polynomial_stage(ms: MeasurementSet, values_in: Mapping[str, Any],
+                         base: Mapping[str, Any], clip_sigma: float = 4.0,
+                         progress: Progress = None, explicit_names: Sequence[str] = ()
+                         ) -> QuadrantFit:
+    """Stage 2: fit poly_x, poly_y (eq. 13-14) and k_G (eq. 12) through the decoder.
+
+    Uses the unsaturated samples decoded as valid with the start values; an axis spanning
+    less than :data:`MIN_AXIS_SPAN_DEG` keeps its base polynomial.
+    """
+    from sun_sensor_ros.core.quadrant import decode_quadrant
+    from sun_sensor_ros.core.quadrant.polynomial import fit_odd_polynomial
+    from sun_sensor_ros.core.quadrant.ratios import ratios
+    values = dict(values_in)
+    method = _poly_method(values)
+    notes = []
+    if method != values['decoder.method']:
+        notes.append(f"polynomials and k_G fitted for decoder.method '{method}' (the YAML keeps "
+                     f"'{values['decoder.method']}', which does not use them)")
+    dec_vals = dict(values, **{'decoder.method': method, 'saturation.method': 'none'})
+    ang = ms.angles_deg()
+    span = ang.max(axis=0) - ang.min(axis=0)
+    names: List[str] = []
+    kept_params: List[FitParam] = []
+    gain = np.asarray(values['signal.channel_gain'])
+    sig = (ms.raw - np.asarray(values['signal.dark_offset_v'])[None, :]) / gain[None, :]
+    x0, y0 = ratios(sig)
+    h = values['geometry.pinhole_height_mm']
+    spot = np.stack([values['geometry.pinhole_offset_x_mm'] - h * np.tan(np.radians(ang[:, 0])),
+                     values['geometry.pinhole_offset_y_mm'] - h * np.tan(np.radians(ang[:, 1]))
+                     ], axis=1)
+    first = decode_quadrant(ms.raw, make_config('quadrant', dec_vals))
+    use = first.valid & np.isfinite(x0) & np.isfinite(y0)
+    if use.sum() < min_samples_quadrant():
+        raise CalibrationError(f'too few unsaturated samples decoded as valid for the '
+                               f'polynomial fit: {int(use.sum())}, at least '
+                               f'{min_samples_quadrant()} needed (check the coverage and '
+                               'thresholds)')
+    for axis, (lab, ratio) in enumerate((('x', x0), ('y', y0))):
+        pname = f'calibration.poly_{lab}'
+        if span[axis] < MIN_AXIS_SPAN_DEG:
+            msg = (f'axis {lab} spans only {span[axis]:.3g} deg (< {MIN_AXIS_SPAN_DEG} deg): '
+                   f'{pname} is not constrained by the data and keeps its base value')
+            if any(n.startswith(pname) for n in explicit_names):
+                raise CalibrationError(f"parameter '{pname}': {msg.split(': ', 1)[0]}; "
+                                       'cannot fit it')
+            notes.append(msg)
+            for i in range(4):
+                kept_params.append(FitParam(f'{pname}[{i}]', float(values[pname][i]), math.nan,
+                                            float(base[pname][i]), False,
+                                            'axis not swept', 'polynomial'))
+            continue
+        coef = fit_odd_polynomial(ratio[use], spot[use, axis], order=7)
+        values[pname] = [float(c) for c in coef]
+        names += [f'{pname}[{i}]' for i in range(4)]
+    if not names:
+        raise CalibrationError('calibration.poly_x and calibration.poly_y are not constrained: '
+                               f'the truth angles span only {span[0]:.3g} x {span[1]:.3g} deg '
+                               '(all samples at one angle?)')
+    if method == 'polynomial_gaps':
+        names.append('calibration.k_g')
+    idx_use = np.flatnonzero(use)
+    raw_u = ms.raw[idx_use]
+    ang_u = ang[idx_use]
+    penalty = 5.0
+
+    def resid(theta: np.ndarray, idx: np.ndarray) -> np.ndarray:
+        v = dict(dec_vals)
+        for n, x in zip(names, theta):
+            _set(v, n, x)
+        try:
+            cfg = make_config('quadrant', _clip_to_spec(v))
+        except ParameterError:
+            return np.full((idx.size, 2), 1e3)
+        r = decode_quadrant(raw_u[idx], cfg)
+        out = np.degrees(vector_to_angles(r.vector)) - ang_u[idx]
+        out[~np.isfinite(out)] = penalty  # a sample lost during the fit costs a fixed penalty
+        return out
+
+    theta0 = np.array([_get(values, n) for n in names])
+    scale = np.array([max(abs(t), 0.01) * 0.01 + 1e-3 for t in theta0])
+    lsq = robust_least_squares(resid, theta0, idx_use.size, x_scale=scale,
+                               clip_sigma=clip_sigma, progress=progress)
+    weak = find_unconstrained(lsq.extra['jacobian'], names, scale)
+    params = []
+    for i, n in enumerate(names):
+        fitted = n not in weak
+        if fitted:
+            _set(values, n, lsq.theta[i])
+        else:
+            notes.append(f"'{n}' is not constrained by the data: kept at its base value")
+        params.append(FitParam(n, _get(values, n), float(lsq.sigma[i]) if fitted else math.nan,
+                               _get(base, n), fitted, '' if fitted else 'not constrained',
+                               'polynomial'))
+    params += kept_params
+    res_rms = float(np.sqrt(np.mean(lsq.residuals[lsq.kept] ** 2)))
+    stage = {'name': f'polynomial (decoded angles, {method})', 'n_used': int(lsq.kept.sum()),
+             'n_rejected': lsq.n_rejected, 'rms': res_rms, 'unit': 'deg per axis'}
+    return QuadrantFit(values, params, notes, [stage], lsq.n_rejected, lsq.rejected_reason)
+
+
+def fit_quadrant(ms: MeasurementSet, base: Mapping[str, Any],
+                 fit: Optional[Sequence[str]] = None, clip_sigma: float = 4.0,
+                 progress: Progress = None) -> QuadrantFit:
+    """Fit the quadrant sensor (both stages) to ``ms``; ``base`` are resolved parameters.
+
+    ``fit`` lists parameter names to fit (default all constrained ones); a listed parameter
+    the data cannot constrain raises :class:`CalibrationError` naming it.
+    """
+    if ms.sensor != 'quadrant':
+        raise CalibrationError(f"measurement set is for the '{ms.sensor}' sensor, not quadrant")
+    if len(ms) < min_samples_quadrant():
+        raise CalibrationError(f'too few samples: {len(ms)}, a quadrant calibration needs at '
+                               f'least {min_samples_quadrant()}')
+    ang = ms.angles_deg()
+    span = ang.max(axis=0) - ang.min(axis=0)
+    if (span < MIN_AXIS_SPAN_DEG).all():
+        raise CalibrationError(
+            'coverage cannot constrain calibration.poly_x, calibration.poly_y or the geometry: '
+            f'the truth angles span only {span[0]:.3g} x {span[1]:.3g} deg (all samples at '
+            'one angle?)')
+    sig_names = None
+    explicit = fit is not None
+    if fit is not None:
+        sig_names = ['intensity_v'] + [n for n in _SIGNAL_NAMES
+                                       if any(n == f or n.startswith(f + '[') for f in fit)]
+    s1 = fit_signal_stage(ms, base, sig_names, clip_sigma, progress, explicit)
+    fit_poly = fit is None or any(f.startswith('calibration.') for f in fit)
+    params, notes, stages = list(s1.params), list(s1.notes), list(s1.stages)
+    values = s1.values
+    rejected, reason = s1.rejected, s1.reject_reason
+    if fit_poly:
+        unsat = ~_saturated_mask(ms, values, max(values['signal.noise_sigma_v'], 1e-4)).any(1)
+        s2 = fit_polynomial_stage(ms.subset(unsat), values, base, clip_sigma, progress,
+                                  tuple(fit or ()))
+        values = s2.values
+        params += s2.params
+        notes += s2.notes
+        stages += s2.stages
+        rejected = max(rejected, s2.rejected)
+        reason = '; '.join(r for r in (reason, s2.reject_reason) if r)
+    values['calibration.status'] = 'fitted'
+    return QuadrantFit(values, params, notes, stages, rejected, reason)

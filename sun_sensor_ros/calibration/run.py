@@ -1,0 +1,110 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Split a measurement set, fit a sensor on the training part, score both parts.
+
+The held-out samples never enter the fit; both parts are decoded afterwards with the
+fitted values exactly as the node would (:func:`decode_set`), in file order.
+"""
+
+from typing import Any, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+
+from sun_sensor_ros.calibration.common import check_values, decode_set, error_stats
+from sun_sensor_ros.calibration.report import CalibrationResult
+from sun_sensor_ros.errors import CalibrationError
+from sun_sensor_ros.io.measurements import MeasurementSet
+
+__all__ = ['HOLDOUT_MODES', 'calibrate', 'split_holdout']
+
+HOLDOUT_MODES = ('random', 'time', 'checker')
+
+
+def split_holdout(ms: MeasurementSet, fraction: float, mode: str = 'random', seed: int = 0,
+                  cell_deg: float = 1.0) -> Tuple[np.ndarray, str]:
+    """Return ``(holdout_mask (N,) bool, description)``.
+
+    Modes: 'random' (a seeded random ``fraction``), 'time' (the last ``fraction`` of the
+    samples in time), 'checker' (alternate ``cell_deg`` cells of the two angles: tests
+    interpolation between calibrated regions; ``fraction`` is then about 0.5).
+    """
+    n = len(ms)
+    if not 0.0 <= fraction < 1.0:
+        raise CalibrationError(f'holdout fraction {fraction} is not in [0, 1)')
+    if fraction == 0.0:
+        return np.zeros(n, dtype=bool), 'no held-out samples (all used for the fit)'
+    if mode == 'random':
+        rng = np.random.default_rng(seed)
+        k = int(round(fraction * n))
+        mask = np.zeros(n, dtype=bool)
+        mask[rng.choice(n, size=k, replace=False)] = True
+        desc = f'random {100 * fraction:.0f}% held out (seed {seed})'
+    elif mode == 'time':
+        order = np.argsort(ms.t, kind='stable')
+        k = int(round(fraction * n))
+        mask = np.zeros(n, dtype=bool)
+        mask[order[n - k:]] = True
+        desc = f'last {100 * fraction:.0f}% in time held out'
+    elif mode == 'checker':
+        ang = ms.angles_deg()
+        cells = np.floor(ang / cell_deg).astype(np.int64)
+        mask = (cells.sum(axis=1) % 2) == 1
+        desc = f'checkerboard of {cell_deg:g} deg angle cells held out'
+    else:
+        raise CalibrationError(f"holdout mode '{mode}' is not one of {', '.join(HOLDOUT_MODES)}")
+    return mask, f'{desc}: {int((~mask).sum())} training, {int(mask.sum())} held-out samples'
+
+
+def calibrate(ms: MeasurementSet, base: Mapping[str, Any], holdout_fraction: float = 0.25,
+              holdout_mode: str = 'random', seed: int = 0,
+              holdout_set: Optional[MeasurementSet] = None,
+              fit: Optional[Sequence[str]] = None, clip_sigma: float = 4.0,
+              progress: bool = False) -> CalibrationResult:
+    """Fit ``ms.sensor`` on the training part of ``ms`` and score it.
+
+    Args:
+        ms: the measurement set.
+        base: resolved base parameters (geometry, decoder choice, start values).
+        holdout_fraction, holdout_mode, seed: the split (see :func:`split_holdout`);
+            ignored when ``holdout_set`` is given (then all of ``ms`` trains).
+        holdout_set: a separate set used only for scoring.
+        fit: parameter names to fit (default: everything the data constrains).
+        clip_sigma: outlier threshold of the sigma clipping (0 disables it).
+        progress: show a tqdm progress bar (stderr).
+
+    Returns:
+        :class:`CalibrationResult` with validated values ready to write.
+
+    """
+    from tqdm import tqdm
+    if holdout_set is not None:
+        if holdout_set.sensor != ms.sensor:
+            raise CalibrationError(f"held-out set is for '{holdout_set.sensor}', the fit set "
+                                   f"for '{ms.sensor}'")
+        hold = np.zeros(len(ms), dtype=bool)
+        split = f'all {len(ms)} samples train; separate held-out set of {len(holdout_set)}'
+    else:
+        hold, split = split_holdout(ms, holdout_fraction, holdout_mode, seed)
+    train = ms.subset(~hold)
+    bar = tqdm(desc=f'fitting {ms.sensor}', unit='round', disable=not progress, leave=False)
+    try:
+        if ms.sensor == 'quadrant':
+            from sun_sensor_ros.calibration.quadrant import fit_quadrant
+            out = fit_quadrant(train, base, fit, clip_sigma, bar.update)
+        else:
+            from sun_sensor_ros.calibration.array import fit_array
+            out = fit_array(train, base, fit, clip_sigma, bar.update)
+    finally:
+        bar.close()
+    values = check_values(ms.sensor, out.values)
+    dec = decode_set(ms, values)
+    train_stats = error_stats(ms, dec, ~hold)
+    if holdout_set is not None:
+        hold_stats = error_stats(holdout_set, decode_set(holdout_set, values))
+    elif hold.any():
+        hold_stats = error_stats(ms, dec, hold)
+    else:
+        hold_stats = None
+    return CalibrationResult(ms.sensor, values, out.params, train_stats, hold_stats, split,
+                             out.notes, out.rejected, out.reject_reason, out.stages, dec,
+                             hold if hold.any() else None)

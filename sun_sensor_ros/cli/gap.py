@@ -1,0 +1,181 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""``sun_sensor_gap``: diagnose the sim-to-real gap of a measurement set, or validate it.
+
+Diagnose::
+
+    sun_sensor_gap --params config/horyu4_quadrant.yaml --data measured.csv --report out/
+        [--split random|fov|time] [--seed 0] [--test-fraction 0.3] [--effects a,b]
+
+writes ``out/report.json``, ``out/report.md`` and PNG plots (atomically: all or nothing).
+
+Validate on simulated data whose effect is withheld from the model::
+
+    sun_sensor_gap validate [--sensor quadrant|array|both] [--runs 3] [--seed 0]
+        [--samples 1500] [--pairs 0] [--json summary.json]
+
+Exit status: 0 on success, 2 on bad input (the message names the problem), 1 when
+``validate --check`` finds a bar not met.
+"""
+
+import argparse
+import json
+from pathlib import Path
+import sys
+from typing import Any, Dict, List, Optional, Sequence
+
+from sun_sensor_ros.errors import SunSensorError
+
+__all__ = ['load_values_for', 'main']
+
+
+def load_values_for(params_path: str, sensor: str) -> Dict[str, Any]:
+    """Resolve the parameters of ``sensor`` from a YAML file as the node would.
+
+    Raises ParameterError when the file has no entry for the sensor's node (for example an
+    array YAML given with quadrant data), naming the node and the keys found.
+    """
+    import yaml
+    from sun_sensor_ros.calibration.common import load_sensor_params, NODE_NAMES
+    from sun_sensor_ros.errors import ParameterError
+    from sun_sensor_ros.io.params import load_params_file
+    node = NODE_NAMES[sensor]
+    flat = load_params_file(params_path, node)
+    if not flat:
+        try:
+            keys = list(yaml.safe_load(Path(params_path).read_text(encoding='utf-8')) or {})
+        except Exception:  # noqa: BLE001 - load_params_file already validated the file
+            keys = []
+        raise ParameterError('params_file', f"'{params_path}' has no parameters for node "
+                             f"'{node}' (the data is {sensor} data; top-level keys: "
+                             f"{', '.join(map(str, keys)) or 'none'})")
+    values, unknown = load_sensor_params(params_path, sensor)
+    for name in unknown:
+        print(f"warning: '{params_path}': unknown parameter '{name}' ignored", file=sys.stderr)
+    return values
+
+
+def _diagnose_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog='sun_sensor_gap',
+        description='Diagnose the sim-to-real gap of a measurement set against the nominal '
+                    "model of a sensor's parameter YAML (see also: sun_sensor_gap validate).")
+    p.add_argument('--params', required=True, help='sensor parameter YAML (as the node loads)')
+    p.add_argument('--data', required=True, help='measurement set: CSV or rosbag2')
+    p.add_argument('--report', required=True, help='output folder (replaced atomically)')
+    p.add_argument('--split', choices=('random', 'fov', 'time'), default='random',
+                   help='how the held-out samples are chosen (default random)')
+    p.add_argument('--seed', type=int, default=0, help='seed of the split and subsampling')
+    p.add_argument('--test-fraction', type=float, default=0.3,
+                   help='held-out fraction, in (0.05, 0.8) (default 0.3)')
+    p.add_argument('--effects', default='',
+                   help='comma-separated subset of the catalogue (default: all)')
+    p.add_argument('--raw-topic', default=None, help='bag: raw telemetry topic')
+    p.add_argument('--truth-topic', default=None, help='bag: truth Vector3Stamped topic')
+    p.add_argument('--no-plots', action='store_true', help='skip the PNG plots')
+    p.add_argument('--quiet', action='store_true', help='no progress bar, no summary')
+    return p
+
+
+def _validate_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog='sun_sensor_gap validate',
+        description='Validate the diagnosis on simulated sets with withheld effects: prints '
+                    'the confusion matrix, the top-1 identification rate and the held-out '
+                    "shrink beside the oracle's.")
+    p.add_argument('--sensor', choices=('quadrant', 'array', 'both'), default='both')
+    p.add_argument('--runs', type=int, default=3, help='runs per effect and effect-free')
+    p.add_argument('--seed', type=int, default=0)
+    p.add_argument('--samples', type=int, default=1500, help='samples per simulated set')
+    p.add_argument('--pairs', type=int, default=0, help='extra two-effect runs')
+    p.add_argument('--params-quadrant', default=None, help='quadrant YAML (default: built-in)')
+    p.add_argument('--params-array', default=None, help='array YAML (default: built-in)')
+    p.add_argument('--json', default=None, help='also write the summary as JSON')
+    p.add_argument('--check', action='store_true', help='exit 1 if a bar is not met')
+    p.add_argument('--quiet', action='store_true', help='no progress bar')
+    return p
+
+
+def _run_diagnose(argv: Sequence[str]) -> int:
+    args = _diagnose_parser().parse_args(argv)
+    from sun_sensor_ros.errors import CalibrationError
+    from sun_sensor_ros.gap.diagnose import diagnose, MIN_SAMPLES
+    from sun_sensor_ros.gap.report import write_report
+    from sun_sensor_ros.io.measurements import read_measurements
+    if not 0.05 < args.test_fraction < 0.8:
+        raise CalibrationError(f'--test-fraction: {args.test_fraction} is not in (0.05, 0.8)')
+    report = Path(args.report)
+    if report.exists() and not report.is_dir():
+        raise CalibrationError(f"--report: '{report}' exists and is not a folder")
+    ms = read_measurements(args.data, min_samples=MIN_SAMPLES, raw_topic=args.raw_topic,
+                           truth_topic=args.truth_topic)
+    values = load_values_for(args.params, ms.sensor)
+    names: Optional[List[str]] = [s.strip() for s in args.effects.split(',') if s.strip()] \
+        or None
+    rep = diagnose(ms, values, split=args.split, seed=args.seed,
+                   test_fraction=args.test_fraction, effect_names=names,
+                   progress=not args.quiet)
+    doc = write_report(rep, report, plots=not args.no_plots)
+    if not args.quiet:
+        b = doc['baseline']
+        print(f"verdict: {doc['verdict']}")
+        print(f"baseline held-out raw RMS {b['raw_rms']:.4g} {doc['raw_unit']}, angle RMS "
+              f"{b['angle_rms_deg']:.4g} deg" if b['angle_rms_deg'] is not None else
+              f"baseline held-out raw RMS {b['raw_rms']:.4g} {doc['raw_unit']}")
+        for e in doc['effects'][:5]:
+            h = e['heldout']
+            red = h['raw_reduction_pct']
+            print(f"  {e['rank']}. {e['name']}: raw RMS -> {h['raw_rms_after']:.4g} "
+                  f"({red:.1f}% less), t = {h['loss_t']:.1f}"
+                  + (' (significant)' if e['significant'] else '') if red is not None
+                  else f"  {e['rank']}. {e['name']}")
+        print(f"unexplained fraction: {doc['unexplained_fraction']:.3f}")
+        print(f'report: {report}/report.json, report.md')
+    return 0
+
+
+def _run_validate(argv: Sequence[str]) -> int:
+    args = _validate_parser().parse_args(argv)
+    from sun_sensor_ros.calibration.common import load_sensor_params
+    from sun_sensor_ros.errors import CalibrationError
+    from sun_sensor_ros.gap.report import to_jsonable
+    from sun_sensor_ros.gap.validate import format_summary, run_validation
+    from sun_sensor_ros.io.atomic import atomic_write_text
+    if args.runs < 1:
+        raise CalibrationError(f'--runs: {args.runs} must be at least 1')
+    if args.samples < 200:
+        raise CalibrationError(f'--samples: {args.samples} must be at least 200')
+    sensors = ['quadrant', 'array'] if args.sensor == 'both' else [args.sensor]
+    out: Dict[str, Any] = {}
+    ok = True
+    for sensor in sensors:
+        path = args.params_quadrant if sensor == 'quadrant' else args.params_array
+        values = load_values_for(path, sensor) if path else load_sensor_params(None, sensor)[0]
+        s = run_validation(sensor, args.runs, args.seed, args.samples, args.pairs, values,
+                           progress=not args.quiet)
+        print(format_summary(s))
+        print()
+        ok &= all(s['bars_met'].values())
+        out[sensor] = s
+    if args.json:
+        atomic_write_text(args.json, json.dumps(to_jsonable(out), indent=2) + '\n')
+    return 1 if (args.check and not ok) else 0
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Entry point of ``sun_sensor_gap`` (returns the exit status)."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    try:
+        if argv and argv[0] == 'validate':
+            return _run_validate(argv[1:])
+        return _run_diagnose(argv)
+    except SunSensorError as exc:
+        print(f'sun_sensor_gap: error: {exc}', file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print('sun_sensor_gap: interrupted; no report written', file=sys.stderr)
+        return 130
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,33 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""DESCENT array sun sensor core (ROS-free): mask geometry, edges, decoder, configuration.
+
+See :mod:`sun_sensor_ros.core.array.mask` for the sign convention and the wall (``h`` or
+``h + t``) of each edge, and docs/array_mask_design.md for the default mask.
+"""
+
+from sun_sensor_ros.core.array.config import (ARRAY_PARAMS, ArrayConfig, DECODER_METHODS,
+                                              SideCalibration)
+from sun_sensor_ros.core.array.decode import (ArrayDecoder, AxisResult, JumpHistory,
+                                              apply_calibration, decode_array, decode_axis)
+from sun_sensor_ros.core.array.mask import (AxisGeometry, DEFAULT_SLIT_EDGES_MM, DesignReport,
+                                            design_check, edge_tan, predicted_edges_mm)
+
+__all__ = [
+    'ARRAY_PARAMS',
+    'ArrayConfig',
+    'ArrayDecoder',
+    'AxisGeometry',
+    'AxisResult',
+    'DECODER_METHODS',
+    'DEFAULT_SLIT_EDGES_MM',
+    'DesignReport',
+    'JumpHistory',
+    'SideCalibration',
+    'apply_calibration',
+    'decode_array',
+    'decode_axis',
+    'design_check',
+    'edge_tan',
+    'predicted_edges_mm',
+]

@@ -1,0 +1,229 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Parameters and the frozen configuration of the HORYU-IV quadrant sun-sensor decoder.
+
+:data:`QUADRANT_PARAMS` declares every parameter once (name, default, description, range);
+the node turns them into ROS ParameterDescriptors and the tools validate YAML files against
+them. :class:`QuadrantConfig` is the typed, frozen view the core decoder uses.
+"""
+
+from dataclasses import dataclass, fields, replace
+import math
+from typing import Any, Dict, Mapping, Tuple
+
+from sun_sensor_ros.errors import ParameterError
+from sun_sensor_ros.io.params import ParamSpec, resolve_params
+
+__all__ = [
+    'DECODER_METHODS',
+    'QUADRANT_PARAMS',
+    'QuadrantConfig',
+    'SATURATION_METHODS',
+]
+
+DECODER_METHODS = ('polynomial', 'polynomial_gaps', 'forward')
+SATURATION_METHODS = ('none', 'paper', 'censored')
+
+_FS_V = 3.3
+_LSB_V = _FS_V / 4095.0
+
+# (parameter name, dataclass field, ParamSpec keyword arguments)
+_TABLE = (
+    ('frame_id', 'frame_id', dict(
+        default='sun_sensor_quadrant', description='frame_id of the published sun_vector')),
+    ('geometry.pinhole_diameter_mm', 'pinhole_diameter_mm', dict(
+        default=1.0, min=0.01, max=10.0, read_only=True,
+        description='pinhole diameter d (mm); the spot radius is d/2',
+        aliases=('pinhole_diameter_mm',))),
+    ('geometry.pinhole_height_mm', 'pinhole_height_mm', dict(
+        default=5.0, min=0.1, max=100.0, read_only=True,
+        description='pinhole height h above the photodiode plane (mm)',
+        aliases=('pinhole_height_mm',))),
+    ('geometry.element_size_mm', 'element_size_mm', dict(
+        default=1.45, min=0.01, max=50.0, read_only=True,
+        description='side L of one square photodiode element (mm; S4349: 1.45)',
+        aliases=('element_size_mm',))),
+    ('geometry.gap_mm', 'gap_mm', dict(
+        default=0.1, min=0.0, max=5.0, read_only=True,
+        description='gap g between neighbouring elements (mm)', aliases=('gap_mm',))),
+    ('geometry.pinhole_offset_x_mm', 'pinhole_offset_x_mm', dict(
+        default=0.0, min=-5.0, max=5.0, read_only=True,
+        description='pinhole x position over the detector centre (mm)',
+        aliases=('pinhole_offset_x_mm',))),
+    ('geometry.pinhole_offset_y_mm', 'pinhole_offset_y_mm', dict(
+        default=0.0, min=-5.0, max=5.0, read_only=True,
+        description='pinhole y position over the detector centre (mm)',
+        aliases=('pinhole_offset_y_mm',))),
+    ('geometry.source_diameter_deg', 'source_diameter_deg', dict(
+        default=0.53, min=0.0, max=10.0, read_only=True,
+        description='angular diameter of the light source the decoder models (deg; sun 0.53)',
+        aliases=('source_diameter_deg',))),
+    ('signal.full_scale_v', 'full_scale_v', dict(
+        default=_FS_V, min=0.01, max=100.0, description='ADC full scale (V)')),
+    ('signal.adc_bits', 'adc_bits', dict(
+        default=12, min=0, max=32, description='ADC resolution (bits; 0 = analog input)')),
+    ('signal.counts_to_v', 'counts_to_v', dict(
+        default=_LSB_V, min=1e-12, max=10.0,
+        description='volts per count for integer (16UC1/mono16) raw images')),
+    ('signal.channel_gain', 'channel_gain', dict(
+        default=[1.0, 1.0, 1.0, 1.0], min=0.01, max=100.0, length=4,
+        description='relative gain of channels [A, B, C, D]')),
+    ('signal.dark_offset_v', 'dark_offset_v', dict(
+        default=[0.0, 0.0, 0.0, 0.0], min=-10.0, max=10.0, length=4,
+        description='dark offset of channels [A, B, C, D] (V), subtracted first')),
+    ('signal.noise_sigma_v', 'noise_sigma_v', dict(
+        default=0.0066, min=0.0, max=10.0,
+        description='per-channel 1-sigma noise (V), for sigma estimates and validity margins')),
+    ('calibration.poly_x', 'poly_x', dict(
+        default=[0.5, 0.0, 0.0, 0.0], min=-1e3, max=1e3, length=4,
+        description='x polynomial [p1, p3, p5, p7]: ratio -> spot x (mm), eq. 13')),
+    ('calibration.poly_y', 'poly_y', dict(
+        default=[0.5, 0.0, 0.0, 0.0], min=-1e3, max=1e3, length=4,
+        description='y polynomial [p1, p3, p5, p7]: ratio -> spot y (mm), eq. 14')),
+    ('calibration.k_g', 'k_g', dict(
+        default=1.0, min=0.01, max=1e6, description='gap coefficient k_G of eq. 12')),
+    ('calibration.status', 'calibration_status', dict(
+        default='uncalibrated',
+        description="origin of the calibration values ('nominal-sim', 'fitted', ...)")),
+    ('saturation.u_sat_v', 'u_sat_v', dict(
+        default=_FS_V, min=0.0, max=100.0,
+        description='channel saturation level U_sat (V, after dark-offset subtraction)')),
+    ('saturation.crosstalk_k', 'crosstalk_k', dict(
+        default=0.0, min=0.0, max=0.99,
+        description='fraction k of a clipped excess leaking into the two neighbours, eq. 18')),
+    ('saturation.u_max_v', 'u_max_v', dict(
+        default=2.0, min=0.0, max=100.0,
+        description='unsaturated four-channel sum at normal incidence U_max (V), eq. 21')),
+    ('saturation.method', 'saturation_method', dict(
+        default='censored', choices=SATURATION_METHODS,
+        description="saturation handling: 'none' (flag), 'paper' (eq. 15-26), 'censored'")),
+    ('decoder.method', 'decoder_method', dict(
+        default='forward', choices=DECODER_METHODS,
+        description="'polynomial' (eq. 1-2, 13-14), 'polynomial_gaps' (eq. 3-14), 'forward'")),
+    ('decoder.iterations', 'iterations', dict(
+        default=3, min=1, max=50,
+        description='Gauss-Newton iterations of the forward decoder')),
+    ('decoder.source_points', 'source_points', dict(
+        default=3, min=1, max=64,
+        description='quadrature points of the source disc in the forward model (1 = point)')),
+    ('thresholds.sun_presence_v', 'sun_presence_v', dict(
+        default=0.2, min=0.0, max=100.0,
+        description='minimum four-channel sum (V) for the sun to count as present')),
+    ('thresholds.lit_fraction', 'lit_fraction', dict(
+        default=0.002, min=0.0, max=1.0,
+        description='a channel is lit above this fraction of the four-channel sum')),
+    ('thresholds.min_lit_quadrants', 'min_lit_quadrants', dict(
+        default=3, min=1, max=4, description='minimum number of lit quadrants')),
+)
+
+QUADRANT_PARAMS: Tuple[ParamSpec, ...] = tuple(ParamSpec(name=n, **kw) for n, _, kw in _TABLE)
+
+
+@dataclass(frozen=True)
+class QuadrantConfig:
+    """Typed, validated quadrant decoder configuration (see :data:`QUADRANT_PARAMS`).
+
+    Lengths in mm, signals in V (after dark-offset subtraction where stated), angles in deg.
+    Channel tuples are ordered [A, B, C, D]; polynomials are [p1, p3, p5, p7].
+    """
+
+    frame_id: str = 'sun_sensor_quadrant'
+    pinhole_diameter_mm: float = 1.0
+    pinhole_height_mm: float = 5.0
+    element_size_mm: float = 1.45
+    gap_mm: float = 0.1
+    pinhole_offset_x_mm: float = 0.0
+    pinhole_offset_y_mm: float = 0.0
+    source_diameter_deg: float = 0.53
+    full_scale_v: float = _FS_V
+    adc_bits: int = 12
+    counts_to_v: float = _LSB_V
+    channel_gain: Tuple[float, ...] = (1.0, 1.0, 1.0, 1.0)
+    dark_offset_v: Tuple[float, ...] = (0.0, 0.0, 0.0, 0.0)
+    noise_sigma_v: float = 0.0066
+    poly_x: Tuple[float, ...] = (0.5, 0.0, 0.0, 0.0)
+    poly_y: Tuple[float, ...] = (0.5, 0.0, 0.0, 0.0)
+    k_g: float = 1.0
+    calibration_status: str = 'uncalibrated'
+    u_sat_v: float = _FS_V
+    crosstalk_k: float = 0.0
+    u_max_v: float = 2.0
+    saturation_method: str = 'censored'
+    decoder_method: str = 'forward'
+    iterations: int = 3
+    source_points: int = 3
+    sun_presence_v: float = 0.2
+    lit_fraction: float = 0.002
+    min_lit_quadrants: int = 3
+
+    def __post_init__(self) -> None:
+        """Check cross-parameter consistency (single values are checked by the specs)."""
+        if self.pinhole_diameter_mm <= self.gap_mm:
+            raise ParameterError('geometry.pinhole_diameter_mm',
+                                 f'{self.pinhole_diameter_mm} must exceed geometry.gap_mm '
+                                 f'{self.gap_mm}, or no three elements are ever lit')
+        for name in ('channel_gain', 'dark_offset_v', 'poly_x', 'poly_y'):
+            value = getattr(self, name)
+            if len(value) != 4 or not all(math.isfinite(float(v)) for v in value):
+                raise ParameterError(_PARAM_OF[name], f'expected 4 finite values, got {value}')
+        if self.decoder_method not in DECODER_METHODS:
+            raise ParameterError('decoder.method', f"'{self.decoder_method}' is not one of "
+                                 + ', '.join(DECODER_METHODS))
+        if self.saturation_method not in SATURATION_METHODS:
+            raise ParameterError('saturation.method', f"'{self.saturation_method}' is not one "
+                                 'of ' + ', '.join(SATURATION_METHODS))
+
+    @property
+    def radius_mm(self) -> float:
+        """Spot radius r = d / 2 (mm)."""
+        return 0.5 * self.pinhole_diameter_mm
+
+    @property
+    def pinhole_offset_mm(self) -> Tuple[float, float]:
+        """Pinhole offset (x, y) over the detector centre (mm)."""
+        return (self.pinhole_offset_x_mm, self.pinhole_offset_y_mm)
+
+    @property
+    def lsb_v(self) -> float:
+        """ADC step (V); 0 for an analog input (``adc_bits`` 0)."""
+        if self.adc_bits <= 0:
+            return 0.0
+        return self.full_scale_v / float(2 ** self.adc_bits - 1)
+
+    @property
+    def effective_sigma_v(self) -> float:
+        """Per-channel 1-sigma including ADC quantisation (sqrt(sigma^2 + lsb^2/12))."""
+        return math.sqrt(self.noise_sigma_v ** 2 + self.lsb_v ** 2 / 12.0)
+
+    @classmethod
+    def from_params(cls, values: Mapping[str, Any]) -> 'QuadrantConfig':
+        """Build from full dotted names (missing names take their defaults).
+
+        ``values`` is normally the output of :func:`resolve_params`; it is re-validated
+        here, so a hand-made mapping with a bad value raises :class:`ParameterError` naming
+        the parameter.
+        """
+        resolved, unknown = resolve_params(QUADRANT_PARAMS, values)
+        if unknown:
+            raise ParameterError(unknown[0], 'unknown quadrant parameter')
+        kwargs = {}
+        for name, fname, _ in _TABLE:
+            v = resolved[name]
+            kwargs[fname] = tuple(float(x) for x in v) if isinstance(v, list) else v
+        return cls(**kwargs)
+
+    def to_params(self) -> Dict[str, Any]:
+        """Return the full dotted-name mapping (lists for arrays); from_params round trip."""
+        out: Dict[str, Any] = {}
+        for name, fname, _ in _TABLE:
+            v = getattr(self, fname)
+            out[name] = [float(x) for x in v] if isinstance(v, tuple) else v
+        return out
+
+    def replace(self, **changes: Any) -> 'QuadrantConfig':
+        """Return a copy with some fields changed (validated again)."""
+        return replace(self, **changes)
+
+
+_PARAM_OF = {fname: name for name, fname, _ in _TABLE}
+assert {f.name for f in fields(QuadrantConfig)} == set(_PARAM_OF), 'table and fields differ'

@@ -1,0 +1,108 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Fit the shipped quadrant calibration to the nominal simulator and write the YAML.
+
+Usage::
+
+    python -m sun_sensor_ros.core.quadrant.fit_nominal [--output config/horyu4_quadrant.yaml]
+        [--samples 40000] [--seed 20260101] [--fov-deg 5.2] [--method polynomial_gaps]
+
+Training draws: sun directions uniform in the per-axis angles over +-``fov_deg``, the
+noise-free nominal simulator built by ``QuadrantSimParams.from_config`` from the default
+configuration (HORYU-IV geometry, the sun's 0.53 deg disc, 2.0 V four-channel sum). The
+polynomials (eq. 13-14) and k_G (eq. 12) are fitted by
+:func:`~sun_sensor_ros.core.quadrant.polynomial.fit_polynomial_calibration` for the
+chosen polynomial method; ``u_max_v`` is the simulated normal-incidence sum. This is a tool
+(it uses the simulator); the decoding core never imports it.
+"""
+
+import argparse
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from sun_sensor_ros.core.frames import angles_to_vector, vector_to_spot
+from sun_sensor_ros.core.quadrant.config import QUADRANT_PARAMS, QuadrantConfig
+from sun_sensor_ros.core.quadrant.polynomial import fit_polynomial_calibration
+from sun_sensor_ros.io.params import write_params_file
+
+__all__ = ['fit_nominal', 'main', 'uniform_fov_draws']
+
+NODE_NAME = 'quadrant_sun_sensor'
+
+
+def uniform_fov_draws(n: int, rng: np.random.Generator, fov_deg: float) -> np.ndarray:
+    """Sun vectors (n, 3) with both per-axis angles uniform in [-fov_deg, fov_deg]."""
+    a = np.radians(rng.uniform(-fov_deg, fov_deg, size=(n, 2)))
+    return angles_to_vector(a[:, 0], a[:, 1])
+
+
+def fit_nominal(cfg: QuadrantConfig, samples: int = 40000, seed: int = 20260101,
+                fov_deg: float = 5.2, method: str = 'polynomial_gaps'
+                ) -> Tuple[QuadrantConfig, Dict[str, float]]:
+    """Return ``cfg`` with poly_x, poly_y, k_g, u_max_v fitted on the nominal simulator.
+
+    Also returns fit statistics: ``rms_deg`` (training RMS angle error of the fitted
+    polynomial method, noise-free).
+    """
+    from sun_sensor_ros.core.frames import angular_error_deg, spot_to_vector
+    from sun_sensor_ros.core.quadrant.polynomial import polynomial_spot
+    from sun_sensor_ros.sim.quadrant import QuadrantSimParams, simulate_quadrant
+
+    rng = np.random.default_rng(seed)
+    sim = QuadrantSimParams.from_config(cfg, noise_sigma_v=0.0, adc_bits=0,
+                                        saturation_v=np.inf, crosstalk_k=0.0)
+    sun = uniform_fov_draws(samples, rng, fov_deg)
+    sig = simulate_quadrant(sun, sim) - np.asarray(cfg.dark_offset_v)[None, :]
+    sig = sig / np.asarray(cfg.channel_gain)[None, :]
+    spot = vector_to_spot(sun, cfg.pinhole_height_mm) + np.asarray(cfg.pinhole_offset_mm)
+    geom = (cfg.radius_mm, cfg.element_size_mm, cfg.gap_mm)
+    gap_geom = geom if method == 'polynomial_gaps' else None
+    px, py, k_g = fit_polynomial_calibration(sig, spot, gap_geom)
+    u_max = float(simulate_quadrant(np.array([[0.0, 0.0, 1.0]]), sim).sum())
+    out = cfg.replace(poly_x=tuple(float(v) for v in px), poly_y=tuple(float(v) for v in py),
+                      k_g=float(k_g), u_max_v=u_max, calibration_status='nominal-sim')
+    est = polynomial_spot(sig, px, py, gap_geom, k_g)
+    err = angular_error_deg(spot_to_vector(est - np.asarray(cfg.pinhole_offset_mm),
+                                           cfg.pinhole_height_mm), sun)
+    return out, {'rms_deg': float(np.sqrt(np.mean(err ** 2))), 'k_g': float(k_g)}
+
+
+def _header(args: argparse.Namespace, stats: Dict[str, float]) -> str:
+    return (
+        'HORYU-IV quadrant sun sensor (Faizullin et al. 2017): parameters of the\n'
+        'quadrant_sun_sensor node. Keyed /**/ so it loads in any namespace.\n'
+        '\n'
+        'calibration.* and saturation.u_max_v were fitted to the NOMINAL SIMULATOR\n'
+        '(sun_sensor_ros.sim.quadrant, noise-free, the sun as a 0.53 deg disc) on\n'
+        f'{args.samples} sun directions uniform over +-{args.fov_deg} deg per axis (seed\n'
+        f'{args.seed}), for decoder.method {args.method}: odd 7th-order polynomials\n'
+        '(eq. 13-14) and k_G (eq. 12) by fit_polynomial_calibration; training RMS error\n'
+        f'{stats["rms_deg"]:.4f} deg. The forward decoder needs no fitted coefficients\n'
+        '(it only uses the polynomial as its starting point). Refit with:\n'
+        f'  python -m sun_sensor_ros.core.quadrant.fit_nominal --output <this file>\n'
+        'For a real sensor, fit from measurements with the calibration tool instead.\n')
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Command-line entry point; returns the exit status."""
+    ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    ap.add_argument('--output', default='config/horyu4_quadrant.yaml')
+    ap.add_argument('--samples', type=int, default=40000)
+    ap.add_argument('--seed', type=int, default=20260101)
+    ap.add_argument('--fov-deg', type=float, default=5.2)
+    ap.add_argument('--method', choices=('polynomial', 'polynomial_gaps'),
+                    default='polynomial_gaps')
+    args = ap.parse_args(argv)
+    base = QuadrantConfig(frame_id='sun_sensor_quadrant')
+    cfg, stats = fit_nominal(base, args.samples, args.seed, args.fov_deg, args.method)
+    values = cfg.to_params()
+    ordered: List[str] = [s.name for s in QUADRANT_PARAMS]
+    write_params_file(args.output, NODE_NAME, {k: values[k] for k in ordered},
+                      header=_header(args, stats), specs=QUADRANT_PARAMS)
+    print(f'wrote {args.output}: k_g={stats["k_g"]:.4f}, rms={stats["rms_deg"]:.4f} deg')
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

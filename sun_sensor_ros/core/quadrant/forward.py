@@ -1,0 +1,194 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Forward model of the quadrant signals and its batched Gauss-Newton inversion.
+
+Model (the same physics as :mod:`sun_sensor_ros.sim.quadrant`, in spot coordinates):
+the spot centre ``p`` (mm, detector frame) and the intensity ``I`` (V, signal of the whole
+unobstructed spot at normal incidence) give
+
+``raw_i = g_i * I * cos(theta) * mean_k area_i(p + q_k) / (pi r^2)``
+
+with exact disc/square overlap areas (gaps included), ``cos(theta) = h / sqrt(h^2 +
+|p - o|^2)`` (``o`` the pinhole offset), ``q_k`` the source-disc quadrature offsets
+projected on the detector (``h * offset``, :mod:`sun_sensor_ros.sim.source`), and then the
+saturation/crosstalk chain of eq. 18 (clip at U_sat, ``k / 2`` of each excess into both
+neighbours, neighbours clip). Least squares on this clipped model is the maximum-likelihood
+fit for Gaussian noise added after the clipping, and it is the "censored" saturation
+method: a clipped channel's model has zero derivative, so it only says "at least U_sat",
+while its leak into the neighbours still carries information.
+
+The solver runs a fixed number of Gauss-Newton steps on ``(p_x, p_y, I)`` for the whole
+batch at once, solving the 3 x 3 normal equations in closed form (no per-sample loop).
+Samples flagged in ``fix_intensity`` solve for the spot only, with ``I`` held.
+"""
+
+import math
+from typing import NamedTuple, Optional, Tuple
+
+import numpy as np
+
+from sun_sensor_ros.core.quadrant.config import QuadrantConfig
+from sun_sensor_ros.core.quadrant.geometry import quadrant_areas_jac
+
+__all__ = [
+    'ForwardFit',
+    'fit_forward',
+    'model_signals',
+    'source_offsets_mm',
+]
+
+_MAX_STEP_MM = 0.1
+
+
+class ForwardFit(NamedTuple):
+    """Result of :func:`fit_forward` for N samples.
+
+    ``spot_mm`` (N, 2); ``intensity_v`` (N,); ``cov`` (N, 3, 3) covariance of
+    (p_x mm, p_y mm, I V) for unit noise variance (multiply by sigma^2); ``rms_v`` (N,)
+    residual RMS over the four channels.
+    """
+
+    spot_mm: np.ndarray
+    intensity_v: np.ndarray
+    cov: np.ndarray
+    rms_v: np.ndarray
+
+
+def source_offsets_mm(cfg: QuadrantConfig) -> Tuple[np.ndarray, np.ndarray]:
+    """Spot-plane offsets (M, 2) mm and weights (M,) of the modelled source disc.
+
+    A uniform disc of angular radius ``R`` projects to a disc of radius ``h tan R`` on the
+    detector (to first order, ignoring the 1/cos^2 stretch off-axis, < 1 % inside the fine
+    FOV). ``decoder.source_points`` points: 1 is the centre, else one ring of that many
+    points at ``rho = R / sqrt(2)``, which reproduces the disc's second moments exactly.
+    """
+    m = int(cfg.source_points)
+    rad = cfg.pinhole_height_mm * math.tan(0.5 * math.radians(cfg.source_diameter_deg))
+    if m <= 1 or rad <= 0.0:
+        return np.zeros((1, 2)), np.ones(1)
+    phi = 2.0 * np.pi * (np.arange(m) + 0.5) / m
+    rho = rad / math.sqrt(2.0)
+    return np.stack([rho * np.cos(phi), rho * np.sin(phi)], -1), np.full(m, 1.0 / m)
+
+
+def model_signals(spot_mm: np.ndarray, intensity_v: np.ndarray, cfg: QuadrantConfig,
+                  u_sat_v: Optional[float] = None, with_jac: bool = True,
+                  source: Optional[Tuple[np.ndarray, np.ndarray]] = None
+                  ) -> Tuple[np.ndarray, Optional[np.ndarray]]:
+    """Predicted channel signals (N, 4) in V (dark offset removed) and Jacobian (N, 4, 3).
+
+    Jacobian columns: d/d p_x (V/mm), d/d p_y (V/mm), d/d I (V/V). ``u_sat_v`` defaults to
+    ``cfg.u_sat_v``; pass ``math.inf`` for the unsaturated model.
+    """
+    spot = np.asarray(spot_mm, dtype=np.float64)
+    inten = np.asarray(intensity_v, dtype=np.float64)
+    n = spot.shape[0]
+    r = cfg.radius_mm
+    q, w = source_offsets_mm(cfg) if source is None else source
+    m = q.shape[0]
+    pts = (spot[:, None, :] + q[None, :, :]).reshape(n * m, 2)
+    a, ax, ay = quadrant_areas_jac(pts, r, cfg.element_size_mm, cfg.gap_mm)
+    if m > 1:
+        a = np.einsum('nmc,m->nc', a.reshape(n, m, 4), w)
+        ax = np.einsum('nmc,m->nc', ax.reshape(n, m, 4), w)
+        ay = np.einsum('nmc,m->nc', ay.reshape(n, m, 4), w)
+    h = cfg.pinhole_height_mm
+    px = spot[:, 0] - cfg.pinhole_offset_x_mm
+    py = spot[:, 1] - cfg.pinhole_offset_y_mm
+    rho2 = h * h + px * px + py * py
+    cos = h / np.sqrt(rho2)
+    dcos_x = -cos * px / rho2
+    dcos_y = -cos * py / rho2
+    gain = np.asarray(cfg.channel_gain, dtype=np.float64)[None, :] / (math.pi * r * r)
+    base = gain * a                                     # (N, 4) per unit intensity and cos
+    raw = base * (inten * cos)[:, None]
+    jac = None
+    if with_jac:
+        jac = np.empty((n, 4, 3))
+        ic = (inten * cos)[:, None]
+        jac[:, :, 0] = gain * ax * ic + base * (inten * dcos_x)[:, None]
+        jac[:, :, 1] = gain * ay * ic + base * (inten * dcos_y)[:, None]
+        jac[:, :, 2] = base * cos[:, None]
+    u_sat = cfg.u_sat_v if u_sat_v is None else u_sat_v
+    if not math.isfinite(u_sat):
+        return raw, jac
+    k = cfg.crosstalk_k
+    over = raw > u_sat
+    excess = np.where(over, raw - u_sat, 0.0)
+    leak = 0.5 * k * (np.roll(excess, 1, axis=1) + np.roll(excess, -1, axis=1))
+    pre = np.where(over, u_sat, raw) + leak
+    out = np.minimum(pre, u_sat)
+    if with_jac:
+        dex = jac * over[:, :, None]
+        dleak = 0.5 * k * (np.roll(dex, 1, axis=1) + np.roll(dex, -1, axis=1))
+        jac = (jac * (~over)[:, :, None] + dleak) * (pre < u_sat)[:, :, None]
+    return out, jac
+
+
+def _solve3(a: np.ndarray, b: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """Solve batched symmetric 3 x 3 systems ``a x = b`` by the adjugate; also return inv."""
+    a00, a01, a02 = a[:, 0, 0], a[:, 0, 1], a[:, 0, 2]
+    a11, a12, a22 = a[:, 1, 1], a[:, 1, 2], a[:, 2, 2]
+    c00 = a11 * a22 - a12 * a12
+    c01 = a02 * a12 - a01 * a22
+    c02 = a01 * a12 - a02 * a11
+    c11 = a00 * a22 - a02 * a02
+    c12 = a01 * a02 - a00 * a12
+    c22 = a00 * a11 - a01 * a01
+    det = a00 * c00 + a01 * c01 + a02 * c02
+    with np.errstate(invalid='ignore', divide='ignore'):
+        inv_det = 1.0 / det
+    inv = np.empty_like(a)
+    inv[:, 0, 0] = c00
+    inv[:, 0, 1] = inv[:, 1, 0] = c01
+    inv[:, 0, 2] = inv[:, 2, 0] = c02
+    inv[:, 1, 1] = c11
+    inv[:, 1, 2] = inv[:, 2, 1] = c12
+    inv[:, 2, 2] = c22
+    inv *= inv_det[:, None, None]
+    x = np.einsum('nij,nj->ni', inv, b)
+    return x, inv
+
+
+def fit_forward(signals_v: np.ndarray, spot0_mm: np.ndarray, intensity0_v: np.ndarray,
+                cfg: QuadrantConfig, fix_intensity: Optional[np.ndarray] = None,
+                iterations: Optional[int] = None, u_sat_v: Optional[float] = None
+                ) -> ForwardFit:
+    """Fit spot and intensity to signals (N, 4) V (dark-subtracted, gains in the model).
+
+    ``spot0_mm`` (N, 2) and ``intensity0_v`` (N,) start the iteration (the polynomial
+    decoder's result). ``fix_intensity`` (N,) bool holds ``I`` at its start value.
+    Each Gauss-Newton step is limited to 0.1 mm so that a poor start cannot jump across
+    the detector. ``iterations`` defaults to ``cfg.iterations``.
+    """
+    u = np.asarray(signals_v, dtype=np.float64)
+    spot = np.array(spot0_mm, dtype=np.float64)
+    inten = np.array(intensity0_v, dtype=np.float64)
+    n = u.shape[0]
+    fix = np.zeros(n, bool) if fix_intensity is None else np.asarray(fix_intensity, bool)
+    keep = (~fix).astype(np.float64)
+    source = source_offsets_mm(cfg)
+    n_iter = cfg.iterations if iterations is None else int(iterations)
+    eye = np.zeros((1, 3, 3))
+    eye[0, 2, 2] = 1.0
+    for it in range(n_iter + 1):
+        pred, jac = model_signals(spot, inten, cfg, u_sat_v, True, source)
+        jac[:, :, 2] *= keep[:, None]
+        res = u - pred
+        jtj = np.einsum('nki,nkj->nij', jac, jac) + eye * fix[:, None, None]
+        # A tiny ridge keeps rank-deficient samples (spot off an element edge) finite.
+        jtj += 1e-12 * np.eye(3)[None]
+        if it == n_iter:
+            _, inv = _solve3(jtj, np.zeros((n, 3)))
+            break
+        step, _ = _solve3(jtj, np.einsum('nki,nk->ni', jac, res))
+        ds = step[:, :2]
+        norm = np.hypot(ds[:, 0], ds[:, 1])
+        with np.errstate(invalid='ignore', divide='ignore'):
+            shrink = np.where(norm > _MAX_STEP_MM, _MAX_STEP_MM / norm, 1.0)
+        spot = spot + ds * shrink[:, None]
+        inten = inten + step[:, 2] * shrink
+    inv[:, 2, :] *= keep[:, None]
+    inv[:, :, 2] *= keep[:, None]
+    rms = np.sqrt(np.mean(res * res, axis=1))
+    return ForwardFit(spot, inten, inv, rms)

@@ -1,0 +1,326 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Sim-to-real gap diagnosis: where the gap lies, which effect causes it, how far it shrinks.
+
+:func:`diagnose` runs the method of issue 5 on one measurement set:
+
+1. simulate the truth directions with the nominal model of the parameter file and compare
+   in raw space and in decoded-angle space (the nominal, as-is, and the *baseline*: nominal
+   with the nuisance parameters - source intensity, noise - estimated from the data);
+2. localise the baseline gap (:mod:`sun_sensor_ros.gap.regions`);
+3. for every catalogue effect (:mod:`sun_sensor_ros.sim.effects`), fit its parameters and
+   the nuisances on the training part, score it on the held-out part (raw and angle RMS
+   before / after, percent reduction, a paired t statistic of the per-sample losses), rank
+   by a held-out score with a parameter-count penalty, then select combinations greedily;
+4. decide: the gap is significant when the baseline residual exceeds the noise level
+   (goodness-of-fit z) or an effect lowers the held-out loss significantly (paired t).
+
+The result is a JSON-friendly dict (see :mod:`sun_sensor_ros.gap.report`).
+"""
+
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
+
+import numpy as np
+
+from sun_sensor_ros.errors import CalibrationError, MeasurementSetError
+from sun_sensor_ros.gap.fitting import fit_combination, FitResult, make_split, paired_t
+from sun_sensor_ros.gap.regions import localise
+from sun_sensor_ros.io.measurements import MeasurementSet
+from sun_sensor_ros.sim.effects import Effect, effects_for
+
+__all__ = [
+    'MIN_SAMPLES',
+    'T_SIGNIFICANT',
+    'Z_GOF',
+    'diagnose',
+    'evaluate',
+    'make_model',
+]
+
+#: Fewest samples a diagnosis accepts.
+MIN_SAMPLES = 50
+#: Paired t (held-out loss, baseline minus candidate) above which an effect is significant.
+T_SIGNIFICANT = 4.0
+#: Goodness-of-fit z of the baseline above which the residual exceeds the noise level.
+Z_GOF = 5.0
+#: Extra held-out t a greedy addition must reach to join the selected combination.
+T_GREEDY = 4.0
+#: Training samples used by the least squares (the held-out scores use every sample).
+FIT_SUBSAMPLE = {'quadrant': 1500, 'array': 400}
+
+
+def make_model(ms: MeasurementSet, values: Mapping[str, Any]) -> Any:
+    """Build the gap model of ``ms.sensor`` from resolved parameter ``values``."""
+    if ms.sensor == 'quadrant':
+        from sun_sensor_ros.gap.models import QuadrantGapModel
+        return QuadrantGapModel(ms, values)
+    if ms.sensor == 'array':
+        from sun_sensor_ros.gap.array_model import ArrayGapModel
+        return ArrayGapModel(ms, values)
+    raise MeasurementSetError(f"sensor: '{ms.sensor}' is not 'quadrant' or 'array'")
+
+
+def _check_input(ms: MeasurementSet) -> None:
+    if len(ms) < MIN_SAMPLES:
+        raise MeasurementSetError(f'too few samples: {len(ms)}, the diagnosis needs at least '
+                                  f'{MIN_SAMPLES}')
+    ang = ms.angles_deg()
+    if float(np.max(np.ptp(ang, axis=0))) < 0.1:
+        raise CalibrationError('coverage: all samples lie within 0.1 deg of one direction; '
+                               'the gap cannot be localised or attributed (sweep the angles)')
+
+
+def _rms(a: np.ndarray) -> float:
+    a = np.asarray(a, dtype=np.float64)
+    a = a[np.isfinite(a)]
+    return float(np.sqrt(np.mean(a * a))) if a.size else float('nan')
+
+
+def _reduction(before: float, after: float) -> float:
+    if not (np.isfinite(before) and np.isfinite(after)) or before <= 0:
+        return float('nan')
+    return 100.0 * (before - after) / before
+
+
+def evaluate(model: Any, params: Any, nu: np.ndarray, idx: np.ndarray) -> Dict[str, Any]:
+    """Held-out metrics of one parameter set on samples ``idx``.
+
+    Returns 'loss' (n,) per-sample loss, 'raw_rms' (model's raw unit), 'raw_rms_per_channel',
+    'angle_rms_deg' (decoded measured vs decoded simulated, over samples valid in both),
+    'valid_agreement' (fraction of samples whose validity agrees).
+    """
+    loss = model.sample_loss(params, nu, idx)
+    rr = model.raw_residual(params, idx)
+    ang = model.angle_residual(params, idx)
+    return {
+        'loss': loss,
+        'raw_rms': _rms(rr),
+        'raw_rms_per_channel': [_rms(rr[:, c]) for c in range(rr.shape[1])]
+        if rr.ndim == 2 else [],
+        'angle_rms_deg': _rms(ang['err_deg']),
+        'valid_agreement': float(np.mean(ang['valid_meas'] == ang['valid_sim'])),
+    }
+
+
+def _score(loss_test: np.ndarray, n_total: int, n_free: int) -> float:
+    # Held-out loss scaled to the whole set plus a BIC-like penalty per free parameter, so
+    # a 4-parameter effect must beat a 1-parameter one by more than overfitting noise.
+    return float(np.sum(loss_test) * n_total / max(len(loss_test), 1)
+                 + n_free * np.log(max(n_total, 2)))
+
+
+def _entry(fit: FitResult, ev: Dict[str, Any], base_ev: Dict[str, Any], n_total: int,
+           model: Any) -> Dict[str, Any]:
+    t = paired_t(base_ev['loss'], ev['loss'])
+    return {
+        'name': '+'.join(fit.names),
+        'effects': fit.names,
+        'params': fit.described(),
+        'n_params': int(fit.n_free),
+        'nuisance': {n: float(v) for n, v in zip(model.nuisance_names, fit.nuisance)},
+        'fit_success': bool(fit.success),
+        'heldout': {
+            'raw_rms_before': base_ev['raw_rms'], 'raw_rms_after': ev['raw_rms'],
+            'raw_reduction_pct': _reduction(base_ev['raw_rms'], ev['raw_rms']),
+            'angle_rms_before_deg': base_ev['angle_rms_deg'],
+            'angle_rms_after_deg': ev['angle_rms_deg'],
+            'angle_reduction_pct': _reduction(base_ev['angle_rms_deg'], ev['angle_rms_deg']),
+            'loss_before': float(np.mean(base_ev['loss'])),
+            'loss_after': float(np.mean(ev['loss'])),
+            'loss_t': t,
+        },
+        'significant': bool(t > T_SIGNIFICANT),
+        'score': _score(ev['loss'], n_total, fit.n_free),
+    }
+
+
+def _gof(model: Any, loss: np.ndarray, n_fit_params: int) -> Dict[str, float]:
+    """Goodness of fit of a model: is the residual at the noise level?"""
+    return model.goodness_of_fit(loss, n_fit_params) if hasattr(model, 'goodness_of_fit') \
+        else _chi2_gof(loss, model.expected_loss(), model.n_samples)
+
+
+def _chi2_gof(loss: np.ndarray, per_sample_dof: float, n_noise: int) -> Dict[str, float]:
+    # Chi-square of the held-out residuals in units of the noise estimated from the data.
+    # The noise estimate itself is uncertain (nearest-neighbour differences: about
+    # sqrt(2 / m) relative error on the variance, inflated by the median), which widens
+    # the null distribution of the ratio; both terms enter the standard error.
+    m = len(loss) * per_sample_dof
+    ratio = float(np.mean(loss) / per_sample_dof)
+    se = float(np.sqrt(2.0 / m + 2.8 / (n_noise * per_sample_dof)))
+    return {'chi2_ratio': ratio, 'z': (ratio - 1.0) / se, 'dof': float(m)}
+
+
+def _progress(total: int, enabled: bool) -> Any:
+    from tqdm import tqdm
+    return tqdm(total=total, desc='fitting effects', unit='fit', disable=not enabled,
+                leave=False)
+
+
+def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random',
+             seed: int = 0, test_fraction: float = 0.3,
+             effect_names: Optional[Sequence[str]] = None, max_combination: int = 3,
+             progress: bool = False, localise_gap: bool = True,
+             on_fit: Optional[Callable[[str], None]] = None) -> Dict[str, Any]:
+    """Diagnose the sim-to-real gap of measurement set ``ms`` against its nominal model.
+
+    ``values``: resolved parameters (full dotted names) of the sensor, as the node gets
+    them. ``split``: 'random', 'fov' or 'time'. Returns the report dict; the internal fit
+    objects are kept under the private key ``'_fits'`` (dropped by the JSON writer).
+    Raises MeasurementSetError / CalibrationError for unusable input.
+    """
+    _check_input(ms)
+    model = make_model(ms, values)
+    catalogue = effects_for(ms.sensor)
+    names = list(catalogue) if effect_names is None else list(effect_names)
+    for n in names:
+        if n not in catalogue:
+            raise CalibrationError(f"effect '{n}' is not in the {ms.sensor} catalogue "
+                                   f"({', '.join(catalogue)})")
+    effects: List[Effect] = [catalogue[n] for n in names]
+    train, test = make_split(split, ms.t, ms.angles_deg(), seed, test_fraction)
+    rng = np.random.default_rng(seed + 1)
+    cap = FIT_SUBSAMPLE[ms.sensor]
+    fit_idx = np.sort(rng.choice(train, size=cap, replace=False)) if len(train) > cap \
+        else train
+    n_total = len(ms)
+
+    bar = _progress(len(effects) + 1 + sum(max(len(effects) - k, 0)
+                                           for k in range(1, max_combination)), progress)
+    nominal_ev = evaluate(model, model.base, np.zeros(len(model.nuisance_names)), test)
+    base_fit = fit_combination(model, [], fit_idx)
+    base_ev = evaluate(model, base_fit.params, base_fit.nuisance, test)
+    bar.update(1)
+    gof = _gof(model, base_ev['loss'], len(base_fit.nuisance))
+
+    fits: Dict[str, FitResult] = {}
+    entries: List[Dict[str, Any]] = []
+    for eff in effects:
+        if on_fit:
+            on_fit(eff.name)
+        fit = fit_combination(model, [eff], fit_idx)
+        ev = evaluate(model, fit.params, fit.nuisance, test)
+        fits[eff.name] = fit
+        e = _entry(fit, ev, base_ev, n_total, model)
+        e['_loss'] = ev['loss']
+        entries.append(e)
+        bar.update(1)
+    base_score = _score(base_ev['loss'], n_total, 0)
+    entries.sort(key=lambda e: e['score'])
+    for r, e in enumerate(entries):
+        e['rank'] = r + 1
+        e['score_gain'] = base_score - e['score']
+
+    # Greedy combination: add the effect that lowers the held-out score most, while the
+    # addition is itself significant on the held-out samples.
+    selected: List[Effect] = []
+    sel_fit: Optional[FitResult] = None
+    sel_ev = base_ev
+    sel_entry: Optional[Dict[str, Any]] = None
+    steps: List[Dict[str, Any]] = []
+    if entries and entries[0]['significant']:
+        first = entries[0]
+        selected = [catalogue[first['effects'][0]]]
+        sel_fit = fits[first['name']]
+        sel_ev = {'loss': first['_loss'], **{k: v for k, v in first['heldout'].items()}}
+        sel_entry = first
+        steps.append({'added': first['name'], 'loss_t': first['heldout']['loss_t'],
+                      'score': first['score']})
+        pool = [e['name'] for e in entries[1:6]]
+        while len(selected) < max_combination and pool:
+            best = None
+            for name in pool:
+                combo = selected + [catalogue[name]]
+                warm = {e.name: t for e, t in zip(sel_fit.effects, sel_fit.thetas)}
+                fit = fit_combination(model, combo, fit_idx, warm=warm)
+                ev = evaluate(model, fit.params, fit.nuisance, test)
+                ent = _entry(fit, ev, base_ev, n_total, model)
+                t_add = paired_t(sel_ev['loss'], ev['loss'])
+                bar.update(1)
+                if best is None or ent['score'] < best[2]['score']:
+                    best = (name, fit, ent, ev, t_add)
+            name, fit, ent, ev, t_add = best
+            if t_add <= T_GREEDY or ent['score'] >= sel_entry['score']:
+                break
+            selected.append(catalogue[name])
+            sel_fit, sel_ev, sel_entry = fit, ev, ent
+            steps.append({'added': name, 'loss_t': t_add, 'score': ent['score']})
+            pool.remove(name)
+    bar.close()
+
+    significant = bool((entries and entries[0]['significant']) or gof['z'] > Z_GOF)
+    final_ev = evaluate(model, sel_fit.params, sel_fit.nuisance, test) if sel_fit else base_ev
+    unexplained = _unexplained(model, base_ev, final_ev) if significant else 0.0
+    if not significant:
+        verdict = 'no significant gap'
+    elif not selected:
+        verdict = 'gap not explained by the catalogue'
+    else:
+        verdict = 'gap explained by ' + ' + '.join(e.name for e in selected)
+        if unexplained > 0.5:
+            verdict = 'gap partly explained by ' + ' + '.join(e.name for e in selected)
+
+    report: Dict[str, Any] = {
+        'sensor': ms.sensor,
+        'n_samples': n_total,
+        'split': {'kind': split, 'seed': int(seed), 'test_fraction': float(test_fraction),
+                  'n_train': int(len(train)), 'n_test': int(len(test)),
+                  'n_fit': int(len(fit_idx))},
+        'raw_unit': model.raw_unit,
+        'noise': model.noise_summary(),
+        'nominal': _metrics(nominal_ev),
+        'baseline': {**_metrics(base_ev),
+                     'nuisance': {n: float(v) for n, v in
+                                  zip(model.nuisance_names, base_fit.nuisance)},
+                     'goodness_of_fit': gof},
+        'effects': [{k: v for k, v in e.items() if not k.startswith('_')} for e in entries],
+        'selected': {
+            'effects': [e.name for e in selected],
+            'params': sel_fit.described() if sel_fit else {},
+            'steps': steps,
+            'heldout': _metrics(final_ev),
+            'raw_reduction_pct': _reduction(base_ev['raw_rms'], final_ev['raw_rms']),
+            'angle_reduction_pct': _reduction(base_ev['angle_rms_deg'],
+                                              final_ev['angle_rms_deg']),
+        },
+        'unexplained_fraction': float(unexplained),
+        'significant_gap': significant,
+        'verdict': verdict,
+        'thresholds': {'t_significant': T_SIGNIFICANT, 'z_gof': Z_GOF, 't_greedy': T_GREEDY},
+    }
+    if localise_gap:
+        report['where'] = _where(model, base_fit, sel_fit)
+    report['_fits'] = {'baseline': base_fit, 'selected': sel_fit, 'single': fits,
+                       'model': model, 'train': train, 'test': test}
+    return report
+
+
+def _metrics(ev: Mapping[str, Any]) -> Dict[str, Any]:
+    return {'raw_rms': ev['raw_rms'], 'raw_rms_per_channel': ev['raw_rms_per_channel'],
+            'angle_rms_deg': ev['angle_rms_deg'], 'valid_agreement': ev['valid_agreement'],
+            'loss_mean': float(np.mean(ev['loss']))}
+
+
+def _unexplained(model: Any, base_ev: Mapping[str, Any], final_ev: Mapping[str, Any]
+                 ) -> float:
+    """Fraction of the baseline's excess loss (over the noise expectation) left over."""
+    e0 = model.expected_loss_mean(base_ev) if hasattr(model, 'expected_loss_mean') \
+        else model.expected_loss()
+    b = float(np.mean(base_ev['loss'])) - e0
+    f = float(np.mean(final_ev['loss'])) - e0
+    if b <= 0:
+        return 0.0
+    return float(np.clip(f / b, 0.0, 1.0))
+
+
+def _where(model: Any, base_fit: FitResult, sel_fit: Optional[FitResult]) -> Dict[str, Any]:
+    idx = np.arange(model.n_samples)
+    power, expected, per_ch, ch_exp = model.gap_power(base_fit.params, base_fit.nuisance, idx)
+    ms = model.ms
+    out = localise(model.angles_deg, power, expected, ms.t, model.signal_level(), ms.extra,
+                   per_ch, model.channel_names(), ch_exp)
+    if sel_fit is not None:
+        p2, e2, _, _ = model.gap_power(sel_fit.params, sel_fit.nuisance, idx)
+        after = localise(model.angles_deg, p2, e2, ms.t, model.signal_level(), {}, None)
+        out['fov_map_after'] = after['fov_map']
+    return out

@@ -1,0 +1,209 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Sensor-specific gap models: nominal simulation, residuals, losses and metrics.
+
+A gap model holds one measurement set and the nominal simulator parameters derived from the
+sensor's parameter file exactly as the node derives its decoder configuration
+(``Config.from_params`` on the resolved values). Simulations are noise-free means (the
+noise is a nuisance of the likelihood), so each effect is compared on the same footing.
+
+Quadrant (:class:`QuadrantGapModel`): Gaussian residuals of the four channels, in units of
+the noise estimated from the data itself (nearest-neighbour differences, see
+:func:`nn_noise_sigma`); nuisance: the source intensity (log scale).
+
+Array (:class:`sun_sensor_ros.gap.array_model.ArrayGapModel`): a probit likelihood of each
+1-bit pixel code given the simulated analog irradiance (see that module).
+"""
+
+from dataclasses import replace
+from typing import Any, Dict, Mapping, Optional, Tuple
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from sun_sensor_ros.core.frames import angular_error_deg, vector_to_angles
+from sun_sensor_ros.io.measurements import MeasurementSet
+
+__all__ = ['QuadrantGapModel', 'nn_noise_sigma', 'nn_pairs']
+
+_CHI2_1_MEDIAN = 0.454936423119572  # median of a chi-square variable with 1 dof
+
+
+def nn_pairs(sun: np.ndarray) -> np.ndarray:
+    """Index (N,) of each sample's nearest neighbour in truth direction (never itself)."""
+    tree = cKDTree(np.asarray(sun, dtype=np.float64))
+    _, j = tree.query(sun, k=2)
+    return j[:, 1]
+
+
+def nn_noise_sigma(raw: np.ndarray, pred: np.ndarray, pairs: np.ndarray) -> float:
+    """Noise 1-sigma estimated from the data itself, robust to the gap.
+
+    The residual ``raw - pred`` of a sample and of its nearest neighbour in truth direction
+    differ by the noise (twice its variance) plus the change of the (smooth) gap between
+    two very close directions. The median of the squared differences, divided by twice the
+    median of a 1-dof chi-square, estimates the noise variance; the median keeps sharp
+    features (a saturation kink) from inflating it. Channels clipped flat (exactly equal
+    raw values at the column maximum) carry no noise and are left out.
+    """
+    raw = np.asarray(raw, dtype=np.float64)
+    r = raw - pred
+    d = r - r[pairs]
+    keep = np.ones_like(d, dtype=bool)
+    for c in range(raw.shape[1]):
+        top = raw[:, c].max()
+        at_top = raw[:, c] >= top - 1e-12
+        if at_top.sum() > 5:
+            keep[:, c] &= ~(at_top | at_top[pairs])
+    dd = d[keep]
+    if dd.size < 10:
+        return float('nan')
+    return float(np.sqrt(np.median(dd ** 2) / (2.0 * _CHI2_1_MEDIAN)))
+
+
+class QuadrantGapModel:
+    """Gap model of the HORYU-IV quadrant sensor (raw = four channel voltages)."""
+
+    sensor = 'quadrant'
+    nuisance_names = ('log_intensity',)
+    raw_unit = 'V'
+
+    def __init__(self, ms: MeasurementSet, values: Mapping[str, Any],
+                 sigma_v: Optional[float] = None) -> None:
+        """Build the nominal model from resolved parameter ``values`` (full dotted names)."""
+        from sun_sensor_ros.core.quadrant import QuadrantConfig
+        from sun_sensor_ros.sim.quadrant import QuadrantSimParams
+        self.ms = ms
+        self.cfg = QuadrantConfig.from_params(values)
+        nominal = QuadrantSimParams.from_config(self.cfg)
+        # Noise-free mean model without ADC steps (they would break the least squares).
+        self.base = replace(nominal, noise_sigma_v=0.0, adc_bits=0)
+        self._adc_range = float(nominal.full_scale_v) if nominal.adc_bits > 0 else None
+        self.sun = np.asarray(ms.sun, dtype=np.float64)
+        self.raw = np.asarray(ms.raw, dtype=np.float64)
+        self.n_samples = len(ms)
+        self.angles_deg = np.degrees(vector_to_angles(self.sun))
+        self._pairs = nn_pairs(self.sun)
+        pred0 = self.predict(self.base)
+        s = nn_noise_sigma(self.raw, pred0, self._pairs)
+        self.sigma_nn_v = s
+        self.sigma_param_v = float(self.cfg.noise_sigma_v)
+        if sigma_v is not None:
+            self.sigma_v = float(sigma_v)
+        elif np.isfinite(s) and s > 0:
+            self.sigma_v = s
+        else:
+            self.sigma_v = max(self.sigma_param_v, 1e-6)
+        self._decoded_meas = None
+
+    # ------------------------------------------------------------ model
+    def nuisance_start(self) -> np.ndarray:
+        """Start of the log-intensity nuisance from the ratio of channel sums."""
+        pred = self.predict(self.base)
+        sp, sm = pred.sum(axis=1), self.raw.sum(axis=1)
+        ok = (sp > 0.2 * np.median(sp)) & np.isfinite(sm)
+        ratio = np.median(sm[ok] / sp[ok]) if ok.any() else 1.0
+        return np.array([float(np.log(np.clip(ratio, 0.05, 20.0)))])
+
+    def nuisance_bounds(self) -> Tuple[np.ndarray, np.ndarray]:
+        """Intensity between 1/20 and 20 times nominal."""
+        return np.array([-3.0]), np.array([3.0])
+
+    def with_nuisance(self, params: Any, nu: np.ndarray) -> Any:
+        """Scale the source intensity by ``exp(nu[0])``."""
+        return replace(params, intensity_v=float(self.base.intensity_v) * float(np.exp(nu[0])))
+
+    def effect_starts(self, effect: Any) -> list:
+        """Data-driven start values (the saturation level from the largest channel)."""
+        if effect.name == 'saturation_crosstalk':
+            top = float(np.max(self.raw))
+            return [np.array([top, 0.15]), np.array([top, 0.05]), np.array([0.95 * top, 0.25])]
+        if effect.name == 'albedo':
+            return [np.array([max(0.0, float(np.percentile(self.raw.min(axis=1), 5)))])]
+        return []
+
+    def predict(self, params: Any, idx: Optional[np.ndarray] = None) -> np.ndarray:
+        """Noise-free channel voltages (n, 4) [A, B, C, D] for samples ``idx``."""
+        from sun_sensor_ros.sim.quadrant import simulate_quadrant
+        sun = self.sun if idx is None else self.sun[idx]
+        v = np.asarray(simulate_quadrant(sun, params, None), dtype=np.float64)
+        if self._adc_range is not None:
+            # The ADC clips to its range; its steps are left out (they are noise-like).
+            v = np.clip(v, 0.0, self._adc_range)
+        return v
+
+    def residuals(self, params: Any, nu: np.ndarray, idx: np.ndarray) -> np.ndarray:
+        """Channel residuals in noise units, flattened (4 n,)."""
+        return ((self.raw[idx] - self.predict(params, idx)) / self.sigma_v).ravel()
+
+    def sample_loss(self, params: Any, nu: np.ndarray, idx: np.ndarray) -> np.ndarray:
+        """Per-sample chi-square (n,): sum over channels of squared noise-unit residuals."""
+        r = (self.raw[idx] - self.predict(params, idx)) / self.sigma_v
+        return np.sum(r * r, axis=1)
+
+    def fit_discrete(self, effect: Any, params: Any, nu: np.ndarray, idx: np.ndarray) -> Any:
+        """The quadrant catalogue has no discrete effect."""
+        raise ValueError(f"effect '{effect.name}' is not a quadrant effect")
+
+    def expected_loss(self) -> float:
+        """Expected per-sample loss under the noise model (4 channels)."""
+        return 4.0
+
+    # ------------------------------------------------------------ metrics
+    def raw_residual(self, params: Any, idx: np.ndarray) -> np.ndarray:
+        """Raw residual (n, 4) in V, measured minus simulated."""
+        return self.raw[idx] - self.predict(params, idx)
+
+    def decoded_measured(self) -> Tuple[np.ndarray, np.ndarray]:
+        """Decode the measured raw data exactly as the node (vector (N,3), valid (N,))."""
+        if self._decoded_meas is None:
+            self._decoded_meas = self._decode(self.raw)
+        return self._decoded_meas
+
+    def _decode(self, raw: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        from sun_sensor_ros.core.quadrant import decode_quadrant
+        res = decode_quadrant(np.asarray(raw, dtype=np.float64), self.cfg)
+        return np.asarray(res.vector), np.asarray(res.valid, dtype=bool)
+
+    def angle_residual(self, params: Any, idx: np.ndarray) -> Dict[str, np.ndarray]:
+        """Decoded-angle gap on ``idx``: measured decode against simulated decode.
+
+        Returns 'err_deg' (n,) total angle between the two decoded vectors (NaN where either
+        is invalid), 'd_deg' (n, 2) per-axis differences, 'valid_meas', 'valid_sim'.
+        """
+        vm, okm = self.decoded_measured()
+        vs, oks = self._decode(self.predict(params, idx))
+        vm, okm = vm[idx], okm[idx]
+        both = okm & oks
+        err = np.full(len(idx), np.nan)
+        d = np.full((len(idx), 2), np.nan)
+        if both.any():
+            err[both] = angular_error_deg(vm[both], vs[both])
+            d[both] = np.degrees(vector_to_angles(vm[both]) - vector_to_angles(vs[both]))
+        return {'err_deg': err, 'd_deg': d, 'valid_meas': okm, 'valid_sim': oks}
+
+    def signal_level(self) -> np.ndarray:
+        """Per-sample signal level (N,): the four-channel sum in V."""
+        return self.raw.sum(axis=1)
+
+    def channel_names(self) -> Tuple[str, ...]:
+        """Raw channel names."""
+        return ('A', 'B', 'C', 'D')
+
+    def gap_power(self, params: Any, nu: np.ndarray, idx: np.ndarray
+                  ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+        """Per-sample power (mean squared channel residual, V^2), its noise expectation,
+        per-channel power (n, 4) and the per-channel expectation, for the maps."""
+        r = self.raw_residual(params, idx)
+        s2 = self.sigma_v ** 2
+        return np.mean(r * r, axis=1), np.full(len(idx), s2), r * r, s2
+
+    def noise_summary(self) -> Dict[str, Any]:
+        """Noise figures: estimated from the data, from the params file, and the one used."""
+        return {'estimated_from_data': float(self.sigma_nn_v),
+                'params_file': self.sigma_param_v, 'used': float(self.sigma_v),
+                'unit': 'V', 'method': 'nearest-neighbour differences of the residual'}
+
+    def oracle_nuisance(self, true_params: Any) -> np.ndarray:
+        """Nuisance vector matching a true sim-params set (validation oracle)."""
+        return np.array([float(np.log(true_params.intensity_v / self.base.intensity_v))])

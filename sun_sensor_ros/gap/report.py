@@ -1,0 +1,157 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Writing a gap diagnosis: report.json, report.md and the PNG plots, atomically.
+
+The report folder is built in a temporary folder beside the target and renamed onto it
+only when every file is written (:func:`sun_sensor_ros.io.atomic.atomic_path`), so a failed
+or interrupted run never leaves a partial report.
+"""
+
+import json
+import math
+from pathlib import Path
+from typing import Any, Dict, List, Mapping, Union
+
+import numpy as np
+
+from sun_sensor_ros.errors import CalibrationError
+from sun_sensor_ros.io.atomic import atomic_path
+
+__all__ = ['render_markdown', 'to_jsonable', 'write_report']
+
+
+def to_jsonable(obj: Any) -> Any:
+    """Convert numpy values and non-finite floats (to None) recursively; drop ``_`` keys."""
+    if isinstance(obj, Mapping):
+        return {str(k): to_jsonable(v) for k, v in obj.items() if not str(k).startswith('_')}
+    if isinstance(obj, (list, tuple)):
+        return [to_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return to_jsonable(obj.tolist())
+    if isinstance(obj, (np.bool_, bool)):
+        return bool(obj)
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        v = float(obj)
+        return v if math.isfinite(v) else None
+    return obj
+
+
+def _f(v: Any, nd: int = 4) -> str:
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return 'n/a'
+    if isinstance(v, float):
+        return f'{v:.{nd}g}'
+    return str(v)
+
+
+def render_markdown(rep: Mapping[str, Any]) -> str:
+    """Human-readable report (Markdown) of a JSON-ready report dict."""
+    u = rep.get('raw_unit', '')
+    b = rep['baseline']
+    lines: List[str] = [
+        f"# Sim-to-real gap diagnosis ({rep['sensor']} sensor)", '',
+        f"**Verdict: {rep['verdict']}** (unexplained fraction of the gap: "
+        f"{_f(rep['unexplained_fraction'], 3)})", '',
+        f"{rep['n_samples']} samples; split `{rep['split']['kind']}` (seed "
+        f"{rep['split']['seed']}): {rep['split']['n_train']} training "
+        f"({rep['split']['n_fit']} used by the least squares), {rep['split']['n_test']} "
+        'held out. All figures below are on the held-out samples.', '',
+        '## Baseline gap', '',
+        '| model | raw RMS ({}) | decoded-angle RMS (deg) | validity agreement |'.format(u),
+        '|---|---|---|---|',
+        f"| nominal (params file as is) | {_f(rep['nominal']['raw_rms'])} | "
+        f"{_f(rep['nominal']['angle_rms_deg'])} | {_f(rep['nominal']['valid_agreement'], 3)} |",
+        f"| baseline (nominal + nuisance) | {_f(b['raw_rms'])} | {_f(b['angle_rms_deg'])} | "
+        f"{_f(b['valid_agreement'], 3)} |",
+        '',
+        'Nuisance parameters (never reported as effects): ' + ', '.join(
+            f'{k} = {_f(v)}' for k, v in b['nuisance'].items()) + '.',
+        'Noise: ' + ', '.join(f'{k} = {_f(v)}' for k, v in rep['noise'].items()) + '.',
+        f"Goodness of fit of the baseline: " + ', '.join(
+            f'{k} = {_f(v)}' for k, v in b['goodness_of_fit'].items())
+        + f" (residual above the noise level when z > {rep['thresholds']['z_gof']}).", '',
+    ]
+    where = rep.get('where')
+    if where:
+        lines += ['## Where the gap lies', '']
+        for r in where['regions']:
+            lines.append(f"- {r['where']}: alpha_x {_f(r['alpha_x_deg'][0], 3)} .. "
+                         f"{_f(r['alpha_x_deg'][1], 3)} deg, alpha_y "
+                         f"{_f(r['alpha_y_deg'][0], 3)} .. {_f(r['alpha_y_deg'][1], 3)} deg: "
+                         f"{100 * r['share']:.0f}% of the excess ({r['count']} samples)")
+        if not where['regions']:
+            lines.append('- no FOV region holds an excess over the noise')
+        for key, label in (('signal_level', 'signal level'), ('time', 'time')):
+            pr = where[key]
+            if pr['share']:
+                k = int(np.argmax(pr['share']))
+                lines.append(f"- over {label}: largest share {100 * pr['share'][k]:.0f}% in "
+                             f"[{_f(pr['edges'][k])}, {_f(pr['edges'][k + 1])}]"
+                             + (' (concentrated)' if pr['concentrated'] else ''))
+        for name, pr in where.get('columns', {}).items():
+            if pr['share']:
+                k = int(np.argmax(pr['share']))
+                lines.append(f"- over column `{name}`: largest share "
+                             f"{100 * pr['share'][k]:.0f}% in [{_f(pr['edges'][k])}, "
+                             f"{_f(pr['edges'][k + 1])}]"
+                             + (' (concentrated)' if pr['concentrated'] else ''))
+        if where.get('channels'):
+            lines.append('- per channel / pixel: ' + ', '.join(
+                f"{c['name']} {100 * c['share']:.0f}%" for c in where['channels'][:8]))
+        lines.append('')
+    lines += ['## Candidate effects (ranked)', '',
+              f'| rank | effect | fitted parameters | raw RMS before -> after ({u}) | '
+              'reduction | angle RMS before -> after (deg) | reduction | held-out t | '
+              'significant |', '|---|---|---|---|---|---|---|---|---|']
+    for e in rep['effects']:
+        h = e['heldout']
+        prm = '; '.join(f'{k}: ' + ', '.join(f'{n}={_f(v)}' if not isinstance(v, list)
+                                            else f'{n}={v}' for n, v in d.items())
+                        for k, d in e['params'].items())
+        lines.append(f"| {e['rank']} | {e['name']} | {prm} | {_f(h['raw_rms_before'])} -> "
+                     f"{_f(h['raw_rms_after'])} | {_f(h['raw_reduction_pct'], 3)}% | "
+                     f"{_f(h['angle_rms_before_deg'])} -> {_f(h['angle_rms_after_deg'])} | "
+                     f"{_f(h['angle_reduction_pct'], 3)}% | {_f(h['loss_t'], 3)} | "
+                     f"{'yes' if e['significant'] else 'no'} |")
+    s = rep['selected']
+    lines += ['', '## Selected combination (greedy)', '']
+    if s['effects']:
+        lines.append(f"{' + '.join(s['effects'])}: raw RMS {_f(b['raw_rms'])} -> "
+                     f"{_f(s['heldout']['raw_rms'])} {u} ({_f(s['raw_reduction_pct'], 3)}%), "
+                     f"angle RMS {_f(b['angle_rms_deg'])} -> "
+                     f"{_f(s['heldout']['angle_rms_deg'])} deg "
+                     f"({_f(s['angle_reduction_pct'], 3)}%).")
+        for name, d in s['params'].items():
+            lines.append(f'- {name}: ' + ', '.join(f'{k} = {_f(v) if not isinstance(v, list) else v}'
+                                                   for k, v in d.items()))
+    else:
+        lines.append('none: no catalogue effect lowers the held-out loss significantly.')
+    lines += ['', 'Plots: ' + ', '.join(f'`{p}`' for p in rep.get('plots', [])), '']
+    return '\n'.join(lines)
+
+
+def write_report(rep: Mapping[str, Any], folder: Union[str, Path], plots: bool = True
+                 ) -> Dict[str, Any]:
+    """Write report.json, report.md and the plots into ``folder`` atomically.
+
+    ``folder`` is created (or replaced as a whole) only when every file is written.
+    Raises CalibrationError if ``folder`` exists and is not a directory. Returns the JSON
+    document written.
+    """
+    target = Path(folder)
+    if target.exists() and not target.is_dir():
+        raise CalibrationError(f"--report: '{target}' exists and is not a folder")
+    with atomic_path(target) as tmp:
+        tmp.mkdir()
+        names = []
+        if plots:
+            from sun_sensor_ros.gap.plots import write_plots
+            names = write_plots(rep, tmp)
+        doc = to_jsonable({**rep, 'plots': names})
+        with open(tmp / 'report.json', 'w', encoding='utf-8') as fh:
+            json.dump(doc, fh, indent=2, allow_nan=False)
+            fh.write('\n')
+        (tmp / 'report.md').write_text(render_markdown(doc), encoding='utf-8')
+    return doc

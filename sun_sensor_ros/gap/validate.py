@@ -1,0 +1,246 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Validation of the gap diagnosis on data whose effect is withheld from the model.
+
+Each run simulates a measurement set with the sensor's simulator, the nominal parameters of
+its YAML, a random source intensity (a nuisance) and zero, one or two catalogue effects
+with random, clearly visible parameters (:meth:`Effect.sample`), then runs
+:func:`sun_sensor_ros.gap.diagnose.diagnose` with the *nominal* parameters only. It records
+the top-ranked effect (or 'none' when the verdict is "no significant gap") and the held-out
+raw-RMS reduction of the selected model beside the oracle's (the true simulator model,
+true parameters, evaluated on the same held-out samples).
+"""
+
+from dataclasses import replace
+import math
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+
+from sun_sensor_ros.core.frames import angles_to_vector
+from sun_sensor_ros.gap.diagnose import diagnose, evaluate
+from sun_sensor_ros.io.measurements import MeasurementSet
+from sun_sensor_ros.sim.effects import apply_effects, Effect, effects_for
+
+__all__ = [
+    'BARS',
+    'format_summary',
+    'raster_directions',
+    'run_case',
+    'run_validation',
+    'simulate_case',
+]
+
+#: Bars of issue 5, per sensor family.
+BARS = {'top1': 0.9, 'shrink_vs_oracle': 0.8, 'no_gap_on_clean': 0.9}
+#: Half-width of the simulated FOV per sensor (deg per axis).
+FOV_DEG = {'quadrant': 5.0, 'array': 45.0}
+NONE = 'none'
+
+
+def raster_directions(n: int, half_fov_deg: float, rng: np.random.Generator) -> np.ndarray:
+    """Sun vectors (n, 3) of a serpentine raster scan over +-half_fov per axis, jittered.
+
+    Consecutive samples are close (as on a turntable), so the array decoder's jump
+    rejection sees a continuous motion and the 'time' split is meaningful.
+    """
+    rows = max(2, int(round(math.sqrt(n))))
+    cols = int(math.ceil(n / rows))
+    xs = np.linspace(-half_fov_deg, half_fov_deg, cols)
+    ys = np.linspace(-half_fov_deg, half_fov_deg, rows)
+    ax, ay = [], []
+    for r, y in enumerate(ys):
+        row = xs if r % 2 == 0 else xs[::-1]
+        ax.append(row)
+        ay.append(np.full(cols, y))
+    ax = np.concatenate(ax)[:n]
+    ay = np.concatenate(ay)[:n]
+    step = 2.0 * half_fov_deg / max(cols - 1, 1)
+    ax = np.clip(ax + rng.uniform(-0.4, 0.4, n) * step, -half_fov_deg, half_fov_deg)
+    ay = np.clip(ay + rng.uniform(-0.4, 0.4, n) * step, -half_fov_deg, half_fov_deg)
+    return angles_to_vector(np.radians(ax), np.radians(ay))
+
+
+def _sim_base(sensor: str, values: Mapping[str, Any]) -> Tuple[Any, Any]:
+    """(config, nominal sim params with the config's noise) of a sensor."""
+    if sensor == 'quadrant':
+        from sun_sensor_ros.core.quadrant.config import QuadrantConfig
+        from sun_sensor_ros.sim.quadrant import QuadrantSimParams
+        cfg = QuadrantConfig.from_params(values)
+        return cfg, QuadrantSimParams.from_config(cfg)
+    from sun_sensor_ros.core.array import ArrayConfig
+    from sun_sensor_ros.sim.array import ArraySimParams
+    cfg = ArrayConfig.from_params(values)
+    return cfg, ArraySimParams.from_config(cfg)
+
+
+def _context(sensor: str, sun: np.ndarray, base: Any) -> Dict[str, Any]:
+    if sensor == 'quadrant':
+        from sun_sensor_ros.sim.quadrant import simulate_quadrant
+        v = simulate_quadrant(sun, replace(base, noise_sigma_v=0.0, adc_bits=0), None)
+        return {'peak_channel_v': float(np.max(v))}
+    from sun_sensor_ros.sim.array import array_irradiance
+    ix, iy = array_irradiance(sun, base)
+    return {'lit_pixels_x': np.flatnonzero(np.mean(ix > 0.5, axis=0) > 0.05),
+            'lit_pixels_y': np.flatnonzero(np.mean(iy > 0.5, axis=0) > 0.05)}
+
+
+def simulate_case(sensor: str, values: Mapping[str, Any], true_effects: Sequence[str],
+                  n: int, rng: np.random.Generator
+                  ) -> Tuple[MeasurementSet, Any, List[Tuple[Effect, Any]]]:
+    """Simulate one validation set; returns (set, true noise-free sim params, effects).
+
+    The source intensity is drawn in [0.85, 1.15] x nominal (a nuisance the diagnosis must
+    absorb without calling it an effect); each named effect gets random parameters.
+    """
+    cat = effects_for(sensor)
+    cfg, base = _sim_base(sensor, values)
+    sun = raster_directions(n, FOV_DEG[sensor], rng)
+    factor = float(rng.uniform(0.85, 1.15))
+    if sensor == 'quadrant':
+        base = replace(base, intensity_v=base.intensity_v * factor)
+    else:
+        base = replace(base, intensity=base.intensity * factor)
+    ctx = _context(sensor, sun, base)
+    pairs = [(cat[name], cat[name].sample(rng, base, ctx)) for name in true_effects]
+    truth = apply_effects(base, pairs)
+    t = np.arange(n) * 0.01
+    if sensor == 'quadrant':
+        from sun_sensor_ros.sim.quadrant import simulate_quadrant
+        raw = simulate_quadrant(sun, truth, rng)
+        ms = MeasurementSet('quadrant', t, sun, raw=raw)
+        oracle = replace(truth, noise_sigma_v=0.0, adc_bits=0)
+    else:
+        from sun_sensor_ros.sim.array import simulate_array
+        cx, cy = simulate_array(sun, truth, rng)
+        ms = MeasurementSet('array', t, sun, codes_x=np.asarray(cx, dtype=np.uint8),
+                            codes_y=np.asarray(cy, dtype=np.uint8))
+        oracle = truth
+    return ms, oracle, pairs
+
+
+def run_case(sensor: str, values: Mapping[str, Any], true_effects: Sequence[str], n: int,
+             seed: int, split: str = 'random') -> Dict[str, Any]:
+    """Simulate and diagnose one case; returns truth, prediction and shrinks."""
+    rng = np.random.default_rng(seed)
+    ms, oracle, pairs = simulate_case(sensor, values, true_effects, n, rng)
+    rep = diagnose(ms, values, split=split, seed=seed, localise_gap=False)
+    fits = rep['_fits']
+    model, test = fits['model'], fits['test']
+    base_rms = rep['baseline']['raw_rms']
+    ev = evaluate(model, oracle, model.oracle_nuisance(oracle), test)
+    oracle_shrink = 100.0 * (base_rms - ev['raw_rms']) / base_rms if base_rms > 0 else 0.0
+    top = rep['effects'][0]['name'] if rep['significant_gap'] and rep['effects'] else NONE
+    if rep['significant_gap'] and not rep['selected']['effects']:
+        top = 'unexplained'
+    return {'true': list(true_effects), 'predicted': top,
+            'selected': rep['selected']['effects'], 'verdict': rep['verdict'],
+            'shrink_pct': float(rep['selected']['raw_reduction_pct'])
+            if rep['selected']['effects'] else 0.0,
+            'oracle_shrink_pct': float(oracle_shrink),
+            'true_params': {e.name: e.describe(t) for e, t in pairs},
+            'fitted_params': rep['selected']['params'], 'seed': int(seed)}
+
+
+def run_validation(sensor: str, runs: int, seed: int = 0, n_samples: int = 1500,
+                   pairs: int = 0, values: Optional[Mapping[str, Any]] = None,
+                   effect_names: Optional[Sequence[str]] = None,
+                   progress: bool = True) -> Dict[str, Any]:
+    """Run ``runs`` cases per catalogue effect, ``runs`` effect-free cases and ``pairs``
+    two-effect cases; return the confusion matrix, rates and the per-case records."""
+    from sun_sensor_ros.calibration.common import load_sensor_params
+    from tqdm import tqdm
+    if values is None:
+        values, _ = load_sensor_params(None, sensor)
+    names = list(effects_for(sensor)) if effect_names is None else list(effect_names)
+    cases: List[Tuple[List[str], int]] = []
+    k = 0
+    for r in range(runs):
+        for name in [NONE] + names:
+            cases.append(([] if name == NONE else [name], seed + 1000 * k))
+            k += 1
+    prng = np.random.default_rng(seed + 7)
+    for _ in range(pairs):
+        two = [str(x) for x in prng.choice(names, size=2, replace=False)]
+        cases.append((two, seed + 1000 * k))
+        k += 1
+    records = []
+    for true, s in tqdm(cases, desc=f'validate {sensor}', disable=not progress, leave=False):
+        records.append(run_case(sensor, values, true, n_samples, s))
+    return summarise(sensor, names, records)
+
+
+def summarise(sensor: str, names: Sequence[str], records: Sequence[Mapping[str, Any]]
+              ) -> Dict[str, Any]:
+    """Confusion matrix (true single effect or 'none' -> predicted top-1) and the rates."""
+    labels = [NONE] + list(names)
+    cols = labels + ['unexplained']
+    conf = {t: {p: 0 for p in cols} for t in labels}
+    singles = [r for r in records if len(r['true']) == 1]
+    clean = [r for r in records if not r['true']]
+    double = [r for r in records if len(r['true']) == 2]
+    for r in singles + clean:
+        t = r['true'][0] if r['true'] else NONE
+        p = r['predicted'] if r['predicted'] in conf[t] else 'unexplained'
+        conf[t][p] += 1
+    top1 = float(np.mean([r['predicted'] == r['true'][0] for r in singles])) if singles \
+        else float('nan')
+    per_effect = {n: float(np.mean([r['predicted'] == n for r in singles if r['true'][0] == n]))
+                  for n in names if any(r['true'][0] == n for r in singles)}
+    no_gap = float(np.mean([r['predicted'] == NONE for r in clean])) if clean else float('nan')
+    shr = np.array([r['shrink_pct'] for r in singles + double])
+    orc = np.array([r['oracle_shrink_pct'] for r in singles + double])
+    ratio = float(np.sum(shr) / np.sum(orc)) if orc.size and np.sum(orc) > 0 else float('nan')
+    per_case = [s / o for s, o in zip(shr, orc) if o > 0]
+    pair_top1 = float(np.mean([r['predicted'] in r['true'] for r in double])) if double \
+        else float('nan')
+    pair_both = float(np.mean([set(r['true']) <= set(r['selected']) for r in double])) \
+        if double else float('nan')
+    return {
+        'sensor': sensor, 'labels': labels, 'confusion': conf,
+        'top1_rate': top1, 'per_effect_top1': per_effect, 'no_gap_rate': no_gap,
+        'shrink_mean_pct': float(np.mean(shr)) if shr.size else float('nan'),
+        'oracle_shrink_mean_pct': float(np.mean(orc)) if orc.size else float('nan'),
+        'shrink_vs_oracle': ratio,
+        'shrink_vs_oracle_min': float(np.min(per_case)) if per_case else float('nan'),
+        'shrink_vs_oracle_frac_ge_0_8': float(np.mean(np.array(per_case) >= 0.8))
+        if per_case else float('nan'),
+        'pair_top1_in_truth': pair_top1, 'pair_both_selected': pair_both,
+        'n_single': len(singles), 'n_clean': len(clean), 'n_pairs': len(double),
+        'records': list(records),
+        'bars_met': {
+            'top1': bool(top1 >= BARS['top1']),
+            'shrink_vs_oracle': bool(ratio >= BARS['shrink_vs_oracle']),
+            'no_gap_on_clean': bool(no_gap >= BARS['no_gap_on_clean']),
+        },
+    }
+
+
+def format_summary(s: Mapping[str, Any]) -> str:
+    """Text table: confusion matrix, top-1 rate, shrink beside the oracle's, bars."""
+    labels = s['labels']
+    cols = labels + ['unexplained']
+    short = {c: c[:10] for c in cols}
+    w = max(len(c) for c in labels) + 2
+    out = [f"== {s['sensor']}: confusion matrix (rows: true effect, columns: top-1) ==",
+           ' ' * w + ' '.join(f'{short[c]:>10}' for c in cols)]
+    for t in labels:
+        out.append(f'{t:<{w}}' + ' '.join(f"{s['confusion'][t][c]:>10d}" for c in cols))
+    out += [
+        f"top-1 identification: {100 * s['top1_rate']:.1f}% over {s['n_single']} single-effect "
+        f"runs (bar {100 * BARS['top1']:.0f}%)",
+        'per effect: ' + ', '.join(f'{k} {100 * v:.0f}%' for k, v in s['per_effect_top1'].items()),
+        f"effect-free data, 'no significant gap': {100 * s['no_gap_rate']:.1f}% of "
+        f"{s['n_clean']} runs (bar {100 * BARS['no_gap_on_clean']:.0f}%)",
+        f"held-out raw RMS reduction: {s['shrink_mean_pct']:.1f}% (diagnosis) vs "
+        f"{s['oracle_shrink_mean_pct']:.1f}% (oracle): ratio {s['shrink_vs_oracle']:.3f}, "
+        f"worst case {s['shrink_vs_oracle_min']:.3f}, runs >= 0.8: "
+        f"{100 * s['shrink_vs_oracle_frac_ge_0_8']:.0f}% (bar ratio "
+        f"{BARS['shrink_vs_oracle']:.2f})",
+    ]
+    if s['n_pairs']:
+        out.append(f"two-effect runs: top-1 is one of the two in {100 * s['pair_top1_in_truth']:.0f}%, "
+                   f"both selected in {100 * s['pair_both_selected']:.0f}% of {s['n_pairs']}")
+    out.append('bars met: ' + ', '.join(f'{k}: {"yes" if v else "NO"}'
+                                        for k, v in s['bars_met'].items()))
+    return '\n'.join(out)

@@ -1,0 +1,412 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""The generic sun-sensor node: raw telemetry in, sun vector and status out.
+
+A :class:`SensorAdapter` describes one sensor family (parameter specs, config builder,
+image-to-core conversion, decoder factory). :class:`SensorNode` wires it to ROS:
+
+* subscribes to the relative topic ``raw`` (sensor_msgs/Image, sensor-data QoS by default);
+* for EVERY input message, including malformed ones, publishes ``sun_vector``
+  (geometry_msgs/Vector3Stamped: unit vector in the sensor frame, NaN components when
+  invalid) and ``status`` (diagnostic_msgs/DiagnosticArray with one DiagnosticStatus), both
+  with the input's ``header.stamp`` and the configured ``frame_id``;
+* publishes ``/diagnostics`` every ``diagnostics.period_s`` with the input rate, validity
+  rate and calibration status.
+
+The per-message path is three plain functions (:func:`decode_message`,
+:func:`fill_vector`, :func:`fill_status`) over message objects allocated once, so 1 kHz input
+costs little Python. Callbacks never raise: problems become BAD_INPUT outputs and a warning
+throttled per kind of problem.
+"""
+
+from dataclasses import dataclass
+import math
+import os
+import sys
+import time
+from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Vector3Stamped
+import numpy as np
+import rclpy
+from rclpy._rclpy_pybind11 import RCLError
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import Image
+
+from sun_sensor_ros.core.flags import Flag, INVALID
+from sun_sensor_ros.core.result import DecodeResult
+from sun_sensor_ros.errors import InputError, ParameterError
+from sun_sensor_ros.io.image import image_to_array
+from sun_sensor_ros.io.params import ParamSpec
+from sun_sensor_ros.io.status import diagnostics_fields, RateCounter, status_fields, StatusFields
+from sun_sensor_ros.nodes.parameters import (declare_specs, NODE_PARAMS, read_overrides,
+                                             resolve_node_params, RuntimeParameters)
+
+__all__ = [
+    'SensorAdapter',
+    'SensorNode',
+    'StampChecker',
+    'decode_message',
+    'fill_status',
+    'fill_vector',
+    'qos_from_params',
+    'rejected_result',
+    'run_node',
+    'spin_node',
+]
+
+Decoder = Callable[[Any], DecodeResult]
+
+
+@dataclass(frozen=True)
+class SensorAdapter:
+    """What a sensor family plugs into :class:`SensorNode`.
+
+    Attributes:
+        sensor: short family name ('quadrant', 'array').
+        node_name: default ROS node name.
+        specs: the family's parameter specs (``QUADRANT_PARAMS``, ...).
+        build_config: ``values -> config``; raises ParameterError for invalid values.
+        convert: ``(array (H, W) float64, encoding, config) -> decoder input``; raises
+            InputError naming the field.
+        make_decoder: ``config -> (decoder input -> DecodeResult of one sample)``; called
+            again after every accepted runtime parameter change.
+        invalid_extras: extras of a rejected sample, in status order (for example
+            ``{'lit_quadrants': 0, 'saturated_channel': -1}``).
+
+    """
+
+    sensor: str
+    node_name: str
+    specs: Tuple[ParamSpec, ...]
+    build_config: Callable[[Mapping[str, Any]], Any]
+    convert: Callable[[np.ndarray, str, Any], Any]
+    make_decoder: Callable[[Any], Decoder]
+    invalid_extras: Mapping[str, int]
+
+
+@dataclass(frozen=True)
+class _State:
+    """Everything the message path needs; replaced whole on a parameter change."""
+
+    cfg: Any
+    decode: Decoder
+    frame_id: str
+    hardware_id: str
+    calibration_status: str
+    decoder_method: str
+
+
+def rejected_result(invalid_extras: Mapping[str, int]) -> DecodeResult:
+    """Return a one-sample BAD_INPUT result: NaN vector, NaN sigma, placeholder extras."""
+    return DecodeResult(np.full((1, 3), np.nan), np.array([int(Flag.BAD_INPUT)], np.uint32),
+                        np.full(1, np.nan),
+                        {k: np.array([v]) for k, v in invalid_extras.items()})
+
+
+def decode_message(msg: Any, adapter: SensorAdapter, state: _State
+                   ) -> Tuple[DecodeResult, str, str]:
+    """Decode one raw Image message; never raises.
+
+    Returns:
+        ``(result, problem_key, error_text)``: a one-sample result, and for rejected input a
+        key for the warning throttle and a text naming the field and reason (else '').
+
+    """
+    try:
+        arr = image_to_array(msg)
+        result = state.decode(adapter.convert(arr, msg.encoding, state.cfg))
+    except InputError as exc:
+        return rejected_result(adapter.invalid_extras), f'input:{exc.field}', str(exc)
+    except Exception as exc:  # a decoder bug must not take the node down
+        text = f'decoder error {type(exc).__name__}: {exc}'
+        return rejected_result(adapter.invalid_extras), 'decoder', text
+    if len(result) != 1:
+        text = f'decoder returned {len(result)} samples for one message'
+        return rejected_result(adapter.invalid_extras), 'decoder', text
+    return result, '', ''
+
+
+class StampChecker:
+    """Detect zero, repeated and backwards stamps (each compared with the previous one)."""
+
+    def __init__(self) -> None:
+        """Start with no previous stamp."""
+        self._last_ns = -1
+
+    def check(self, sec: int, nanosec: int) -> str:
+        """Return '' for a normal stamp, else the anomaly ('zero', 'repeated', 'backwards')."""
+        ns = sec * 1_000_000_000 + nanosec
+        last, self._last_ns = self._last_ns, ns
+        if ns == 0:
+            return 'zero'
+        if ns == last:
+            return 'repeated'
+        if ns < last:
+            return 'backwards'
+        return ''
+
+
+_NAN = float('nan')
+_INVALID = int(INVALID)
+_STAMP_ANOMALY = int(Flag.STAMP_ANOMALY)
+_LEVEL_BYTES = (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR)
+
+
+def fill_vector(out: Vector3Stamped, stamp: Any, frame_id: str, result: DecodeResult) -> None:
+    """Write sample 0 of ``result`` into ``out`` (NaN components when it is invalid)."""
+    out.header.stamp = stamp
+    out.header.frame_id = frame_id
+    v = out.vector
+    if int(result.flags[0]) & _INVALID:
+        v.x = v.y = v.z = _NAN
+    else:
+        x, y, z = result.vector[0].tolist()
+        v.x, v.y, v.z = x, y, z
+
+
+def fill_status(out: DiagnosticArray, stamp: Any, frame_id: str, fields: StatusFields) -> None:
+    """Write ``fields`` into the single DiagnosticStatus of ``out``, reusing its KeyValues."""
+    out.header.stamp = stamp
+    out.header.frame_id = frame_id
+    st = out.status[0]
+    st.level = _LEVEL_BYTES[fields.level]
+    st.name = fields.name
+    st.message = fields.message
+    st.hardware_id = fields.hardware_id
+    kvs = st.values
+    for i, (key, value) in enumerate(fields.values):
+        if i < len(kvs):
+            kv = kvs[i]
+            kv.key = key
+            kv.value = value
+        else:
+            kvs.append(KeyValue(key=key, value=value))
+    del kvs[len(fields.values):]
+
+
+def qos_from_params(values: Mapping[str, Any], prefix: str) -> QoSProfile:
+    """Build the QoS profile of ``qos.<prefix>.{reliability,depth,history}``."""
+    reliability = (ReliabilityPolicy.BEST_EFFORT if values[f'qos.{prefix}.reliability']
+                   == 'best_effort' else ReliabilityPolicy.RELIABLE)
+    history = (HistoryPolicy.KEEP_ALL if values[f'qos.{prefix}.history'] == 'keep_all'
+               else HistoryPolicy.KEEP_LAST)
+    return QoSProfile(depth=int(values[f'qos.{prefix}.depth']), history=history,
+                      reliability=reliability)
+
+
+class _Throttle:
+    """At most one warning per problem key per period; counts the suppressed ones."""
+
+    def __init__(self, period_s: float = 2.0) -> None:
+        self._period_s = period_s
+        self._last: Dict[str, Tuple[float, int]] = {}
+
+    def due(self, key: str) -> Optional[int]:
+        """Return the number suppressed since the last warning when one is due, else None."""
+        now = time.monotonic()
+        last, suppressed = self._last.get(key, (-math.inf, 0))
+        if now - last >= self._period_s:
+            self._last[key] = (now, 0)
+            return suppressed
+        self._last[key] = (last, suppressed + 1)
+        return None
+
+
+class SensorNode(Node):
+    """A sun-sensor node for one :class:`SensorAdapter` (see the module docstring)."""
+
+    def __init__(self, adapter: SensorAdapter, node_name: Optional[str] = None,
+                 **node_kwargs: Any) -> None:
+        """Create the node; raises ParameterError naming a bad parameter.
+
+        ``node_kwargs`` go to :class:`rclpy.node.Node` (``namespace``, ``context``,
+        ``parameter_overrides``, ``cli_args``, ...).
+        """
+        super().__init__(node_name or adapter.node_name, **node_kwargs)
+        try:
+            self._setup(adapter)
+        except BaseException:
+            self.destroy_node()
+            raise
+
+    # -- set-up ---------------------------------------------------------------------------
+
+    def _setup(self, adapter: SensorAdapter) -> None:
+        self._adapter = adapter
+        self._specs = tuple(adapter.specs) + NODE_PARAMS
+        values, unknown = resolve_node_params(self._specs, read_overrides(self))
+        self.unknown_parameters = list(unknown)
+        for name in unknown:
+            self.get_logger().warning(
+                f"unknown parameter '{name}' ignored: {self.get_name()} has no such "
+                'parameter (check the spelling and the nesting in the YAML)')
+        self._state = self._build_state(values)
+        declare_specs(self, self._specs, values)
+        self._params = RuntimeParameters(self, self._specs, values, self._build_state,
+                                         self._apply_state)
+        self.executor_kind = str(values['executor'])
+        self._status_name = self.get_fully_qualified_name()
+        self._stamps = StampChecker()
+        self._throttle = _Throttle()
+        self._counter = RateCounter(time.monotonic())
+        self.inputs_handled = 0
+        self._vector_msg = Vector3Stamped()
+        self._status_msg = DiagnosticArray(status=[DiagnosticStatus()])
+        out_qos = qos_from_params(values, 'output')
+        self._vector_pub = self.create_publisher(Vector3Stamped, 'sun_vector', out_qos)
+        self._status_pub = self.create_publisher(DiagnosticArray, 'status', out_qos)
+        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._raw_sub = self.create_subscription(Image, 'raw', self._on_raw,
+                                                 qos_from_params(values, 'raw'))
+        self._diag_timer = self.create_timer(float(values['diagnostics.period_s']),
+                                             self._on_diagnostics)
+        self.get_logger().info(
+            f'{adapter.sensor} sun sensor ready: raw -> sun_vector, status; frame_id '
+            f"'{self._state.frame_id}', decoder '{self._state.decoder_method}', "
+            f"calibration '{self._state.calibration_status}'")
+
+    def _build_state(self, values: Mapping[str, Any]) -> _State:
+        """Build config and decoder from full values; raises ParameterError if invalid."""
+        sensor_values = {s.name: values[s.name] for s in self._adapter.specs}
+        try:
+            cfg = self._adapter.build_config(sensor_values)
+        except ParameterError:
+            raise
+        except (ValueError, TypeError, KeyError) as exc:
+            raise ParameterError('configuration', str(exc)) from None
+        frame_id = str(values.get('frame_id', ''))
+        return _State(cfg=cfg, decode=self._adapter.make_decoder(cfg), frame_id=frame_id,
+                      hardware_id=str(values['hardware_id']) or frame_id,
+                      calibration_status=str(values.get('calibration.status', 'unknown')),
+                      decoder_method=str(values.get('decoder.method', '')))
+
+    def _apply_state(self, values: Dict[str, Any], state: _State) -> None:
+        self._state = state
+        self.get_logger().info('parameters updated; decoder rebuilt (calibration '
+                               f"'{state.calibration_status}')")
+
+    @property
+    def values(self) -> Dict[str, Any]:
+        """Return the validated parameter values in force (full dotted names)."""
+        return dict(self._params.values)
+
+    @property
+    def config(self) -> Any:
+        """Return the sensor configuration in force."""
+        return self._state.cfg
+
+    # -- message path ---------------------------------------------------------------------
+
+    def _on_raw(self, msg: Image) -> None:
+        try:
+            self._handle(msg)
+        except Exception as exc:  # never let an exception escape into the executor
+            self._warn('callback', f'unexpected error handling a raw message: {exc!r}')
+
+    def _handle(self, msg: Image) -> None:
+        state = self._state
+        result, problem, error = decode_message(msg, self._adapter, state)
+        stamp = msg.header.stamp
+        anomaly = self._stamps.check(stamp.sec, stamp.nanosec)
+        if anomaly:
+            result.flags[0] |= _STAMP_ANOMALY
+        flags = int(result.flags[0])
+        fill_vector(self._vector_msg, stamp, state.frame_id, result)
+        self._vector_pub.publish(self._vector_msg)
+        fields = status_fields(result, self._status_name, state.hardware_id, error)
+        fill_status(self._status_msg, stamp, state.frame_id, fields)
+        self._status_pub.publish(self._status_msg)
+        self._counter.record(flags)
+        self.inputs_handled += 1
+        if problem:
+            self._warn(problem, f'raw message rejected (BAD_INPUT): {error}')
+        if anomaly:
+            self._warn('stamp:' + anomaly, f'input stamp {anomaly} '
+                       f'({stamp.sec}.{stamp.nanosec:09d}); output flagged STAMP_ANOMALY')
+
+    def _warn(self, key: str, text: str) -> None:
+        suppressed = self._throttle.due(key)
+        if suppressed is None:
+            return
+        more = f' ({suppressed} similar suppressed)' if suppressed else ''
+        try:
+            self.get_logger().warning(text + more)
+        except Exception:  # logging must never break the callback
+            pass
+
+    def _on_diagnostics(self) -> None:
+        try:
+            state = self._state
+            snap = self._counter.snapshot(time.monotonic())
+            fields = diagnostics_fields(snap, self._status_name, state.hardware_id,
+                                        state.calibration_status, state.decoder_method)
+            msg = DiagnosticArray()
+            msg.header.stamp = self.get_clock().now().to_msg()
+            msg.status = [DiagnosticStatus()]
+            fill_status(msg, msg.header.stamp, state.frame_id, fields)
+            self._diag_pub.publish(msg)
+        except Exception as exc:
+            self._warn('diagnostics', f'cannot publish /diagnostics: {exc!r}')
+
+
+def _executor(kind: str) -> Any:
+    env = os.environ.get('SUN_SENSOR_EXECUTOR', '').strip()
+    kind = env or kind
+    if kind == 'events':
+        from rclpy.experimental import EventsExecutor
+        return EventsExecutor()
+    if kind == 'single_threaded':
+        return SingleThreadedExecutor()
+    raise ParameterError('executor', f"'{kind}' (from SUN_SENSOR_EXECUTOR) is not one of "
+                         'events, single_threaded')
+
+
+def spin_node(node: SensorNode) -> None:
+    """Spin ``node`` until shutdown (SIGINT/SIGTERM shut the context down).
+
+    ``EventsExecutor.spin()`` was seen to busy-loop and ignore SIGTERM; a loop of
+    ``spin_once`` with a timeout checks ``rclpy.ok()`` ten times a second instead.
+    """
+    executor = _executor(node.executor_kind)
+    executor.add_node(node)
+    try:
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+    finally:
+        executor.remove_node(node)
+
+
+def run_node(factory: Callable[[], SensorNode], args: Optional[List[str]] = None,
+             prog: str = 'sun_sensor_node') -> int:
+    """Run a node process: the Jazzy init / spin / shutdown idiom; returns the exit code.
+
+    0 after SIGINT or SIGTERM; 1 for a bad parameter (the message names it); 2 when rcl
+    cannot start (for example an unreadable ``--params-file``).
+    """
+    try:
+        rclpy.init(args=args)
+    except RCLError as exc:
+        print(f'{prog}: error: cannot start: {exc}', file=sys.stderr)
+        return 2
+    node = None
+    code = 0
+    try:
+        node = factory()
+        spin_node(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ParameterError as exc:
+        print(f'{prog}: error: {exc}', file=sys.stderr)
+        code = 1
+    except RCLError as exc:
+        print(f'{prog}: error: {exc}', file=sys.stderr)
+        code = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code

@@ -1,0 +1,49 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""The HORYU-IV quadrant sun-sensor node (``quadrant_sun_sensor``).
+
+Input ``raw``: sensor_msgs/Image 2x2, row 0 = [A, B], row 1 = [D, C]; 32FC1 / 64FC1 volts or
+16UC1 / mono16 ADC counts (``signal.counts_to_v``). Outputs as every sensor node
+(:mod:`sun_sensor_ros.nodes.base`); status extras ``lit_quadrants`` and
+``saturated_channel`` (-1 none, 0..3 = A..D, 4 several).
+
+Run: ``ros2 run sun_sensor_ros quadrant_sun_sensor --ros-args --params-file
+config/horyu4_quadrant.yaml``.
+"""
+
+from functools import partial
+from typing import Any, List, Optional
+
+from sun_sensor_ros.io.image import quadrant_signals_from_image
+from sun_sensor_ros.nodes.base import run_node, SensorAdapter, SensorNode
+
+__all__ = ['NODE_NAME', 'QuadrantSunSensorNode', 'main', 'quadrant_adapter']
+
+NODE_NAME = 'quadrant_sun_sensor'
+
+
+def quadrant_adapter() -> SensorAdapter:
+    """Return the adapter that plugs the quadrant core into :class:`SensorNode`."""
+    from sun_sensor_ros.core.quadrant import decode_quadrant, QUADRANT_PARAMS, QuadrantConfig
+    return SensorAdapter(
+        sensor='quadrant', node_name=NODE_NAME, specs=tuple(QUADRANT_PARAMS),
+        build_config=QuadrantConfig.from_params, convert=quadrant_signals_from_image,
+        make_decoder=lambda cfg: partial(decode_quadrant, cfg=cfg),
+        invalid_extras={'lit_quadrants': 0, 'saturated_channel': -1})
+
+
+class QuadrantSunSensorNode(SensorNode):
+    """The quadrant sun-sensor node (raw -> sun_vector, status, /diagnostics)."""
+
+    def __init__(self, node_name: str = NODE_NAME, **node_kwargs: Any) -> None:
+        """Create the node; raises ParameterError naming a bad parameter."""
+        super().__init__(quadrant_adapter(), node_name, **node_kwargs)
+
+
+def main(args: Optional[List[str]] = None) -> int:
+    """Entry point of ``quadrant_sun_sensor``; returns the process exit code."""
+    return run_node(QuadrantSunSensorNode, args, prog=NODE_NAME)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

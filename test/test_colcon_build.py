@@ -1,0 +1,111 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Build the package with colcon into a temporary folder and run a node from the install.
+
+The node is located as ``ros2 run`` locates it: the ament index's package prefix (with
+AMENT_PREFIX_PATH pointing at the install) plus ``lib/sun_sensor_ros/<executable>``. This
+is the slowest packaging check (a few seconds) and it always runs in ``make test``.
+"""
+
+import os
+from pathlib import Path
+import subprocess
+import sys
+import time
+
+from ament_index_python.packages import get_package_prefix, get_package_share_directory
+from diagnostic_msgs.msg import DiagnosticArray
+import numpy as np
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import Image
+
+from sun_sensor_ros.launching import Launcher
+
+ROOT = Path(__file__).resolve().parents[1]
+COLCON = Path(sys.executable).parent / 'colcon'
+
+
+def _colcon(args, tmp: Path) -> subprocess.CompletedProcess:
+    env = dict(os.environ, COLCON_LOG_PATH=str(tmp / 'log'))
+    return subprocess.run([str(COLCON), '--log-base', str(tmp / 'log')] + args, cwd=str(tmp),
+                          env=env, capture_output=True, text=True, timeout=300)
+
+
+@pytest.fixture(scope='module')
+def install_dir(tmp_path_factory) -> Path:
+    tmp = tmp_path_factory.mktemp('colcon')
+    res = _colcon(['build', '--base-paths', str(ROOT), '--build-base', str(tmp / 'build'),
+                   '--install-base', str(tmp / 'install')], tmp)
+    assert res.returncode == 0, res.stdout + res.stderr
+    return tmp / 'install'
+
+
+def test_colcon_sees_an_ament_python_package(tmp_path):
+    res = _colcon(['list', '--base-paths', str(ROOT)], tmp_path)
+    assert res.returncode == 0, res.stderr
+    rows = [line.split('\t') for line in res.stdout.splitlines() if line.strip()]
+    assert [(r[0], r[-1]) for r in rows] == [('sun_sensor_ros', '(ros.ament_python)')]
+
+
+def test_install_layout(install_dir):
+    lib = install_dir / 'sun_sensor_ros' / 'lib' / 'sun_sensor_ros'
+    for exe in ('quadrant_sun_sensor', 'array_sun_sensor'):
+        assert (lib / exe).is_file() and os.access(lib / exe, os.X_OK)
+    share = install_dir / 'sun_sensor_ros' / 'share'
+    assert (share / 'ament_index' / 'resource_index' / 'packages' / 'sun_sensor_ros').is_file()
+    assert (share / 'sun_sensor_ros' / 'package.xml').is_file()
+    assert (share / 'sun_sensor_ros' / 'config' / 'horyu4_quadrant.yaml').is_file()
+
+
+def test_node_runs_from_the_install_located_like_ros2_run(install_dir, monkeypatch):
+    monkeypatch.setenv('AMENT_PREFIX_PATH', str(install_dir / 'sun_sensor_ros'))
+    prefix = Path(get_package_prefix('sun_sensor_ros'))
+    assert prefix == install_dir / 'sun_sensor_ros'
+    exe = prefix / 'lib' / 'sun_sensor_ros' / 'quadrant_sun_sensor'
+    params = Path(get_package_share_directory('sun_sensor_ros')) / 'config' / \
+        'horyu4_quadrant.yaml'
+    site = next((prefix / 'lib').glob('python3*/site-packages'))
+    env = {'AMENT_PREFIX_PATH': str(prefix),
+           'PYTHONPATH': os.pathsep.join([str(site), os.environ.get('PYTHONPATH', '')])}
+    with Launcher(env=env) as launcher:
+        proc = launcher.start(str(exe), name='installed', params_files=[params])
+        launcher.wait_for_topics(publishers=['/sun_vector', '/status'], subscribers=['/raw'])
+        out = _one_exchange(launcher)
+        codes = launcher.stop()
+    assert out is not None, proc.output()
+    assert len(out.status) == 1
+    assert codes['installed'] == 0, proc.output()
+    # With the install's environment, Python imports the installed copy, not the source tree.
+    code = 'import sun_sensor_ros; print(sun_sensor_ros.__file__)'
+    res = subprocess.run([sys.executable, '-c', code], env=dict(os.environ, **env),
+                         capture_output=True, text=True, timeout=60)
+    assert Path(res.stdout.strip()).is_relative_to(site), res.stdout + res.stderr
+
+
+def _one_exchange(launcher):
+    ctx = launcher.context()
+    node = rclpy.create_node('colcon_test_client', context=ctx)
+    got = []
+    qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+    node.create_subscription(DiagnosticArray, '/status', got.append, qos)
+    pub = node.create_publisher(Image, '/raw', qos)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    msg = Image(height=2, width=2, encoding='32FC1', step=8,
+                data=np.array([[0.5, 0.5], [0.5, 0.5]], np.float32).tobytes())
+    msg.header.stamp.sec = 42
+    deadline = time.monotonic() + 20.0
+    try:
+        while not got and time.monotonic() < deadline:
+            if pub.get_subscription_count():
+                pub.publish(msg)
+            end = time.monotonic() + 0.2
+            while not got and time.monotonic() < end:
+                ex.spin_once(timeout_sec=0.02)
+        return got[0] if got and got[0].header.stamp.sec == 42 else None
+    finally:
+        ex.shutdown()
+        node.destroy_node()
