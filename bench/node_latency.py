@@ -110,21 +110,23 @@ def _publisher(sensor: str, topic: str, rate_hz: float, duration_s: float, out: 
 # -- one node run ------------------------------------------------------------------------
 
 def measure(sensor: str, rate_hz: float = 1000.0, duration_s: float = 10.0,
-            env: Optional[Dict[str, str]] = None) -> Dict[str, float]:
+            env: Optional[Dict[str, str]] = None,
+            params: Optional[Dict[str, str]] = None) -> Dict[str, float]:
     """Run one node at ``rate_hz`` for ``duration_s``; return counts and latencies (ms)."""
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import Vector3Stamped
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.experimental import EventsExecutor
     from rclpy.qos import QoSProfile, ReliabilityPolicy
 
     from sun_sensor_ros.launching import Launcher
 
-    exe, params = NODES[sensor]
+    exe, yaml_file = NODES[sensor]
     ns = f'bench_{sensor}'
     with tempfile.TemporaryDirectory() as tmp, Launcher(env=env) as launcher:
-        pfiles = [ROOT / params] if (ROOT / params).is_file() else []
-        launcher.start(exe, name=exe, namespace=ns, params_files=pfiles)
+        pfiles = [ROOT / yaml_file] if (ROOT / yaml_file).is_file() else []
+        extra = [a for k, v in (params or {}).items() for a in ('-p', f'{k}:={v}')]
+        launcher.start(exe, name=exe, namespace=ns, params_files=pfiles, ros_args=extra)
         ctx = launcher.context()
         node = rclpy.create_node('latency_receiver', context=ctx)
         arrivals: Dict[str, Dict[int, int]] = {'v': {}, 's': {}}
@@ -141,7 +143,7 @@ def measure(sensor: str, rate_hz: float = 1000.0, duration_s: float = 10.0,
 
         node.create_subscription(Vector3Stamped, f'/{ns}/sun_vector', recorder('v'), qos)
         node.create_subscription(DiagnosticArray, f'/{ns}/status', recorder('s'), qos)
-        executor = SingleThreadedExecutor(context=ctx)
+        executor = EventsExecutor(context=ctx)  # the receiver must outpace the node
         executor.add_node(node)
         launcher.wait_for_topics(publishers=[f'/{ns}/sun_vector', f'/{ns}/status'],
                                  subscribers=[f'/{ns}/raw'])
@@ -210,6 +212,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                         default=['quadrant', 'array'])
     parser.add_argument('--executor', choices=('events', 'single_threaded'), default=None,
                         help='executor of the node (default: its parameter, events)')
+    parser.add_argument('--param', action='append', default=[], metavar='NAME:=VALUE',
+                        help='extra node parameter (repeatable), e.g. decoder.method:=polynomial')
     parser.add_argument('--publisher', choices=sorted(NODES), help=argparse.SUPPRESS)
     parser.add_argument('--topic', help=argparse.SUPPRESS)
     parser.add_argument('--stamps', help=argparse.SUPPRESS)
@@ -217,9 +221,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if args.publisher:
         return _publisher(args.publisher, args.topic, args.rate, args.duration, args.stamps)
     env = {'SUN_SENSOR_EXECUTOR': args.executor} if args.executor else None
+    params = dict(p.split(':=', 1) for p in args.param)
     rows = {}
     for sensor in args.sensors:
-        rows[NODES[sensor][0]] = measure(sensor, args.rate, args.duration, env)
+        rows[NODES[sensor][0]] = measure(sensor, args.rate, args.duration, env, params)
     print(_table(rows, args.rate, args.duration))
     return 0
 

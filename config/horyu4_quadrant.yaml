@@ -3,10 +3,10 @@
 #
 # calibration.* and saturation.u_max_v were fitted to the NOMINAL SIMULATOR
 # (sun_sensor_ros.sim.quadrant, noise-free, the sun as a 0.53 deg disc) on
-# 40000 sun directions uniform over +-5.2 deg per axis (seed
+# 40000 sun directions uniform over +-5.1 deg per axis (seed
 # 20260101), for decoder.method polynomial_gaps: odd 7th-order polynomials
 # (eq. 13-14) and k_G (eq. 12) by fit_polynomial_calibration; training RMS error
-# 0.0188 deg. The forward decoder needs no fitted coefficients
+# 0.0122 deg. The forward decoder needs no fitted coefficients
 # (it only uses the polynomial as its starting point). Refit with:
 #   python -m sun_sensor_ros.core.quadrant.fit_nominal --output <this file>
 # For a real sensor, fit from measurements with the calibration tool instead.
@@ -23,10 +23,11 @@
       dark_offset_v: [0.0, 0.0, 0.0, 0.0]
       noise_sigma_v: 0.0066
     calibration:
-      poly_x: [0.39329060651541775, 0.09031739282110399, -0.13640122758381784, 0.15352550861655478]
-      poly_y: [0.39331460730815926, 0.09004477650968504, -0.13565200090701723, 0.15294493455607772]
-      k_g: 0.9540304978414078
+      poly_x: [0.39256675495299737, 0.08073248609836192, -0.10925734066743926, 0.13236636786674735]
+      poly_y: [0.3925864831014735, 0.08049897532466274, -0.10859610173978392, 0.13183919713764836]
+      poly_ratio: gap_corrected
+      k_g: 0.9854788343227439
       status: nominal-sim
-    saturation: {u_sat_v: 3.3, crosstalk_k: 0.0, u_max_v: 2.0001698001196497, method: censored}
+    saturation: {u_sat_v: 3.3, crosstalk_k: 0.0, u_max_v: 2.0865184029674886, method: censored}
     decoder: {method: forward, iterations: 3, source_points: 3}
     thresholds: {sun_presence_v: 0.2, lit_fraction: 0.002, min_lit_quadrants: 3}

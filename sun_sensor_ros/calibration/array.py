@@ -174,7 +174,6 @@ def fit_array(ms: MeasurementSet, base: Mapping[str, Any],
         notes.append(f"'{n}' is not constrained by the data ({why}): kept at its base value")
     idx_use = np.flatnonzero(use)
     cx, cy, ang_u = ms.codes_x[idx_use], ms.codes_y[idx_use], ang[idx_use]
-    penalty = 5.0
 
     def resid(theta: np.ndarray, idx: np.ndarray) -> np.ndarray:
         v = dict(fit_vals)
@@ -185,8 +184,7 @@ def fit_array(ms: MeasurementSet, base: Mapping[str, Any],
         except ParameterError:
             return np.full((idx.size, 2), 1e3)
         r = ArrayDecoder(cfg).decode(cx[idx], cy[idx])
-        out = np.degrees(vector_to_angles(r.vector)) - ang_u[idx]
-        out[~np.isfinite(out)] = penalty  # a sample lost during the fit costs a fixed penalty
+        out = np.degrees(vector_to_angles(r.vector)) - ang_u[idx]  # NaN where invalid
         if span[0] < MIN_AXIS_SPAN_DEG:
             out[:, 0] = 0.0
         if span[1] < MIN_AXIS_SPAN_DEG:

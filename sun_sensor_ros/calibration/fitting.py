@@ -103,22 +103,28 @@ def robust_least_squares(residual_fn: ResidualFn, theta0: Sequence[float], n_sam
                          x_scale: Optional[Sequence[float]] = None,
                          clip_sigma: float = 4.0, max_clip_iter: int = 6,
                          diff_step: Optional[Sequence[float]] = None,
-                         progress: Optional[Callable[[int], None]] = None) -> LsqResult:
+                         progress: Optional[Callable[[int], None]] = None,
+                         penalty: float = 10.0) -> LsqResult:
     """Fit ``theta`` minimising the residuals of the kept samples, clipping outliers.
 
     Args:
-        residual_fn: ``f(theta, idx) -> (len(idx), K)`` residuals of samples ``idx``.
+        residual_fn: ``f(theta, idx) -> (len(idx), K)`` residuals of samples ``idx``; NaN
+            for a sample the model cannot evaluate at ``theta`` (for example one the
+            decoder flags invalid there).
         theta0: (P,) start values.
         n_samples: N, the number of samples.
         x_scale: (P,) typical parameter scales (finite-difference steps are relative to them).
         clip_sigma: samples whose residual norm exceeds ``clip_sigma`` robust sigmas are
-            rejected (0 disables clipping).
+            rejected (0 disables clipping and the robust first round).
         max_clip_iter: clipping rounds at most.
         diff_step: (P,) absolute finite-difference steps (default 1e-4 * x_scale).
         progress: called with 1 after every clipping round (progress bars).
+        penalty: residual given to NaN entries while iterating (discourages losing samples).
 
     Returns:
-        :class:`LsqResult`; ``sigma`` is the 1-sigma uncertainty of each parameter.
+        :class:`LsqResult`; ``sigma`` is the 1-sigma uncertainty of each parameter. Samples
+        whose residual is NaN at the solution or within one finite-difference step of it
+        are excluded from the covariance and counted as rejected (reason stated).
 
     """
     theta = np.asarray(theta0, dtype=np.float64).copy()
@@ -127,17 +133,23 @@ def robust_least_squares(residual_fn: ResidualFn, theta0: Sequence[float], n_sam
     steps = (1e-4 * scale) if diff_step is None else np.asarray(diff_step, dtype=np.float64)
     all_idx = np.arange(n_samples)
     kept = np.ones(n_samples, dtype=bool)
-    reason = ''
+    reasons = []
     it = 0
     res_all = None
+
+    def raw_res(th: np.ndarray, idx: np.ndarray) -> np.ndarray:
+        r = np.asarray(residual_fn(th, idx), dtype=np.float64)
+        return r[:, None] if r.ndim == 1 else r
+
     for it in range(1, max_clip_iter + 1):
         idx = all_idx[kept]
-        if idx.size * 1 < p + 1:
+        if idx.size < p + 1:
             raise CalibrationError(f'too few samples left after outlier rejection: {idx.size} '
                                    f'for {p} parameters')
 
         def fun(th: np.ndarray, idx=idx) -> np.ndarray:
-            return np.asarray(residual_fn(th, idx), dtype=np.float64).ravel()
+            r = raw_res(th, idx).ravel()
+            return np.where(np.isfinite(r), r, penalty)
 
         def jac(th: np.ndarray, idx=idx) -> np.ndarray:
             # Forward differences while iterating (half the cost); central ones at the end.
@@ -149,35 +161,61 @@ def robust_least_squares(residual_fn: ResidualFn, theta0: Sequence[float], n_sam
                 cols.append((fun(tp, idx) - f0) / steps[i])
             return np.stack(cols, axis=1)
 
-        sol = least_squares(fun, theta, jac=jac, x_scale=scale, method='lm'
-                            if fun(theta).size >= p else 'trf', xtol=1e-12, ftol=1e-12,
-                            gtol=1e-12, max_nfev=200)
+        if it == 1 and clip_sigma > 0:
+            # First round: a robust (soft L1) loss so that gross outliers cannot drag the
+            # start; its scale is the robust spread of the start residuals.
+            r0 = fun(theta, idx)
+            f_scale = max(1.4826 * float(np.median(np.abs(r0))), 1e-12) * 2.0
+            sol = least_squares(fun, theta, jac=jac, x_scale=scale, method='trf',
+                                loss='soft_l1', f_scale=f_scale, xtol=1e-10, ftol=1e-10,
+                                gtol=1e-10, max_nfev=100)
+            theta = sol.x
+        sol = least_squares(fun, theta, jac=jac, x_scale=scale,
+                            method='lm' if idx.size * 1 >= p else 'trf', xtol=1e-12,
+                            ftol=1e-12, gtol=1e-12, max_nfev=200)
         theta = sol.x
-        res_all = np.asarray(residual_fn(theta, all_idx), dtype=np.float64)
-        if res_all.ndim == 1:
-            res_all = res_all[:, None]
+        res_all = raw_res(theta, all_idx)
         if progress is not None:
             progress(1)
         if clip_sigma <= 0:
             break
         norms = np.sqrt(np.sum(res_all ** 2, axis=1))
-        thr = clip_sigma * _robust_scale(norms[kept])
-        new_kept = norms <= thr
+        finite = np.isfinite(norms)
+        thr = clip_sigma * _robust_scale(norms[kept & finite])
+        new_kept = finite & (norms <= thr)
         if np.array_equal(new_kept, kept):
             break
         kept = new_kept
-        reason = (f'residual norm above {clip_sigma:g} robust sigmas ({thr:.4g}) after '
-                  'iterative sigma clipping')
+        reasons = [f'residual norm above {clip_sigma:g} robust sigmas ({thr:.4g}), iterative '
+                   'sigma clipping']
+    n_clipped = int((~kept).sum())
+    # Covariance: central differences over the kept samples; drop samples whose residual is
+    # undefined at or next to the solution (a validity flip would fake a huge derivative).
     idx = all_idx[kept]
-    r = np.asarray(residual_fn(theta, idx), dtype=np.float64).ravel()
-    j = _fd_jacobian(lambda t: np.asarray(residual_fn(t, idx), dtype=np.float64).ravel(),
-                     theta, steps)
+    r0 = raw_res(theta, idx)
+    cols = []
+    unstable = ~np.isfinite(r0).all(axis=1)
+    for i in range(p):
+        tp, tm = theta.copy(), theta.copy()
+        tp[i] += steps[i]
+        tm[i] -= steps[i]
+        rp, rm = raw_res(tp, idx), raw_res(tm, idx)
+        unstable |= ~np.isfinite(rp).all(axis=1) | ~np.isfinite(rm).all(axis=1)
+        cols.append((rp - rm) / (2.0 * steps[i]))
+    if unstable.any():
+        kept[idx[unstable]] = False
+        reasons.append(f'{int(unstable.sum())} sample(s) undefined (decoded invalid) at or next '
+                       'to the solution')
+    good = ~unstable
+    j = np.stack([c[good].ravel() for c in cols], axis=1)
+    r = r0[good].ravel()
+    if r.size <= p:
+        raise CalibrationError(f'too few usable samples for {p} parameters: {good.sum()}')
     cov = _covariance(j, r)
     sigma = np.sqrt(np.maximum(np.diag(cov), 0.0))
-    if not kept.all() and not reason:
-        reason = 'sigma clipping'
-    return LsqResult(theta, sigma, cov, kept, res_all, reason if not kept.all() else '', it,
-                     {'jacobian': j})
+    reason = '; '.join(reasons) if not kept.all() else ''
+    return LsqResult(theta, sigma, cov, kept, res_all, reason, it,
+                     {'jacobian': j, 'n_clipped': n_clipped})
 
 
 def _fd_jacobian(fun: Callable[[np.ndarray], np.ndarray], theta: np.ndarray,

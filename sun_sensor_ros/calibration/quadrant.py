@@ -39,6 +39,7 @@ from sun_sensor_ros.io.measurements import MeasurementSet
 
 __all__ = [
     'MIN_AXIS_SPAN_DEG',
+    'clip_level',
     'QuadrantFit',
     'fit_polynomial_stage',
     'fit_quadrant',
@@ -99,32 +100,44 @@ def _set(values: Dict[str, Any], name: str, v: float) -> None:
 
 
 def _frac(values: Mapping[str, Any]) -> float:
-    from sun_sensor_ros.sim.quadrant import lit_area_fraction
-    return lit_area_fraction(values['geometry.pinhole_diameter_mm'],
-                             values['geometry.element_size_mm'], values['geometry.gap_mm'])
+    """Four-channel sum per unit intensity, as the decoder defines U_max.
+
+    The decoder's ``intensity_from_u_max`` is ``u_max_v / frac``; inverting it keeps the
+    written U_max consistent with the intensity the forward decoder will assume.
+    """
+    from sun_sensor_ros.core.quadrant.forward import intensity_from_u_max
+    v = dict(_clip_to_spec(dict(values)), **{'saturation.u_max_v': 1.0})
+    return 1.0 / intensity_from_u_max(make_config('quadrant', v))
 
 
 def _sim_params(values: Mapping[str, Any], names: Sequence[str], theta: np.ndarray,
-                sat_on: bool) -> Any:
-    """Simulator parameters for ``theta`` over ``values``: noise off, analog."""
+                sat_on: bool, sim0: Any = None) -> Any:
+    """Simulator parameters for ``theta`` over ``values``: noise off, analog.
+
+    ``sim0`` is ``QuadrantSimParams.from_config`` of the base values (built once by the
+    caller: it is the slow part); only the fitted fields are replaced here.
+    """
     from sun_sensor_ros.sim.quadrant import QuadrantSimParams
     v = dict(values)
-    intensity = v['saturation.u_max_v'] / _frac(v)
+    intensity = None
     for n, x in zip(names, theta):
         if n == 'intensity_v':
             intensity = float(x)
         else:
             _set(v, n, x)
-    cfg = make_config('quadrant', _clip_to_spec(v))
-    return QuadrantSimParams.from_config(
-        cfg, intensity_v=intensity, noise_sigma_v=0.0, adc_bits=0,
+    if intensity is None:
+        intensity = v['saturation.u_max_v'] / _frac(v)
+    if sim0 is None:
+        sim0 = QuadrantSimParams.from_config(make_config('quadrant', _clip_to_spec(v)))
+    return sim0.replace(
+        intensity_v=intensity, noise_sigma_v=0.0, adc_bits=0, height_error_mm=0.0,
         pinhole_offset_mm=(v['geometry.pinhole_offset_x_mm'],
                            v['geometry.pinhole_offset_y_mm']),
         pinhole_height_mm=v['geometry.pinhole_height_mm'],
         channel_gain=tuple(v['signal.channel_gain']),
         dark_offset_v=tuple(v['signal.dark_offset_v']),
         saturation_v=v['saturation.u_sat_v'] if sat_on else math.inf,
-        crosstalk_k=v['saturation.crosstalk_k'])
+        crosstalk_k=min(max(v['saturation.crosstalk_k'], 0.0), 0.99))
 
 
 def _clip_to_spec(v: Dict[str, Any]) -> Dict[str, Any]:
@@ -143,16 +156,41 @@ def _clip_to_spec(v: Dict[str, Any]) -> Dict[str, Any]:
     return out
 
 
+def clip_level(raw_v: np.ndarray, sigma_v: float) -> Optional[float]:
+    """Find a saturation level in (N, 4) channel voltages, or None.
+
+    A clip level shows as a pile-up: a 4-sigma-wide histogram bin holding at least 10
+    values (and 0.3 % of the samples) and over 4 times the mean count of the bins 2 to 8
+    bin widths below it. The highest such bin wins; the level is the median of the values
+    within 3 sigma of it. Isolated outliers above the level form no pile-up.
+    """
+    vals = np.asarray(raw_v, dtype=np.float64).ravel()
+    w = 4.0 * sigma_v
+    if vals.size == 0 or not np.isfinite(vals).all():
+        return None
+    lo, hi = float(vals.min()), float(vals.max())
+    if hi - lo < 12 * w:
+        return None
+    edges = np.arange(lo, hi + w, w)
+    counts, _ = np.histogram(vals, edges)
+    need = max(10, int(0.003 * raw_v.shape[0]))
+    for b in range(counts.size - 1, 8, -1):
+        below = counts[b - 8:b - 1]
+        if counts[b] >= need and counts[b] > 4.0 * max(below.mean(), 1.0):
+            c = 0.5 * (edges[b] + edges[b + 1])
+            near = vals[np.abs(vals - c) <= 3.0 * sigma_v]
+            return float(np.median(near))
+    return None
+
+
 def _saturated_mask(ms: MeasurementSet, values: Mapping[str, Any], sigma_v: float
                     ) -> np.ndarray:
-    """(N, 4) bool: channels within 4 sigma of the highest level seen, if it recurs."""
+    """(N, 4) bool: channels within 4 sigma of the detected clip level (none: all False)."""
     x = ms.raw - np.asarray(values['signal.dark_offset_v'])[None, :]
-    top = float(np.max(x))
-    near = x >= top - 4.0 * sigma_v - 1e-6
-    # A clip level shows as a pile of samples at the same value; a smooth maximum does not.
-    if near.sum() < max(5, 0.005 * len(ms)):
-        return np.zeros_like(near)
-    return near
+    level = clip_level(x, sigma_v)
+    if level is None:
+        return np.zeros(x.shape, dtype=bool)
+    return (x >= level - 4.0 * sigma_v) & (x <= level + 4.0 * sigma_v)
 
 
 def fit_signal_stage(ms: MeasurementSet, base: Mapping[str, Any], fit_names: Optional[
@@ -188,7 +226,7 @@ def fit_signal_stage(ms: MeasurementSet, base: Mapping[str, Any], fit_names: Opt
                      'kept at their base values')
     elif 'saturation.u_sat_v' in names:
         top = ms.raw - np.asarray(values['signal.dark_offset_v'])[None, :]
-        values['saturation.u_sat_v'] = float(np.median(top[sat]))
+        values['saturation.u_sat_v'] = float(clip_level(top, sigma_v))
         if values['saturation.crosstalk_k'] <= 0.0:
             values['saturation.crosstalk_k'] = 0.1
     sun = ms.sun[idx_all]
@@ -202,15 +240,31 @@ def fit_signal_stage(ms: MeasurementSet, base: Mapping[str, Any], fit_names: Opt
     floor_v = 4.0 * sigma_v
     at_floor = raw <= max(float(make_config('quadrant', values).lsb_v), 1e-9)
 
+    from sun_sensor_ros.sim.quadrant import QuadrantSimParams
+    sim0 = QuadrantSimParams.from_config(make_config('quadrant', values))
+
+    def model_of(theta: np.ndarray, idx: np.ndarray) -> np.ndarray:
+        return simulate_quadrant(sun[idx], _sim_params(values, names, theta, has_sat, sim0))
+
+    def weights(theta: np.ndarray) -> np.ndarray:
+        # 0 where the predicted signal is under 4 sigma (or the data sit at the ADC floor),
+        # 1 elsewhere; frozen during a fit so the optimiser cannot trade fit for weight.
+        w = (model_of(theta, np.arange(len(sun))) >= floor_v).astype(np.float64)
+        w[at_floor] = 0.0
+        return w
+
+    wts = weights(theta0)
+
     def resid(theta: np.ndarray, idx: np.ndarray) -> np.ndarray:
-        p = _sim_params(values, names, theta, has_sat)
-        model = simulate_quadrant(sun[idx], p)
-        r = (model - raw[idx]) / sigma_v
-        r[at_floor[idx] | (model < floor_v)] = 0.0
-        return r
+        return (model_of(theta, idx) - raw[idx]) / sigma_v * wts[idx]
 
     lsq = robust_least_squares(resid, theta0, len(sun), x_scale=scale,
                                clip_sigma=clip_sigma, progress=progress)
+    new_w = weights(lsq.theta)
+    if not np.array_equal(new_w, wts):  # refit once with the weights of the solution
+        wts = new_w
+        lsq = robust_least_squares(resid, lsq.theta, len(sun), x_scale=scale,
+                                   clip_sigma=clip_sigma, progress=progress)
     weak = find_unconstrained(lsq.extra['jacobian'], names, scale)
     fixed_params: List[FitParam] = []
     for n in weak:
@@ -226,20 +280,34 @@ def fit_signal_stage(ms: MeasurementSet, base: Mapping[str, Any], fit_names: Opt
     if weak:  # refit without the unconstrained parameters (kept at their start values)
         keep = [i for i, n in enumerate(names) if n not in weak]
         names = [names[i] for i in keep]
-        theta0, scale = theta0[keep], scale[keep]
+        theta0, scale = lsq.theta[keep], scale[keep]
         lsq = robust_least_squares(resid, theta0, len(sun), x_scale=scale,
                                    clip_sigma=clip_sigma, progress=progress)
     for n, x in zip(names, lsq.theta):
         if n != 'intensity_v':
             _set(values, n, x)
     i_int = names.index('intensity_v')
-    frac = _frac(values)
-    values['saturation.u_max_v'] = float(lsq.theta[i_int] * frac)
+
+    def u_max_of(theta: np.ndarray) -> float:
+        v = dict(values)
+        for n, x in zip(names, theta):
+            if n != 'intensity_v':
+                _set(v, n, x)
+        return float(theta[i_int] * _frac(v))
+
+    values['saturation.u_max_v'] = u_max_of(lsq.theta)
+    # U_max depends on the intensity, the gains and the offset: propagate the covariance.
+    grad = np.zeros(len(names))
+    for i in range(len(names)):
+        d = np.zeros(len(names))
+        d[i] = 1e-4 * scale[i]
+        grad[i] = (u_max_of(lsq.theta + d) - u_max_of(lsq.theta - d)) / (2 * d[i])
+    u_max_sigma = float(np.sqrt(max(grad @ lsq.cov @ grad, 0.0)))
     params = []
     for i, n in enumerate(names):
         if n == 'intensity_v':
             params.append(FitParam('saturation.u_max_v', values['saturation.u_max_v'],
-                                   float(lsq.sigma[i] * frac), float(base['saturation.u_max_v']),
+                                   u_max_sigma, float(base['saturation.u_max_v']),
                                    True, 'four-channel sum at normal incidence (from the '
                                    'fitted intensity)', 'signal'))
         else:
@@ -281,7 +349,9 @@ def fit_polynomial_stage(ms: MeasurementSet, values_in: Mapping[str, Any],
     if method != values['decoder.method']:
         notes.append(f"polynomials and k_G fitted for decoder.method '{method}' (the YAML keeps "
                      f"'{values['decoder.method']}', which does not use them)")
-    dec_vals = dict(values, **{'decoder.method': method, 'saturation.method': 'none'})
+    values['calibration.poly_ratio'] = 'gap_corrected' if method == 'polynomial_gaps' else 'plain'
+    dec_vals = dict(values, **{'decoder.method': method, 'saturation.method': 'none',
+                               'calibration.status': 'fitted'})
     ang = ms.angles_deg()
     span = ang.max(axis=0) - ang.min(axis=0)
     names: List[str] = []
@@ -326,8 +396,6 @@ def fit_polynomial_stage(ms: MeasurementSet, values_in: Mapping[str, Any],
     idx_use = np.flatnonzero(use)
     raw_u = ms.raw[idx_use]
     ang_u = ang[idx_use]
-    penalty = 5.0
-
     def resid(theta: np.ndarray, idx: np.ndarray) -> np.ndarray:
         v = dict(dec_vals)
         for n, x in zip(names, theta):
@@ -337,9 +405,7 @@ def fit_polynomial_stage(ms: MeasurementSet, values_in: Mapping[str, Any],
         except ParameterError:
             return np.full((idx.size, 2), 1e3)
         r = decode_quadrant(raw_u[idx], cfg)
-        out = np.degrees(vector_to_angles(r.vector)) - ang_u[idx]
-        out[~np.isfinite(out)] = penalty  # a sample lost during the fit costs a fixed penalty
-        return out
+        return np.degrees(vector_to_angles(r.vector)) - ang_u[idx]  # NaN where invalid
 
     theta0 = np.array([_get(values, n) for n in names])
     scale = np.array([max(abs(t), 0.01) * 0.01 + 1e-3 for t in theta0])

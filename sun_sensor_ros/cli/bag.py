@@ -169,11 +169,14 @@ def process_bag(in_path: str, out_path: str, params: Optional[str],
 
             def flush() -> None:
                 outputs, problems = pipeline.process(batch_d)
-                summary.problems.extend(problems)
-                for t_ns, pair in zip(batch_t, outputs):
-                    if pair is not None:
-                        out.write(vec_topic, t_ns, pair[0])
-                        out.write(stat_topic, t_ns, pair[1])
+                # One problem per unreadable message, in order: name its topic and time.
+                lost = [t for t, p in zip(batch_t, outputs) if p is None]
+                summary.problems.extend(f'{topic} message at log time {t} ns: {p}'
+                                        for t, p in zip(lost, problems))
+                out.write_many(vec_topic, [(t, p[0]) for t, p in zip(batch_t, outputs)
+                                           if p is not None])
+                out.write_many(stat_topic, [(t, p[1]) for t, p in zip(batch_t, outputs)
+                                            if p is not None])
                 bar.update(len(batch_d))
                 batch_t.clear()
                 batch_d.clear()
@@ -352,8 +355,10 @@ def cmd_record(args: argparse.Namespace) -> int:
             for t in topics:
                 out.add_topic(t, types[t])
                 infos = node.get_publishers_info_by_topic(t)
-                reliable = bool(infos) and all(
-                    i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
+                # As rosbag2: best effort only if some publisher offers just that; reliable
+                # (the ROS default) when none is known yet.
+                reliable = all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE
+                               for i in infos)
                 qos = QoSProfile(depth=args.queue, durability=DurabilityPolicy.VOLATILE,
                                  reliability=ReliabilityPolicy.RELIABLE if reliable
                                  else ReliabilityPolicy.BEST_EFFORT)
@@ -391,11 +396,10 @@ def cmd_record(args: argparse.Namespace) -> int:
 def _split_types(items: Optional[Sequence[str]]) -> List[Tuple[str, str]]:
     out = []
     for item in items or []:
-        topic, sep, msgtype = item.partition(':=')
-        if not sep:
-            topic, sep, msgtype = item.rpartition(':')
-        if not sep or not topic or not msgtype:
-            raise BagError(f"--type '{item}': expected TOPIC:=pkg/msg/Type")
+        # Not ':=' (rcl would take it for a remap rule and remove it from argv).
+        topic, sep, msgtype = item.partition('=')
+        if not sep or not topic or msgtype.count('/') != 2:
+            raise BagError(f"--type '{item}': expected TOPIC=pkg/msg/Type")
         out.append(('/' + topic.strip('/'), msgtype))
     return out
 
@@ -417,7 +421,7 @@ def _discover_types(node: Any, topics: Sequence[str], given: Dict[str, str],
             return types
         if time.monotonic() > deadline or not rclpy.ok():
             raise BagError(f"no publisher of {', '.join(missing)} found within "
-                           f'{timeout_s:.1f} s (give --type TOPIC:=pkg/msg/Type to record '
+                           f'{timeout_s:.1f} s (give --type TOPIC=pkg/msg/Type to record '
                            'before it appears)')
         rclpy.spin_once(node, timeout_sec=0.05)
 
@@ -461,7 +465,7 @@ def _parser() -> argparse.ArgumentParser:
     rc = sub.add_parser('record', help='record topics from the ROS graph')
     rc.add_argument('bag', help='output rosbag2 folder (must not exist)')
     rc.add_argument('--topics', nargs='+', required=True)
-    rc.add_argument('--type', nargs='*', help='TOPIC:=pkg/msg/Type for topics not yet '
+    rc.add_argument('--type', nargs='*', help='TOPIC=pkg/msg/Type for topics not yet '
                     'published')
     rc.add_argument('--duration', type=float, default=0.0, help='stop after S seconds')
     rc.add_argument('--count', type=int, default=0, help='stop after N messages in total')

@@ -134,21 +134,20 @@ def _entry(fit: FitResult, ev: Dict[str, Any], base_ev: Dict[str, Any], n_total:
     }
 
 
-def _gof(model: Any, loss: np.ndarray, n_fit_params: int) -> Dict[str, float]:
-    """Goodness of fit of a model: is the residual at the noise level?"""
-    return model.goodness_of_fit(loss, n_fit_params) if hasattr(model, 'goodness_of_fit') \
-        else _chi2_gof(loss, model.expected_loss(), model.n_samples)
+def _gof(model: Any, fit: FitResult, idx: np.ndarray, loss: np.ndarray) -> Dict[str, float]:
+    """Goodness of fit on held-out samples: is the residual at the noise level?
 
-
-def _chi2_gof(loss: np.ndarray, per_sample_dof: float, n_noise: int) -> Dict[str, float]:
-    # Chi-square of the held-out residuals in units of the noise estimated from the data.
-    # The noise estimate itself is uncertain (nearest-neighbour differences: about
-    # sqrt(2 / m) relative error on the variance, inflated by the median), which widens
-    # the null distribution of the ratio; both terms enter the standard error.
-    m = len(loss) * per_sample_dof
-    ratio = float(np.mean(loss) / per_sample_dof)
-    se = float(np.sqrt(2.0 / m + 2.8 / (n_noise * per_sample_dof)))
-    return {'chi2_ratio': ratio, 'z': (ratio - 1.0) / se, 'dof': float(m)}
+    ``z = (sum loss - sum E) / sqrt(sum Var + (sum E)^2 r)`` with E, Var the per-sample
+    expectation and variance of the loss if the model were true, and r the relative
+    variance of the noise estimate (quadrant: the noise comes from the data itself, by
+    nearest-neighbour differences, and its own uncertainty widens the null distribution).
+    """
+    e, v = model.expected_loss_stats(fit.params, fit.nuisance, idx)
+    se = float(np.sum(e))
+    var = float(np.sum(v)) + se * se * float(getattr(model, 'noise_rel_var', 0.0))
+    ratio = float(np.sum(loss) / se) if se > 0 else float('nan')
+    z = float((np.sum(loss) - se) / np.sqrt(var)) if var > 0 else 0.0
+    return {'loss_ratio': ratio, 'z': z, 'n': int(len(idx))}
 
 
 def _progress(total: int, enabled: bool) -> Any:
@@ -191,7 +190,7 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
     base_fit = fit_combination(model, [], fit_idx)
     base_ev = evaluate(model, base_fit.params, base_fit.nuisance, test)
     bar.update(1)
-    gof = _gof(model, base_ev['loss'], len(base_fit.nuisance))
+    gof = _gof(model, base_fit, test, base_ev['loss'])
 
     fits: Dict[str, FitResult] = {}
     entries: List[Dict[str, Any]] = []
@@ -250,9 +249,11 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
 
     significant = bool((entries and entries[0]['significant']) or gof['z'] > Z_GOF)
     final_ev = evaluate(model, sel_fit.params, sel_fit.nuisance, test) if sel_fit else base_ev
-    unexplained = _unexplained(model, base_ev, final_ev) if significant else 0.0
+    unexplained = _unexplained(model, base_fit, base_ev, sel_fit, final_ev, test) \
+        if significant else 0.0
     if not significant:
         verdict = 'no significant gap'
+        unexplained = 0.0
     elif not selected:
         verdict = 'gap not explained by the catalogue'
     else:
@@ -301,13 +302,16 @@ def _metrics(ev: Mapping[str, Any]) -> Dict[str, Any]:
             'loss_mean': float(np.mean(ev['loss']))}
 
 
-def _unexplained(model: Any, base_ev: Mapping[str, Any], final_ev: Mapping[str, Any]
-                 ) -> float:
-    """Fraction of the baseline's excess loss (over the noise expectation) left over."""
-    e0 = model.expected_loss_mean(base_ev) if hasattr(model, 'expected_loss_mean') \
-        else model.expected_loss()
-    b = float(np.mean(base_ev['loss'])) - e0
-    f = float(np.mean(final_ev['loss'])) - e0
+def _unexplained(model: Any, base_fit: FitResult, base_ev: Mapping[str, Any],
+                 sel_fit: Optional[FitResult], final_ev: Mapping[str, Any],
+                 idx: np.ndarray) -> float:
+    """Fraction of the baseline's excess held-out loss (over its noise expectation) left."""
+    e0, _ = model.expected_loss_stats(base_fit.params, base_fit.nuisance, idx)
+    b = float(np.mean(base_ev['loss']) - np.mean(e0))
+    if sel_fit is None:
+        return 1.0 if b > 0 else 0.0
+    e1, _ = model.expected_loss_stats(sel_fit.params, sel_fit.nuisance, idx)
+    f = float(np.mean(final_ev['loss']) - np.mean(e1))
     if b <= 0:
         return 0.0
     return float(np.clip(f / b, 0.0, 1.0))

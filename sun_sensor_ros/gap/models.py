@@ -207,3 +207,16 @@ class QuadrantGapModel:
     def oracle_nuisance(self, true_params: Any) -> np.ndarray:
         """Nuisance vector matching a true sim-params set (validation oracle)."""
         return np.array([float(np.log(true_params.intensity_v / self.base.intensity_v))])
+
+    def expected_loss_stats(self, params: Any, nu: np.ndarray, idx: np.ndarray
+                            ) -> Tuple[np.ndarray, np.ndarray]:
+        """Expectation (4) and variance (8) per sample of the chi-square loss."""
+        n = len(idx)
+        return np.full(n, 4.0), np.full(n, 8.0)
+
+    @property
+    def noise_rel_var(self) -> float:
+        """Relative variance of the noise-variance estimate (median of NN differences)."""
+        if self.sigma_v == self.sigma_nn_v:
+            return 2.8 / (4.0 * self.n_samples)
+        return 0.0

@@ -31,7 +31,7 @@ import numpy as np
 from sun_sensor_ros.core.flags import DEGRADED, Flag, INVALID
 from sun_sensor_ros.core.result import DecodeResult
 from sun_sensor_ros.errors import InputError, ParameterError
-from sun_sensor_ros.io.cdr import decode_image, encode_diagnostic_array, encode_vector3_stamped
+from sun_sensor_ros.io.cdr import decode_image, OutputEncoder
 from sun_sensor_ros.io.image import (array_codes_from_image, image_to_array,
                                      quadrant_signals_from_image)
 from sun_sensor_ros.io.params import load_params_file, ParamSpec, resolve_params
@@ -111,6 +111,7 @@ class SensorPipeline:
     counts: Dict[str, int] = field(default_factory=lambda: dict.fromkeys(
         ('inputs', 'valid', 'degraded', 'bad_input', 'stamp_anomaly', 'unreadable'), 0))
     _stamps: StampChecker = field(default_factory=StampChecker)
+    _encoder: Optional[OutputEncoder] = None
 
     def process(self, raw: Sequence[bytes]) -> Tuple[List[Optional[Tuple[bytes, bytes]]],
                                                      List[str]]:
@@ -138,38 +139,49 @@ class SensorPipeline:
                 good.append(i)
             except InputError as exc:
                 errors[i] = str(exc)
-        results = self._decode(inputs, good, errors)
+        rows = self._decode(inputs, good, errors)
+        enc = self._encoder
+        if enc is None:
+            enc = self._encoder = OutputEncoder(self.frame_id, self.status_name,
+                                                self.hardware_id)
         outputs: List[Optional[Tuple[bytes, bytes]]] = []
+        all_flags: List[int] = []
+        check = self._stamps.check
+        name, hw = self.status_name, self.hardware_id
+        vector, status = enc.vector, enc.status
         for i, msg in enumerate(msgs):
             if msg is None:
-                self.counts['unreadable'] += 1
                 outputs.append(None)
                 continue
             st = msg.header.stamp
             sec, nanosec = int(st.sec), int(st.nanosec)
-            row = results.get(i)
+            row = rows.get(i)
             if row is None:
                 row = _rejected(self.invalid_extras)
-            if self._stamps.check(sec, nanosec):
+            if check(sec, nanosec):
                 row.flags[0] |= _STAMP_ANOMALY
-            flags = int(row.flags[0])
-            c = self.counts
-            c['inputs'] += 1
-            c['valid'] += not flags & _INVALID
-            c['degraded'] += bool(not flags & _INVALID and flags & _DEGRADED)
-            c['bad_input'] += bool(flags & _BAD_INPUT)
-            c['stamp_anomaly'] += bool(flags & _STAMP_ANOMALY)
+            flags = row.flags[0]
+            all_flags.append(flags)
             if flags & _INVALID:
                 x = y = z = _NAN
             else:
-                x, y, z = row.vector[0].tolist()
-            vec = encode_vector3_stamped(sec, nanosec, self.frame_id, x, y, z)
-            f = status_fields(row, self.status_name, self.hardware_id, errors.get(i, ''))
-            stat = encode_diagnostic_array(sec, nanosec, self.frame_id,
-                                           [(f.level, f.name, f.message, f.hardware_id,
-                                             f.values)])
-            outputs.append((vec, stat))
+                x, y, z = row.vector[0]
+            f = status_fields(row, name, hw, errors.get(i, ''))
+            outputs.append((vector(sec, nanosec, x, y, z),
+                            status(sec, nanosec, f.level, f.message, f.values)))
+        self._count(all_flags, len(msgs) - len(all_flags))
         return outputs, problems
+
+    def _count(self, flags: List[int], unreadable: int) -> None:
+        f = np.asarray(flags, dtype=np.uint32)
+        valid = (f & _INVALID) == 0
+        c = self.counts
+        c['inputs'] += int(f.size)
+        c['valid'] += int(valid.sum())
+        c['degraded'] += int((valid & ((f & _DEGRADED) != 0)).sum())
+        c['bad_input'] += int(((f & _BAD_INPUT) != 0).sum())
+        c['stamp_anomaly'] += int(((f & _STAMP_ANOMALY) != 0).sum())
+        c['unreadable'] += unreadable
 
     def _decode(self, inputs: List[Any], good: List[int], errors: Dict[int, str]
                 ) -> Dict[int, DecodeResult]:
@@ -189,12 +201,21 @@ class SensorPipeline:
                     if len(r) != 1:
                         raise RuntimeError(f'decoder returned {len(r)} samples for one '
                                            'message')
-                    out[idx] = r
+                    out[idx] = DecodeResult(r.vector.tolist(), r.flags.tolist(),
+                                            r.sigma_deg.tolist(),
+                                            {k: v.tolist() for k, v in r.extras.items()})
                 except Exception as exc:
                     errors[idx] = f'decoder error {type(exc).__name__}: {exc}'
             return out
+        # One-sample rows holding Python lists (what status_fields reads: flags[0],
+        # sigma_deg[0], extras[k][0]) are far cheaper than numpy slices per message.
+        vec = result.vector.tolist()
+        flags = result.flags.tolist()
+        sigma = result.sigma_deg.tolist()
+        extras = {k: v.tolist() for k, v in result.extras.items()}
         for k, idx in enumerate(good):
-            out[idx] = result.row(k)
+            out[idx] = DecodeResult([vec[k]], [flags[k]], [sigma[k]],
+                                    {name: [col[k]] for name, col in extras.items()})
         return out
 
 
@@ -210,9 +231,9 @@ def _slow_image(data: bytes, problems: List[str]) -> Any:
 
 
 def _rejected(invalid_extras: Mapping[str, int]) -> DecodeResult:
-    return DecodeResult(np.full((1, 3), np.nan), np.array([_BAD_INPUT], np.uint32),
-                        np.full(1, np.nan),
-                        {k: np.array([v]) for k, v in invalid_extras.items()})
+    """The node's BAD_INPUT result (nodes/base.py ``rejected_result``), as lists."""
+    return DecodeResult([[_NAN, _NAN, _NAN]], [_BAD_INPUT], [_NAN],
+                        {k: [v] for k, v in invalid_extras.items()})
 
 
 def _quadrant_parts() -> Tuple[Sequence[ParamSpec], Callable, Callable, Callable, Dict]:

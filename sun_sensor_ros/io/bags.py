@@ -314,6 +314,29 @@ class BagWriter:
             w.max_timestamp = int(log_time_ns)
         self.counts[topic] += 1
 
+    def write_many(self, topic: str, items: Sequence[Tuple[int, bytes]]) -> None:
+        """Append several ``(log_time_ns, data)`` messages to ``topic`` at once."""
+        if not items:
+            return
+        conn = self._conns.get(topic)
+        if conn is None:
+            raise BagError(f"bag '{self.path}': topic '{topic}' was not added")
+        w = self._writer
+        cursor = getattr(w.storage, 'cursor', None)
+        if cursor is not None and self.storage == 'sqlite3':
+            # rosbags' sqlite3 storage inserts one row per write(); one executemany is the
+            # same INSERT for the whole batch, several times faster.
+            cursor.executemany('INSERT INTO messages (topic_id, timestamp, data) '
+                               'VALUES(?, ?, ?)', [(conn.id, t, d) for t, d in items])
+        else:
+            for t, d in items:
+                w.storage.write(conn, int(t), d)
+        times = [t for t, _ in items]
+        w.counts[conn.id] += len(items)
+        w.min_timestamp = min(w.min_timestamp, min(times))
+        w.max_timestamp = max(w.max_timestamp, max(times))
+        self.counts[topic] += len(items)
+
     def __exit__(self, exc_type: Any, exc: Any, tb: Any) -> None:
         """Finish: rename into place on success, keep ``<path>.partial`` on an exception."""
         assert self._tmp_parent is not None

@@ -20,8 +20,10 @@ import numpy as np
 
 __all__ = [
     'ImageView',
+    'OutputEncoder',
     'decode_image',
     'encode_diagnostic_array',
+    'encode_image',
     'encode_vector3_stamped',
 ]
 
@@ -31,65 +33,127 @@ _STAMP = struct.Struct('<iI')
 _XYZ = struct.Struct('<ddd')
 
 
-class _Stamp:
-    __slots__ = ('sec', 'nanosec')
-
-    def __init__(self, sec: int, nanosec: int) -> None:
-        self.sec = sec
-        self.nanosec = nanosec
-
-
-class _Header:
-    __slots__ = ('stamp', 'frame_id')
-
-    def __init__(self, stamp: _Stamp, frame_id: str) -> None:
-        self.stamp = stamp
-        self.frame_id = frame_id
-
-
 class ImageView:
-    """The sensor_msgs/Image fields of a CDR buffer; ``data`` is a uint8 view (no copy)."""
+    """The sensor_msgs/Image fields of a CDR buffer, as attributes.
 
-    __slots__ = ('header', 'height', 'width', 'encoding', 'is_bigendian', 'step', 'data')
+    ``header.stamp.sec`` / ``.nanosec`` and ``header.frame_id`` work as on a message (the
+    view is its own header and stamp, so decoding allocates one object); ``data`` is the
+    pixel bytes.
+    """
 
-    def __init__(self, header: _Header, height: int, width: int, encoding: str,
-                 is_bigendian: int, step: int, data: np.ndarray) -> None:
-        self.header = header
-        self.height = height
-        self.width = width
-        self.encoding = encoding
-        self.is_bigendian = is_bigendian
-        self.step = step
-        self.data = data
+    __slots__ = ('sec', 'nanosec', 'frame_id', 'height', 'width', 'encoding',
+                 'is_bigendian', 'step', 'data')
+
+    @property
+    def header(self) -> 'ImageView':
+        """Return the header (this object: it has ``stamp`` and ``frame_id``)."""
+        return self
+
+    @property
+    def stamp(self) -> 'ImageView':
+        """Return the stamp (this object: it has ``sec`` and ``nanosec``)."""
+        return self
 
 
-def _string(buf: bytes, pos: int) -> Tuple[str, int]:
-    pos = (pos + 3) & ~3
-    (n,) = _U32.unpack_from(buf, 4 + pos)
-    end = pos + 4 + n
-    if n == 0 or 4 + end > len(buf) or buf[3 + end] != 0:
-        raise ValueError('bad CDR string')
-    return buf[8 + pos:3 + end].decode('utf-8'), end
+_HEAD = struct.Struct('<iII')
+_II = struct.Struct('<II')
+_III = struct.Struct('<III')
 
 
 def decode_image(buf: bytes) -> ImageView:
     """Decode a CDR sensor_msgs/Image; ValueError if it is not a well-formed LE buffer."""
     if buf[:4] != _ENCAPSULATION_LE:
         raise ValueError('not little-endian CDR')
-    sec, nanosec = _STAMP.unpack_from(buf, 4)
-    frame_id, pos = _string(buf, 8)
-    pos = (pos + 3) & ~3
-    height, width = struct.unpack_from('<II', buf, 4 + pos)
-    encoding, pos = _string(buf, pos + 8)
-    is_bigendian = buf[4 + pos]
-    pos = (pos + 1 + 3) & ~3
-    step, n = struct.unpack_from('<II', buf, 4 + pos)
-    start = 4 + pos + 8
+    v = ImageView()
+    v.sec, v.nanosec, n = _HEAD.unpack_from(buf, 4)
+    end = 16 + n  # absolute offsets below; CDR alignment is relative to byte 4
+    if n == 0 or end > len(buf) or buf[end - 1] != 0:
+        raise ValueError('bad frame_id string')
+    v.frame_id = buf[16:end - 1].decode('utf-8')
+    pos = end + (-(end - 4) & 3)
+    v.height, v.width, n = _III.unpack_from(buf, pos)
+    start = pos + 12
+    end = start + n
+    if n == 0 or end > len(buf) or buf[end - 1] != 0:
+        raise ValueError('bad encoding string')
+    v.encoding = buf[start:end - 1].decode('utf-8')
+    v.is_bigendian = buf[end]
+    pos = end + 1
+    pos += -(pos - 4) & 3
+    v.step, n = _II.unpack_from(buf, pos)
+    start = pos + 8
     if start + n > len(buf):
         raise ValueError('image data runs past the end of the buffer')
-    data = np.frombuffer(buf, dtype=np.uint8, count=n, offset=start)
-    return ImageView(_Header(_Stamp(sec, nanosec), frame_id), height, width, encoding,
-                     is_bigendian, step, data)
+    v.data = buf[start:start + n]
+    return v
+
+
+def _enc_string(text: str) -> bytes:
+    """Return a CDR string and the padding that aligns what follows to 4 bytes."""
+    raw = text.encode('utf-8')
+    n = len(raw) + 1
+    return _U32.pack(n) + raw + b'\x00' * (1 + (-(n) & 3))
+
+
+class OutputEncoder:
+    """Encode the outputs of one sensor (fixed frame_id, name, hardware_id) quickly.
+
+    The constant parts of both messages are encoded once; strings that repeat (keys,
+    flag names, small integers) come from a cache. Each string is stored with the padding
+    that aligns the next field, which is position-independent because every string of
+    these messages starts 4-aligned; the trailing padding of the last string is cut.
+    """
+
+    def __init__(self, frame_id: str, name: str, hardware_id: str) -> None:
+        """Precompute the constant byte blocks."""
+        fid = _enc_string(frame_id)
+        # Vector3Stamped: stamp (8) + frame_id, then the doubles aligned to 8.
+        after = 8 + 4 + len(frame_id.encode('utf-8')) + 1
+        self._vec_mid = fid[:4 + len(frame_id.encode('utf-8')) + 1] + b'\x00' * (-after & 7)
+        # DiagnosticArray: stamp + frame_id (padded to 4) + count 1; then per status.
+        self._diag_mid = fid + _U32.pack(1)
+        self._name_hw = (_enc_string(name), _enc_string(hardware_id))
+
+    def vector(self, sec: int, nanosec: int, x: float, y: float, z: float) -> bytes:
+        """Return a CDR geometry_msgs/Vector3Stamped."""
+        return b''.join((_ENCAPSULATION_LE, _STAMP.pack(sec, nanosec), self._vec_mid,
+                         _XYZ.pack(x, y, z)))
+
+    def status(self, sec: int, nanosec: int, level: int, message: str,
+               values: Sequence[Tuple[str, str]]) -> bytes:
+        """Return a CDR diagnostic_msgs/DiagnosticArray with one status."""
+        name, hw = self._name_hw
+        get = _PAIRS.get
+        pairs = [get(kv) or _pair(kv) for kv in values]
+        out = b''.join([_ENCAPSULATION_LE, _STAMP.pack(sec, nanosec), self._diag_mid,
+                        _LEVELS[level], name, _MESSAGES.get(message) or _message(message),
+                        hw, _U32.pack(len(values))] + pairs)
+        if not pairs:
+            return out  # the sequence count ends the message: no string padding to cut
+        cut = -(len(values[-1][1].encode('utf-8')) + 1) & 3  # padding after the last string
+        return out[:len(out) - cut] if cut else out
+
+
+_PAIRS: dict = {}
+_MESSAGES: dict = {}
+
+
+def _pair(kv: Tuple[str, str]) -> bytes:
+    if len(_PAIRS) > 65536:
+        _PAIRS.clear()
+    b = _PAIRS[kv] = _enc_string(kv[0]) + _enc_string(kv[1])
+    return b
+
+
+def _message(text: str) -> bytes:
+    if len(_MESSAGES) > 4096:
+        _MESSAGES.clear()
+    b = _MESSAGES[text] = _enc_string(text)
+    return b
+
+
+# level byte + padding to the 4-aligned name string, for OK, WARN, ERROR, STALE
+_LEVELS = tuple(bytes((i, 0, 0, 0)) for i in range(4))
 
 
 def _put_string(out: bytearray, text: str) -> None:
@@ -144,6 +208,24 @@ def encode_diagnostic_array(sec: int, nanosec: int, frame_id: str,
         for key, value in values:
             _put_string(out, key)
             _put_string(out, value)
+    return bytes(out)
+
+
+def encode_image(sec: int, nanosec: int, frame_id: str, height: int, width: int,
+                 encoding: str, step: int, data: bytes, is_bigendian: int = 0) -> bytes:
+    """Serialize a sensor_msgs/Image (``data`` the raw pixel bytes)."""
+    out = _header(sec, nanosec, frame_id)
+    pad = -(len(out) - 4) & 3
+    if pad:
+        out += b'\x00' * pad
+    out += struct.pack('<II', height, width)
+    _put_string(out, encoding)
+    out.append(int(is_bigendian) & 0xFF)
+    pad = -(len(out) - 4) & 3
+    if pad:
+        out += b'\x00' * pad
+    out += struct.pack('<II', step, len(data))
+    out += data
     return bytes(out)
 
 

@@ -6,13 +6,15 @@ Input ``raw``: sensor_msgs/Image mono8, width = pixel count, height 2 (row 0 the
 row 1 the Y array) or 2R for R consecutive reads (rows 2r, 2r + 1); each value a readout
 code 0 .. 2**readout_bits - 1, pixel 0 at -X (resp. -Y). Outputs as every sensor node
 (:mod:`sun_sensor_ros.nodes.base`); status extras ``edges_x`` and ``edges_y`` (edges used
-per axis). The decoder keeps the jump-rejection history between messages; it restarts when a
-runtime parameter change rebuilds the decoder.
+per axis) and the per-axis angles and sigmas of the decoder. The decoder keeps the
+jump-rejection history between messages; it restarts when a runtime parameter change
+rebuilds the decoder.
 
 Run: ``ros2 run sun_sensor_ros array_sun_sensor --ros-args --params-file
 config/descent_array.yaml``.
 """
 
+import math
 from typing import Any, Callable, List, Optional, Tuple
 
 import numpy as np
@@ -38,7 +40,21 @@ def array_adapter() -> SensorAdapter:
     return SensorAdapter(
         sensor='array', node_name=NODE_NAME, specs=tuple(ARRAY_PARAMS),
         build_config=ArrayConfig.from_params, convert=array_codes_from_image,
-        make_decoder=_make_decoder, invalid_extras={'edges_x': 0, 'edges_y': 0})
+        make_decoder=_make_decoder, invalid_extras={
+            'edges_x': 0, 'edges_y': 0, 'angle_x_deg': math.nan, 'angle_y_deg': math.nan,
+            'raw_angle_x_deg': math.nan, 'raw_angle_y_deg': math.nan,
+            'sigma_x_deg': math.nan, 'sigma_y_deg': math.nan},
+        stack=_stack)
+
+
+def _stack(codes: List[Tuple[np.ndarray, np.ndarray]]
+           ) -> Optional[Tuple[np.ndarray, np.ndarray]]:
+    """Stack single frames into one batch, or None when their read counts differ."""
+    shape = codes[0][0].shape
+    if any(cx.shape != shape or cy.shape != shape for cx, cy in codes):
+        return None
+    return (np.concatenate([cx for cx, _ in codes], axis=0),
+            np.concatenate([cy for _, cy in codes], axis=0))
 
 
 class ArraySunSensorNode(SensorNode):

@@ -24,7 +24,7 @@ import math
 import os
 import sys
 import time
-from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Vector3Stamped
@@ -50,6 +50,7 @@ __all__ = [
     'SensorNode',
     'StampChecker',
     'decode_message',
+    'decode_messages',
     'fill_status',
     'fill_vector',
     'qos_from_params',
@@ -59,6 +60,12 @@ __all__ = [
 ]
 
 Decoder = Callable[[Any], DecodeResult]
+
+_NAN = float('nan')
+_INVALID = int(INVALID)
+_STAMP_ANOMALY = int(Flag.STAMP_ANOMALY)
+_BAD_INPUT = int(Flag.BAD_INPUT)
+_LEVEL_BYTES = (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR)
 
 
 @dataclass(frozen=True)
@@ -76,6 +83,8 @@ class SensorAdapter:
             again after every accepted runtime parameter change.
         invalid_extras: extras of a rejected sample, in status order (for example
             ``{'lit_quadrants': 0, 'saturated_channel': -1}``).
+        stack: ``[decoder input, ...] -> one batched decoder input`` (None when the inputs
+            cannot be stacked); lets a node that fell behind decode its backlog at once.
 
     """
 
@@ -85,7 +94,8 @@ class SensorAdapter:
     build_config: Callable[[Mapping[str, Any]], Any]
     convert: Callable[[np.ndarray, str, Any], Any]
     make_decoder: Callable[[Any], Decoder]
-    invalid_extras: Mapping[str, int]
+    invalid_extras: Mapping[str, float]
+    stack: Optional[Callable[[List[Any]], Any]] = None
 
 
 @dataclass(frozen=True)
@@ -100,15 +110,33 @@ class _State:
     decoder_method: str
 
 
-def rejected_result(invalid_extras: Mapping[str, int]) -> DecodeResult:
+def rejected_result(invalid_extras: Mapping[str, float]) -> DecodeResult:
     """Return a one-sample BAD_INPUT result: NaN vector, NaN sigma, placeholder extras."""
     return DecodeResult(np.full((1, 3), np.nan), np.array([int(Flag.BAD_INPUT)], np.uint32),
                         np.full(1, np.nan),
                         {k: np.array([v]) for k, v in invalid_extras.items()})
 
 
-def decode_message(msg: Any, adapter: SensorAdapter, state: _State
-                   ) -> Tuple[DecodeResult, str, str]:
+Outcome = Tuple[DecodeResult, str, str]
+
+
+def _rejected(adapter: SensorAdapter, exc: Exception) -> Outcome:
+    if isinstance(exc, InputError):
+        return rejected_result(adapter.invalid_extras), f'input:{exc.field}', str(exc)
+    # Anything else is a decoder bug: it must not take the node down.
+    text = f'decoder error {type(exc).__name__}: {exc}'
+    return rejected_result(adapter.invalid_extras), 'decoder', text
+
+
+def _checked(result: DecodeResult, arr: np.ndarray) -> Outcome:
+    if int(result.flags[0]) & _BAD_INPUT:
+        # The decoder found the values physically impossible (negative, over full scale).
+        values = np.array2string(arr.reshape(-1), precision=6, max_line_width=200)
+        return result, 'input:values', f'raw values rejected by the decoder: {values}'
+    return result, '', ''
+
+
+def decode_message(msg: Any, adapter: SensorAdapter, state: _State) -> Outcome:
     """Decode one raw Image message; never raises.
 
     Returns:
@@ -119,15 +147,56 @@ def decode_message(msg: Any, adapter: SensorAdapter, state: _State
     try:
         arr = image_to_array(msg)
         result = state.decode(adapter.convert(arr, msg.encoding, state.cfg))
-    except InputError as exc:
-        return rejected_result(adapter.invalid_extras), f'input:{exc.field}', str(exc)
-    except Exception as exc:  # a decoder bug must not take the node down
-        text = f'decoder error {type(exc).__name__}: {exc}'
-        return rejected_result(adapter.invalid_extras), 'decoder', text
+    except Exception as exc:
+        return _rejected(adapter, exc)
     if len(result) != 1:
         text = f'decoder returned {len(result)} samples for one message'
         return rejected_result(adapter.invalid_extras), 'decoder', text
-    return result, '', ''
+    return _checked(result, arr)
+
+
+def decode_messages(msgs: Sequence[Any], adapter: SensorAdapter, state: _State
+                    ) -> List[Outcome]:
+    """Decode several raw messages, in order, with one decoder call when possible; never raises.
+
+    Each message is converted on its own (a malformed one is rejected alone); the accepted
+    inputs are stacked with ``adapter.stack`` and decoded as one batch, which costs about as
+    much as one sample. If stacking is impossible (shapes differ) or the batch call fails,
+    the inputs are decoded one by one.
+    """
+    if len(msgs) == 1:
+        return [decode_message(msgs[0], adapter, state)]
+    out: List[Optional[Outcome]] = [None] * len(msgs)
+    accepted = []
+    for i, msg in enumerate(msgs):
+        try:
+            arr = image_to_array(msg)
+            accepted.append((i, arr, adapter.convert(arr, msg.encoding, state.cfg)))
+        except Exception as exc:
+            out[i] = _rejected(adapter, exc)
+    batch = None
+    if len(accepted) > 1 and adapter.stack is not None:
+        try:
+            stacked = adapter.stack([inp for _, _, inp in accepted])
+            if stacked is not None:
+                batch = state.decode(stacked)
+                if len(batch) != len(accepted):
+                    batch = None
+        except Exception:
+            batch = None
+    for k, (i, arr, inp) in enumerate(accepted):
+        if batch is not None:
+            out[i] = _checked(batch.row(k), arr)
+            continue
+        try:
+            result = state.decode(inp)
+        except Exception as exc:
+            out[i] = _rejected(adapter, exc)
+            continue
+        out[i] = _checked(result, arr) if len(result) == 1 else (
+            rejected_result(adapter.invalid_extras), 'decoder',
+            f'decoder returned {len(result)} samples for one message')
+    return out  # type: ignore[return-value]
 
 
 class StampChecker:
@@ -148,12 +217,6 @@ class StampChecker:
         if ns < last:
             return 'backwards'
         return ''
-
-
-_NAN = float('nan')
-_INVALID = int(INVALID)
-_STAMP_ANOMALY = int(Flag.STAMP_ANOMALY)
-_LEVEL_BYTES = (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR)
 
 
 def fill_vector(out: Vector3Stamped, stamp: Any, frame_id: str, result: DecodeResult) -> None:
@@ -254,6 +317,8 @@ class SensorNode(Node):
         self._throttle = _Throttle()
         self._counter = RateCounter(time.monotonic())
         self.inputs_handled = 0
+        self.batches_handled = 0
+        self._max_batch = int(values['batch.max_messages'])
         self._vector_msg = Vector3Stamped()
         self._status_msg = DiagnosticArray(status=[DiagnosticStatus()])
         out_qos = qos_from_params(values, 'output')
@@ -303,24 +368,46 @@ class SensorNode(Node):
 
     def _on_raw(self, msg: Image) -> None:
         try:
-            self._handle(msg)
+            msgs = [msg]
+            if self._max_batch > 1:
+                self._drain(msgs)
+            self._handle(msgs)
         except Exception as exc:  # never let an exception escape into the executor
             self._warn('callback', f'unexpected error handling a raw message: {exc!r}')
 
-    def _handle(self, msg: Image) -> None:
+    def _drain(self, msgs: List[Image]) -> None:
+        """Take the messages already queued behind ``msgs[0]`` (the node fell behind).
+
+        Both executors take a message per ready event and skip events whose message was
+        already taken, so taking them here is safe; it bounds the backlog at high rates.
+        """
+        handle = self._raw_sub.handle
+        with handle:
+            while len(msgs) < self._max_batch:
+                taken = handle.take_message(Image, False)
+                if taken is None:
+                    return
+                msgs.append(taken[0])
+
+    def _handle(self, msgs: List[Image]) -> None:
         state = self._state
-        result, problem, error = decode_message(msg, self._adapter, state)
+        self.batches_handled += 1
+        outcomes = decode_messages(msgs, self._adapter, state)
+        for msg, (result, problem, error) in zip(msgs, outcomes):
+            self._publish(msg, result, problem, error, state)
+
+    def _publish(self, msg: Image, result: DecodeResult, problem: str, error: str,
+                 state: _State) -> None:
         stamp = msg.header.stamp
         anomaly = self._stamps.check(stamp.sec, stamp.nanosec)
         if anomaly:
             result.flags[0] |= _STAMP_ANOMALY
-        flags = int(result.flags[0])
         fill_vector(self._vector_msg, stamp, state.frame_id, result)
         self._vector_pub.publish(self._vector_msg)
         fields = status_fields(result, self._status_name, state.hardware_id, error)
         fill_status(self._status_msg, stamp, state.frame_id, fields)
         self._status_pub.publish(self._status_msg)
-        self._counter.record(flags)
+        self._counter.record(int(result.flags[0]))
         self.inputs_handled += 1
         if problem:
             self._warn(problem, f'raw message rejected (BAD_INPUT): {error}')
@@ -403,8 +490,11 @@ def run_node(factory: Callable[[], SensorNode], args: Optional[List[str]] = None
         print(f'{prog}: error: {exc}', file=sys.stderr)
         code = 1
     except RCLError as exc:
-        print(f'{prog}: error: {exc}', file=sys.stderr)
-        code = 2
+        if rclpy.ok():
+            print(f'{prog}: error: {exc}', file=sys.stderr)
+            code = 2
+        # else: SIGINT/SIGTERM shut the context down while the node was starting; a clean
+        # stop, not an error.
     finally:
         if node is not None:
             node.destroy_node()

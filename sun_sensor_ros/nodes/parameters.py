@@ -58,6 +58,9 @@ NODE_PARAMS: Tuple[ParamSpec, ...] = (
               choices=('keep_last', 'keep_all'), read_only=True),
     ParamSpec('diagnostics.period_s', 1.0, 'period of the /diagnostics report (s)',
               min=0.01, max=3600.0, read_only=True),
+    ParamSpec('batch.max_messages', 32, 'most queued raw messages decoded in one call when '
+              'the node falls behind (1 = always one at a time)', min=1, max=10000,
+              read_only=True),
     ParamSpec('executor', 'events', 'executor: events (rclpy EventsExecutor, fastest) or '
               'single_threaded (env SUN_SENSOR_EXECUTOR overrides)',
               choices=('events', 'single_threaded'), read_only=True),

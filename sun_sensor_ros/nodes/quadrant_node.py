@@ -5,14 +5,18 @@
 Input ``raw``: sensor_msgs/Image 2x2, row 0 = [A, B], row 1 = [D, C]; 32FC1 / 64FC1 volts or
 16UC1 / mono16 ADC counts (``signal.counts_to_v``). Outputs as every sensor node
 (:mod:`sun_sensor_ros.nodes.base`); status extras ``lit_quadrants`` and
-``saturated_channel`` (-1 none, 0..3 = A..D, 4 several).
+``saturated_channel`` (-1 none, 0..3 = A..D, 4 several), ``spot_x_mm`` / ``spot_y_mm``
+(the decoded light-spot centre).
 
 Run: ``ros2 run sun_sensor_ros quadrant_sun_sensor --ros-args --params-file
 config/horyu4_quadrant.yaml``.
 """
 
 from functools import partial
+import math
 from typing import Any, List, Optional
+
+import numpy as np
 
 from sun_sensor_ros.io.image import quadrant_signals_from_image
 from sun_sensor_ros.nodes.base import run_node, SensorAdapter, SensorNode
@@ -29,7 +33,14 @@ def quadrant_adapter() -> SensorAdapter:
         sensor='quadrant', node_name=NODE_NAME, specs=tuple(QUADRANT_PARAMS),
         build_config=QuadrantConfig.from_params, convert=quadrant_signals_from_image,
         make_decoder=lambda cfg: partial(decode_quadrant, cfg=cfg),
-        invalid_extras={'lit_quadrants': 0, 'saturated_channel': -1})
+        invalid_extras={'lit_quadrants': 0, 'saturated_channel': -1,
+                        'spot_x_mm': math.nan, 'spot_y_mm': math.nan},
+        stack=_stack)
+
+
+def _stack(signals: List[np.ndarray]) -> np.ndarray:
+    """Stack (1, 4) channel rows into one (N, 4) batch."""
+    return np.concatenate(signals, axis=0)
 
 
 class QuadrantSunSensorNode(SensorNode):

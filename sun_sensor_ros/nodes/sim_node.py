@@ -58,6 +58,10 @@ SIM_PARAMS: Tuple[ParamSpec, ...] = (
               read_only=True),
     ParamSpec('start_time_s', 1000.0, 'simulation time of the first step with publish_clock '
               '(s)', min=0.0, read_only=True),
+    ParamSpec('wait_for_subscribers', False, 'start the motion only when every raw topic has '
+              'a subscriber (so a recorder or node gets the first message)', read_only=True),
+    ParamSpec('wait_timeout_s', 30.0, 'with wait_for_subscribers: start anyway after this '
+              'long (s)', min=0.0, read_only=True),
     ParamSpec('reliable', True, 'publish raw and truth reliable (else best effort)',
               read_only=True),
     ParamSpec('quadrant.params_file', '', 'quadrant node parameter YAML the simulator is '
@@ -211,25 +215,42 @@ class SunSensorSimNode(Node):
                                img, truth))
         self._clock_pub = self.create_publisher(Clock, '/clock', 10) if self._own_clock \
             else None
-        self._clock = Clock()
+        self._clock_msg = Clock()
         self.finished = False
         self.published = 0
+        self._started = False
+        self._created = self.get_clock().now()
         self._timer = self.create_timer(self._dt_s, self._on_timer)
         self.get_logger().info(
             f"simulating {', '.join(n for n, *_ in self._sims)} at {values['rate_hz']:g} Hz, "
             f"motion '{self.motion.params.kind}' (period {self.motion.period_s:g} s), seed "
             f"{values['seed']}{', publishing /clock' if self._own_clock else ''}")
 
+    def _ready(self) -> bool:
+        """Return True once stepping may start (subscribers matched or waited long enough)."""
+        if self._started:
+            return True
+        if self.values['wait_for_subscribers']:
+            waited_s = (self.get_clock().now() - self._created).nanoseconds * 1e-9
+            matched = all(pub.get_subscription_count() > 0 for _, _, pub, *_ in self._sims)
+            if not matched and waited_s < float(self.values['wait_timeout_s']):
+                return False
+            if not matched:
+                self.get_logger().warning('no subscriber on every raw topic after '
+                                          f"{self.values['wait_timeout_s']:g} s; starting")
+        self._started = True
+        return True
+
     def _on_timer(self) -> None:
-        if self.finished:
+        if self.finished or not self._ready():
             return
         t_s = self._step * self._dt_s
         if self._own_clock:
             stamp_ns = self._t0_ns + int(round(t_s * 1e9))
             sec, nsec = divmod(stamp_ns, 1_000_000_000)
-            self._clock.clock.sec, self._clock.clock.nanosec = sec, nsec
-            self._clock_pub.publish(self._clock)
-            stamp = self._clock.clock
+            self._clock_msg.clock.sec, self._clock_msg.clock.nanosec = sec, nsec
+            self._clock_pub.publish(self._clock_msg)
+            stamp = self._clock_msg.clock
         else:
             stamp = self.get_clock().now().to_msg()
         sun = self.motion.sun(np.array([t_s]))[0]

@@ -85,17 +85,20 @@ class QuadrantSimParams:
     def from_config(cls, cfg: QuadrantConfig, **overrides: Any) -> 'QuadrantSimParams':
         """Simulator matching a decoder configuration (nominal geometry, source, signal).
 
-        The intensity is chosen so that the four-channel sum at normal incidence equals
-        ``cfg.u_max_v``; saturation, crosstalk, noise, ADC, gains and offsets are copied.
+        The intensity is chosen so that the median unsaturated four-channel sum over the
+        fine FOV equals ``cfg.u_max_v`` (the paper's U_max, see
+        :func:`~sun_sensor_ros.core.quadrant.forward.intensity_from_u_max`); saturation,
+        crosstalk, noise, ADC, gains and offsets are copied.
         Keyword ``overrides`` replace any field afterwards.
         """
-        frac = lit_area_fraction(cfg.pinhole_diameter_mm, cfg.element_size_mm, cfg.gap_mm)
+        from sun_sensor_ros.core.quadrant.forward import intensity_from_u_max
+
         p = cls(pinhole_diameter_mm=cfg.pinhole_diameter_mm,
                 pinhole_height_mm=cfg.pinhole_height_mm,
                 element_size_mm=cfg.element_size_mm, gap_mm=cfg.gap_mm,
                 pinhole_offset_mm=cfg.pinhole_offset_mm,
                 source_diameter_deg=cfg.source_diameter_deg,
-                intensity_v=cfg.u_max_v / frac,
+                intensity_v=intensity_from_u_max(cfg),
                 channel_gain=tuple(cfg.channel_gain), dark_offset_v=tuple(cfg.dark_offset_v),
                 saturation_v=cfg.u_sat_v, crosstalk_k=cfg.crosstalk_k,
                 noise_sigma_v=cfg.noise_sigma_v, adc_bits=cfg.adc_bits,

@@ -201,14 +201,23 @@ def quadrant_telemetry(n: int, seed: int = 3, max_deg: float = 4.0, noise_v: flo
 
 
 def array_telemetry(n: int, seed: int = 4, max_deg: float = 45.0):
-    """Return ``(images, sun (n, 3))`` of the nominal DESCENT sensor within +-max_deg."""
+    """Return ``(images, sun (n, 3))`` of the nominal DESCENT sensor within +-max_deg.
+
+    The sun moves smoothly (at most 3 deg per axis between frames, the decoder rejects
+    jumps over 10 deg) from a random start.
+    """
     from sun_sensor_ros.core.array import ARRAY_PARAMS, ArrayConfig
     from sun_sensor_ros.core.frames import angles_to_vector
     from sun_sensor_ros.io.params import resolve_params
     from sun_sensor_ros.sim.array import ArraySimParams, simulate_array
     rng = np.random.default_rng(seed)
     cfg = ArrayConfig.from_params(resolve_params(ARRAY_PARAMS, {})[0])
-    a = np.radians(rng.uniform(-max_deg, max_deg, size=(n, 2)))
+    steps = rng.uniform(-3.0, 3.0, size=(n, 2))
+    steps[0] = rng.uniform(-max_deg, max_deg, size=2)
+    # Reflect the walk at the FOV limits to stay within +-max_deg.
+    walk = np.cumsum(steps, axis=0) + max_deg
+    walk = np.abs((walk + 2 * max_deg) % (4 * max_deg) - 2 * max_deg) - max_deg
+    a = np.radians(walk)
     sun = angles_to_vector(a[:, 0], a[:, 1])
     cx, cy = simulate_array(sun, ArraySimParams.from_config(cfg), rng)
     images = [make_image(np.stack([x.reshape(-1), y.reshape(-1)]), 'mono8', sec=200 + i,

@@ -10,7 +10,7 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Vector3Stamped
-from node_harness import angle_error_deg, array_telemetry, quadrant_telemetry
+from node_harness import angle_error_deg, array_telemetry, make_image, quadrant_telemetry
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
@@ -54,19 +54,29 @@ class _Client:
                 raise TimeoutError('no output from the node process')
             self.executor.spin_once(timeout_sec=0.01)
 
+    def warm_up(self) -> None:
+        """Resend one message (stamp 1.0) until it is answered, then forget its answers.
+
+        The node's data reader can lag the graph by a moment after matching.
+        """
+        msg = make_image([[0.5, 0.5], [0.5, 0.5]], '32FC1', sec=1, nanosec=0)
+        deadline = time.monotonic() + 20.0
+        while not self.statuses and time.monotonic() < deadline:
+            self.launcher.check_alive()
+            self.pub.publish(msg)
+            end = time.monotonic() + 0.3
+            while not self.statuses and time.monotonic() < end:
+                self.executor.spin_once(timeout_sec=0.02)
+        self.settle(0.5)
+        assert self.statuses, 'node never answered'
+        self.vectors.clear()
+        self.statuses.clear()
+
     def exchange(self, msgs) -> None:
-        """Send each message and wait for its output pair (the first may need a retry)."""
+        """Send each message and wait for its output pair."""
         for i, msg in enumerate(msgs):
             target = i + 1
             self.pub.publish(msg)
-            if i == 0:
-                # The node's reader can lag the graph by a moment: resend the first message
-                # until it is answered (at most one answer is then counted per stamp).
-                deadline = time.monotonic() + 10.0
-                while len(self.statuses) < 1 and time.monotonic() < deadline:
-                    self.executor.spin_once(timeout_sec=0.2)
-                    if len(self.statuses) < 1:
-                        self.pub.publish(msg)
             self._spin_until(lambda: len(self.vectors) >= target
                              and len(self.statuses) >= target, self.launcher)
 
@@ -101,16 +111,15 @@ def test_node_process_answers_every_input_and_exits_cleanly(tmp_path, case, tele
                               params_files=[yaml_path, _unknown_key_yaml(tmp_path, exe)])
         client = _Client(launcher, '/sat')
         try:
+            client.warm_up()
             client.exchange(msgs)
             client.settle()
             stamps_in = [(m.header.stamp.sec, m.header.stamp.nanosec) for m in msgs]
             stamps_v = [(v.header.stamp.sec, v.header.stamp.nanosec) for v in client.vectors]
             stamps_s = [(s.header.stamp.sec, s.header.stamp.nanosec) for s in client.statuses]
-            # The first message may have been sent twice (see exchange); never answered twice
-            # otherwise, and every input answered once, in order.
-            assert sorted(set(stamps_v)) == sorted(stamps_in) == sorted(set(stamps_s))
-            assert len(stamps_v) - len(set(stamps_v)) <= 1
-            assert stamps_v[-len(msgs) + 1:] == stamps_in[1:]
+            # Exactly one output pair per input, in order, with the input's stamp.
+            assert stamps_v == stamps_in
+            assert stamps_s == stamps_in
             by_stamp = {(v.header.stamp.sec, v.header.stamp.nanosec): v for v in client.vectors}
             errors = [angle_error_deg(by_stamp[st], s) for st, s in zip(stamps_in, sun)]
             assert max(errors) < tol_deg, errors
@@ -132,7 +141,11 @@ def test_node_process_exits_zero_on_sigterm(case, executor):
     exe, yaml_path = case
     with Launcher(env={'SUN_SENSOR_EXECUTOR': executor}) as launcher:
         proc = launcher.start(exe, name=exe, params_files=[yaml_path])
-        launcher.wait_for_topics(publishers=['/sun_vector'], subscribers=['/raw'])
+        client = _Client(launcher, '')
+        try:
+            client.warm_up()  # the node is spinning
+        finally:
+            client.close()
         proc.popen.send_signal(signal.SIGTERM)
         try:
             rc = proc.popen.wait(timeout=10.0)

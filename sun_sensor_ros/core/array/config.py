@@ -206,6 +206,11 @@ class ArrayConfig:
         return self.calibration_x if name == 'x' else self.calibration_y
 
     @property
+    def pixel_count(self) -> int:
+        """Pixels per array P, the image width (both arrays have the same count)."""
+        return self.x.pixel_count
+
+    @property
     def max_code(self) -> int:
         """Largest raw code ``2^bits - 1``."""
         return (1 << self.readout_bits) - 1

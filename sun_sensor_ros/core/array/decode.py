@@ -80,63 +80,125 @@ def _centre_slit(geom: AxisGeometry) -> int:
     return int(np.argmin(np.abs(0.5 * (e[0::2] + e[1::2]))))
 
 
-def _identify(geom: AxisGeometry, kind: np.ndarray, pos: np.ndarray, count: np.ndarray,
-              tol: float) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Label each observed edge with a mask edge (see module docstring, step 2).
+def _hypotheses(geom: AxisGeometry, kind: np.ndarray, pos: np.ndarray, anchor: np.ndarray,
+                tol: float) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Score the S hypotheses "observed edge ``anchor`` is mask edge i of its kind".
 
-    Returns ``labels`` (N, E) int (-1 unmatched), ``cost`` (N,) of the best hypothesis,
-    ``ambiguous`` (N,) bool and ``tan0`` (N,) the best hypothesis' anchor tangent.
+    Returns ``score`` (N, S) (cost + residual / tol / 2), ``cost`` (N, S) int (unmatched
+    observed + missing required predicted edges), ``labels`` (N, S, E) (mask edge of
+    each observed edge, -1 unmatched) and ``dist`` (N, S, E) (mm, its match distance).
+    Transitions of a binary row alternate, so the rising edges are every other observed
+    edge: each kind is matched only against the mask edges of that kind.
     """
     n, e = kind.shape
     s = geom.n_slits
-    ne = 2 * s
-    used = kind != 0
     rows = np.arange(n)
-    last = np.clip(count - 1, 0, e - 1)
-    anchors = np.stack([np.zeros(n, int), last], axis=1)                    # (N, 2)
-    a_pos = pos[rows[:, None], anchors]
-    a_kind = kind[rows[:, None], anchors]
-    # candidate mask edges of the anchor's kind: rising = even, falling = odd
-    cand = np.arange(s)[None, None, :] * 2 + (a_kind[:, :, None] < 0)        # (N, 2, S)
-    tan_h = edge_tan(geom, cand, a_pos[:, :, None])                          # (N, 2, S)
-    pred = predicted_edges_mm(geom, tan_h)                                   # (N, 2, S, 2S)
-    width = pred[..., 1::2] - pred[..., 0::2]
+    used = kind != 0
+    a_pos = pos[rows, anchor]
+    a_fall = (kind[rows, anchor] < 0).astype(np.int64)
+    cand = np.arange(s)[None, :] * 2 + a_fall[:, None]                    # (N, S)
+    tan_h = edge_tan(geom, cand, a_pos[:, None])                          # (N, S)
+    pred = predicted_edges_mm(geom, tan_h)                                # (N, S, 2S)
+    width = pred[..., 1::2] - pred[..., 0::2]                             # (N, S, S)
     pitch = geom.pixel_pitch_mm
-    allowed = np.repeat(width > 0.25 * pitch, 2, axis=-1)
-    required = np.repeat(width >= 3.0 * pitch, 2, axis=-1)
     half = geom.half_span_mm
-    allowed &= np.abs(pred) <= half + tol
-    required &= np.abs(pred) <= half - tol
-    mask_kind = np.where(geom.rising, 1, -1)
     big = 1e3
-    same = kind[:, None, None, :, None] == mask_kind[None, None, None, None, :]
-    dist = np.abs(pos[:, None, None, :, None] - pred[:, :, :, None, :])      # (N,2,S,E,2S)
-    dist = np.where(same & allowed[:, :, :, None, :], dist, big)
-    obs_d = dist.min(axis=-1)
-    obs_lab = dist.argmin(axis=-1)
-    obs_ok = (obs_d <= tol) & used[:, None, None, :]
-    req_d = np.where(used[:, None, None, :, None], dist, big).min(axis=-2)    # (N,2,S,2S)
-    miss = required & (req_d > tol)
-    n_bad_obs = (used[:, None, None, :] & ~obs_ok).sum(axis=-1)
-    cost = n_bad_obs + miss.sum(axis=-1)                                      # (N, 2, S)
-    n_ok = np.maximum(obs_ok.sum(axis=-1), 1)
-    resid = np.where(obs_ok, obs_d, 0.0).sum(axis=-1) / n_ok / tol
-    score = (cost + 0.5 * resid).reshape(n, -1)
+    open_any = width > 0.25 * pitch
+    open_req = width >= 3.0 * pitch
+    first_fall = (kind[:, 0] < 0).astype(np.int64)
+    half_e = (e + 1) // 2
+    lab = np.full((n, s, e + 1), -1, np.int64)
+    dist_out = np.full((n, s, e + 1), big)
+    cost = np.zeros((n, s), np.int64)
+    resid = np.zeros((n, s))
+    n_ok = np.zeros((n, s), np.int64)
+    for off, sl in ((0, slice(0, None, 2)), (1, slice(1, None, 2))):
+        p_k = pred[..., sl]                                               # (N, S, S)
+        # disallowed predicted edges are moved far away instead of masking the big tensor
+        allow = open_any & (np.abs(p_k) <= half + tol)
+        req = open_req & (np.abs(p_k) <= half - tol)
+        p_k = np.where(allow, p_k, big).astype(np.float32)
+        idx = (first_fall if off == 0 else 1 - first_fall)[:, None] + 2 * np.arange(half_e)
+        idx = np.where(idx < e, idx, e)
+        valid = np.zeros((n, half_e), bool)
+        inside = idx < e
+        valid[inside] = used[np.nonzero(inside)[0], idx[inside]]
+        idx = np.where(valid, idx, e)
+        pk = np.where(valid, pos[rows[:, None], np.minimum(idx, e - 1)], -big)
+        pk = pk.astype(np.float32)[:, None, :]                           # (N, 1, Ek)
+        # explicit loops over the few mask edges: numpy reductions over short trailing
+        # axes are slow, element-wise minimum over (N, S, Ek) slabs is not
+        od = np.full((n, s, half_e), np.float32(big))
+        oi = np.zeros((n, s, half_e), np.int64)
+        rd = np.empty((n, s, s), np.float32)
+        for j in range(s):
+            dj = np.abs(pk - p_k[:, :, j:j + 1])                         # (N, S, Ek)
+            better = dj < od
+            od = np.where(better, dj, od)
+            oi = np.where(better, j, oi)
+            rj = dj[:, :, 0]
+            for q in range(1, half_e):
+                rj = np.minimum(rj, dj[:, :, q])
+            rd[:, :, j] = rj
+        od = od.astype(np.float64)
+        ok = (od <= tol) & valid[:, None, :]
+        bad_obs = valid[:, None, :] & ~ok
+        miss = req & (rd > tol)
+        od_ok = np.where(ok, od, 0.0)
+        for q in range(half_e):
+            cost += bad_obs[:, :, q]
+            resid += od_ok[:, :, q]
+            n_ok += ok[:, :, q]
+        for j in range(s):
+            cost += miss[:, :, j]
+        r3 = rows[:, None, None]
+        h3 = np.arange(s)[None, :, None]
+        lab[r3, h3, idx[:, None, :]] = np.where(ok, 2 * oi + off, -1)
+        dist_out[r3, h3, idx[:, None, :]] = np.where(ok, od, big)
+    score = cost + 0.5 * resid / np.maximum(n_ok, 1) / tol
+    return score, cost, lab[:, :, :e], dist_out[:, :, :e]
+
+
+def _identify(geom: AxisGeometry, kind: np.ndarray, pos: np.ndarray, count: np.ndarray,
+              tol: float) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Label each observed edge with a mask edge (see module docstring, step 2).
+
+    Hypotheses anchored on the first edge are scored for every frame; frames that none of
+    them explains fully are scored again anchored on the last edge (a spurious first edge
+    then costs one rejected edge instead of the frame). Returns ``labels`` (N, E) int (-1
+    unmatched), ``cost`` (N,) of the best hypothesis and ``ambiguous`` (N,) bool (another
+    hypothesis as good labels the edges differently).
+    """
+    n, e = kind.shape
+    rows = np.arange(n)
+    score, cost, lab, dist = _hypotheses(geom, kind, pos, np.zeros(n, np.int64), tol)
+    retry = np.nonzero(cost.min(axis=1) > 0)[0]
+    if retry.size:
+        last = np.clip(count[retry] - 1, 0, e - 1)
+        s2, c2, l2, d2 = _hypotheses(geom, kind[retry], pos[retry], last, tol)
+        score = score.copy()
+        score_all = np.concatenate([score, np.full_like(score, np.inf)], axis=1)
+        cost_all = np.concatenate([cost, np.full_like(cost, 1 << 20)], axis=1)
+        lab_all = np.concatenate([lab, lab], axis=1)
+        dist_all = np.concatenate([dist, dist], axis=1)
+        k = score.shape[1]
+        score_all[retry, k:] = s2
+        cost_all[retry, k:] = c2
+        lab_all[retry, k:] = l2
+        dist_all[retry, k:] = d2
+        score, cost, lab, dist = score_all, cost_all, lab_all, dist_all
     best = np.argmin(score, axis=1)
-    cost_f = cost.reshape(n, -1)
-    best_cost = cost_f[rows, best]
-    lab_f = np.where(obs_ok, obs_lab, -1).reshape(n, 2 * s, e)
-    best_lab = lab_f[rows, best]                                              # (N, E)
-    # another hypothesis as good that labels the edges differently -> ambiguous
-    tie = cost_f == best_cost[:, None]
-    differs = (lab_f != best_lab[:, None, :]).any(axis=-1)
+    best_cost = cost[rows, best]
+    best_lab = lab[rows, best]                                            # (N, E)
+    tie = cost == best_cost[:, None]
+    differs = (lab != best_lab[:, None, :]).any(axis=-1)
     ambiguous = (tie & differs).any(axis=1)
-    # one mask edge for one observed edge: keep the closest of duplicates
-    d_best = np.where(best_lab >= 0, obs_d.reshape(n, 2 * s, e)[rows, best], big)
+    # one mask edge per observed edge: keep the closest of duplicates
+    d_best = dist[rows, best]
     dup = ((best_lab[:, :, None] == best_lab[:, None, :]) & (best_lab[:, :, None] >= 0)
            & (d_best[:, None, :] < d_best[:, :, None]))
     best_lab = np.where(dup.any(axis=-1), -1, best_lab)
-    return best_lab, best_cost, ambiguous, tan_h.reshape(n, -1)[rows, best]
+    return best_lab, best_cost, ambiguous
 
 
 def _combine(geom: AxisGeometry, cfg: ArrayConfig, labels: np.ndarray, lo_mm: np.ndarray,
@@ -283,7 +345,7 @@ def decode_axis(codes: object, geom: AxisGeometry, cfg: ArrayConfig,
         f = np.zeros(idx.size, np.uint32)
         f[es.count == 0] |= np.uint32(Flag.READOUT_ERROR)
         f[es.count > max_e] |= np.uint32(Flag.READOUT_ERROR)
-        labels, cost, amb, _ = _identify(geom, es.kind, es.est_mm, es.count,
+        labels, cost, amb = _identify(geom, es.kind, es.est_mm, es.count,
                                          cfg.match_tolerance_mm)
         n_match = (labels >= 0).sum(axis=1)
         f[amb] |= np.uint32(Flag.AMBIGUOUS)

@@ -55,7 +55,15 @@ def codes_to_values(codes: object, pixel_count: int, max_code: int
     if arr.ndim == 2:
         arr = arr[:, None, :]
     n, r, _ = arr.shape
-    if np.issubdtype(arr.dtype, np.integer) or arr.dtype == np.bool_:
+    if arr.dtype == np.uint8 or arr.dtype == np.bool_:
+        # the usual case (mono8 image rows): no negative codes, cheap range check
+        bad = ((arr > max_code).any(axis=(1, 2)) if max_code < 255
+               else np.zeros(n, bool))
+        if r == 1:
+            values = arr[:, 0, :] * (1.0 / max_code)
+        else:
+            values = arr.sum(axis=1, dtype=np.float64) / float(r * max_code)
+    elif np.issubdtype(arr.dtype, np.integer):
         a = arr.astype(np.int64, copy=False)
         bad = ((a < 0) | (a > max_code)).any(axis=(1, 2))
         values = a.sum(axis=1, dtype=np.int64) / float(r * max_code)

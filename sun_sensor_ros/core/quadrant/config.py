@@ -16,6 +16,7 @@ from sun_sensor_ros.io.params import ParamSpec, resolve_params
 
 __all__ = [
     'DECODER_METHODS',
+    'POLY_RATIOS',
     'QUADRANT_PARAMS',
     'QuadrantConfig',
     'SATURATION_METHODS',
@@ -23,6 +24,7 @@ __all__ = [
 
 DECODER_METHODS = ('polynomial', 'polynomial_gaps', 'forward')
 SATURATION_METHODS = ('none', 'paper', 'censored')
+POLY_RATIOS = ('plain', 'gap_corrected')
 
 _FS_V = 3.3
 _LSB_V = _FS_V / 4095.0
@@ -80,6 +82,10 @@ _TABLE = (
     ('calibration.poly_y', 'poly_y', dict(
         default=[0.5, 0.0, 0.0, 0.0], min=-1e3, max=1e3, length=4,
         description='y polynomial [p1, p3, p5, p7]: ratio -> spot y (mm), eq. 14')),
+    ('calibration.poly_ratio', 'poly_ratio', dict(
+        default='gap_corrected', choices=POLY_RATIOS,
+        description="ratio the polynomials map: 'plain' (eq. 1-2) or 'gap_corrected' "
+                    "(eq. 3-4, 12); must match decoder.method polynomial / polynomial_gaps")),
     ('calibration.k_g', 'k_g', dict(
         default=1.0, min=0.01, max=1e6, description='gap coefficient k_G of eq. 12')),
     ('calibration.status', 'calibration_status', dict(
@@ -92,8 +98,9 @@ _TABLE = (
         default=0.0, min=0.0, max=0.99,
         description='fraction k of a clipped excess leaking into the two neighbours, eq. 18')),
     ('saturation.u_max_v', 'u_max_v', dict(
-        default=2.0, min=0.0, max=100.0,
-        description='unsaturated four-channel sum at normal incidence U_max (V), eq. 21')),
+        default=2.09, min=0.0, max=100.0,
+        description='U_max of eq. 21 (V): median unsaturated four-channel sum over the '
+                    'fine FOV')),
     ('saturation.method', 'saturation_method', dict(
         default='censored', choices=SATURATION_METHODS,
         description="saturation handling: 'none' (flag), 'paper' (eq. 15-26), 'censored'")),
@@ -143,11 +150,12 @@ class QuadrantConfig:
     noise_sigma_v: float = 0.0066
     poly_x: Tuple[float, ...] = (0.5, 0.0, 0.0, 0.0)
     poly_y: Tuple[float, ...] = (0.5, 0.0, 0.0, 0.0)
+    poly_ratio: str = 'gap_corrected'
     k_g: float = 1.0
     calibration_status: str = 'uncalibrated'
     u_sat_v: float = _FS_V
     crosstalk_k: float = 0.0
-    u_max_v: float = 2.0
+    u_max_v: float = 2.09
     saturation_method: str = 'censored'
     decoder_method: str = 'forward'
     iterations: int = 3
@@ -169,6 +177,9 @@ class QuadrantConfig:
         if self.decoder_method not in DECODER_METHODS:
             raise ParameterError('decoder.method', f"'{self.decoder_method}' is not one of "
                                  + ', '.join(DECODER_METHODS))
+        if self.poly_ratio not in POLY_RATIOS:
+            raise ParameterError('calibration.poly_ratio', f"'{self.poly_ratio}' is not one "
+                                 'of ' + ', '.join(POLY_RATIOS))
         if self.saturation_method not in SATURATION_METHODS:
             raise ParameterError('saturation.method', f"'{self.saturation_method}' is not one "
                                  'of ' + ', '.join(SATURATION_METHODS))

@@ -14,6 +14,7 @@ Pipeline per sample (vectorised over the batch):
    compensated by eq. 23-26 (SATURATED_COMPENSATED), more -> uncorrectable. ``censored``:
    one or two clipped channels are decoded by the forward-model fit with the clipping and
    crosstalk in the model and the intensity held at the value implied by ``u_max_v``
+   (:func:`~sun_sensor_ros.core.quadrant.forward.intensity_from_u_max`)
    (SATURATED_COMPENSATED); three or four -> uncorrectable.
 4. Spot centre by the configured decoder: ``polynomial`` (eq. 1-2, 13-14),
    ``polynomial_gaps`` (eq. 3-14), ``forward`` (Gauss-Newton on the exact model,
@@ -24,7 +25,8 @@ Pipeline per sample (vectorised over the batch):
    ``sigma_deg``: forward fits from the fit covariance; polynomial methods from the ratio
    noise propagated through the polynomial slope (both with the configured noise and the
    ADC rounding). The polynomial methods add NOT_CALIBRATED while
-   ``calibration.status`` is 'uncalibrated'.
+   ``calibration.status`` is 'uncalibrated' or ``calibration.poly_ratio`` does not match
+   the method ('plain' for polynomial, 'gap_corrected' for polynomial_gaps).
 """
 
 import math
@@ -33,32 +35,29 @@ from typing import Tuple
 import numpy as np
 
 from sun_sensor_ros.core.flags import Flag, INVALID
-from sun_sensor_ros.core.frames import spot_to_vector
 from sun_sensor_ros.core.quadrant.config import QuadrantConfig
-from sun_sensor_ros.core.quadrant.forward import fit_forward, model_signals
-from sun_sensor_ros.core.quadrant.geometry import fine_fov_half_width_mm, quadrant_areas
-from sun_sensor_ros.core.quadrant.polynomial import (eval_odd_polynomial_derivative,
+from sun_sensor_ros.core.quadrant.forward import (fit_forward, intensity_from_u_max,
+                                                  model_signals)
+from sun_sensor_ros.core.quadrant.geometry import fine_fov_half_width_mm
+from sun_sensor_ros.core.quadrant.polynomial import (eval_odd_polynomial,
+                                                     eval_odd_polynomial_derivative,
                                                      polynomial_spot)
-from sun_sensor_ros.core.quadrant.ratios import ratio_sigma, ratios
+from sun_sensor_ros.core.quadrant.ratios import ratios
 from sun_sensor_ros.core.quadrant.saturation import (detect_saturation, paper_compensation,
                                                      saturated_channel_code)
 from sun_sensor_ros.core.result import DecodeResult
 from sun_sensor_ros.errors import InputError
 
-__all__ = ['angle_sigma_deg', 'decode_quadrant', 'nominal_intensity_v', 'saturation_margin_v']
+__all__ = ['angle_sigma_deg', 'decode_quadrant', 'saturation_margin_v']
+
+_START_MARGIN_MM = 0.01
+_CENSORED_EXTRA_ITERATIONS = 2
+_CHUNK = 32768
 
 
 def saturation_margin_v(cfg: QuadrantConfig) -> float:
     """Distance below U_sat (V) from which a channel counts as clipped: 3 sigma + 1 LSB."""
     return 3.0 * cfg.effective_sigma_v + cfg.lsb_v + 1e-9
-
-
-def nominal_intensity_v(cfg: QuadrantConfig) -> float:
-    """Forward-model intensity (V) whose normal-incidence four-channel sum is ``u_max_v``."""
-    r = cfg.radius_mm
-    a = quadrant_areas(np.array([cfg.pinhole_offset_mm]), r, cfg.element_size_mm, cfg.gap_mm)
-    frac = float((a[0] * np.asarray(cfg.channel_gain)).sum() / (math.pi * r * r))
-    return cfg.u_max_v / frac if frac > 0 else math.nan
 
 
 def angle_sigma_deg(spot_mm: np.ndarray, cov_spot_mm2: np.ndarray,
@@ -99,11 +98,40 @@ def _empty(n: int, flags: np.ndarray) -> DecodeResult:
                          'spot_x_mm': nan.copy(), 'spot_y_mm': nan.copy()})
 
 
-def _poly_spot(u: np.ndarray, cfg: QuadrantConfig) -> np.ndarray:
-    gains = np.asarray(cfg.channel_gain)[None, :]
-    geom = ((cfg.radius_mm, cfg.element_size_mm, cfg.gap_mm)
-            if cfg.decoder_method == 'polynomial_gaps' else None)
-    return polynomial_spot(u / gains, cfg.poly_x, cfg.poly_y, geom, cfg.k_g)
+def _sum4(a: np.ndarray) -> np.ndarray:
+    """Row sums of an (N, 4) array; column adds are several times faster than a reduce."""
+    return (a[:, 0] + a[:, 1]) + (a[:, 2] + a[:, 3])
+
+
+def _poly_decode(u: np.ndarray, cfg: QuadrantConfig) -> Tuple[np.ndarray, np.ndarray]:
+    """Polynomial decode of rows ``u`` (N, 4): (spot (N, 2) mm, sigma (N,) deg)."""
+    if any(g != 1.0 for g in cfg.channel_gain):
+        u = u / np.asarray(cfg.channel_gain)[None, :]
+    if cfg.decoder_method == 'polynomial_gaps':
+        spot = polynomial_spot(u, cfg.poly_x, cfg.poly_y,
+                               (cfg.radius_mm, cfg.element_size_mm, cfg.gap_mm), cfg.k_g)
+        x0, y0 = ratios(u)
+    else:
+        x0, y0 = ratios(u)
+        spot = np.empty((u.shape[0], 2))
+        spot[:, 0] = eval_odd_polynomial(x0, cfg.poly_x)
+        spot[:, 1] = eval_odd_polynomial(y0, cfg.poly_y)
+    # var(x0) = sigma^2 sum_i (a_i - x0)^2 / S^2 with a = (-1, 1, 1, -1): 4 (1 + x0^2) / S^2
+    # (ratio_sigma gives the same for any signals), propagated through the polynomial slope.
+    with np.errstate(invalid='ignore', divide='ignore'):
+        k = 2.0 * cfg.effective_sigma_v / _sum4(u)
+    sx = eval_odd_polynomial_derivative(x0, cfg.poly_x) * k * np.sqrt(1.0 + x0 * x0)
+    sy = eval_odd_polynomial_derivative(y0, cfg.poly_y) * k * np.sqrt(1.0 + y0 * y0)
+    cov = np.zeros((u.shape[0], 2, 2))
+    cov[:, 0, 0] = sx * sx
+    cov[:, 1, 1] = sy * sy
+    return spot, angle_sigma_deg(spot, cov, cfg)
+
+
+def _calibration_mismatch(cfg: QuadrantConfig) -> bool:
+    """True when a polynomial decoder runs on coefficients fitted for the other ratio."""
+    want = 'gap_corrected' if cfg.decoder_method == 'polynomial_gaps' else 'plain'
+    return cfg.calibration_status == 'uncalibrated' or cfg.poly_ratio != want
 
 
 def _poly_sigma(u: np.ndarray, spot: np.ndarray, cfg: QuadrantConfig) -> np.ndarray:
@@ -119,12 +147,20 @@ def _forward(u: np.ndarray, cfg: QuadrantConfig, fixed: np.ndarray, u_sat_v: flo
              ) -> Tuple[np.ndarray, np.ndarray]:
     """Forward fit of rows ``u``; returns (spot (n, 2), sigma_deg (n,))."""
     gains = np.asarray(cfg.channel_gain)[None, :]
-    spot0 = polynomial_spot(u / gains, cfg.poly_x, cfg.poly_y)
+    # Plain ratios through the polynomial: a start within ~0.05 mm even for gap-corrected
+    # coefficients. Clamped inside the fine FOV, where all four model derivatives exist.
+    half = fine_fov_half_width_mm(cfg.radius_mm, cfg.gap_mm) - _START_MARGIN_MM
+    spot0 = np.clip(polynomial_spot(u / gains, cfg.poly_x, cfg.poly_y), -half, half)
+    spot0 = np.where(np.isfinite(spot0), spot0, 0.0)
     unit, _ = model_signals(spot0, np.ones(u.shape[0]), cfg, math.inf, False)
     with np.errstate(invalid='ignore', divide='ignore'):
-        i0 = u.sum(axis=1) / unit.sum(axis=1)
-    i0 = np.where(fixed, nominal_intensity_v(cfg), i0)
-    fit = fit_forward(u, spot0, i0, cfg, fixed, u_sat_v=u_sat_v)
+        i0 = _sum4(u) / _sum4(unit)
+    i0 = np.where(fixed, intensity_from_u_max(cfg), i0)
+    # Clipped samples start further off (the polynomial sees truncated signals): two more
+    # iterations bring their noise-free error from ~4e-3 to ~1.5e-3 deg RMS (measured).
+    extra = _CENSORED_EXTRA_ITERATIONS if fixed.any() else 0
+    fit = fit_forward(u, spot0, i0, cfg, fixed, iterations=cfg.iterations + extra,
+                      u_sat_v=u_sat_v)
     var = cfg.effective_sigma_v ** 2
     return fit.spot_mm, angle_sigma_deg(fit.spot_mm, fit.cov[:, :2, :2] * var, cfg)
 
@@ -141,69 +177,110 @@ def decode_quadrant(signals_v: np.ndarray, cfg: QuadrantConfig) -> DecodeResult:
     """
     raw, shape_ok = _as_batch(signals_v)
     n = raw.shape[0]
-    flags = np.zeros(n, np.uint32)
     if not shape_ok:
-        return _empty(n, flags | np.uint32(Flag.BAD_INPUT))
+        return _empty(n, np.full(n, np.uint32(Flag.BAD_INPUT), np.uint32))
+    if n <= _CHUNK:
+        return _decode_chunk(raw, cfg)
+    # Large batches run in cache-sized chunks: ~2x faster than whole-array temporaries.
+    parts = [_decode_chunk(raw[i:i + _CHUNK], cfg) for i in range(0, n, _CHUNK)]
+    return DecodeResult(np.concatenate([p.vector for p in parts]),
+                        np.concatenate([p.flags for p in parts]),
+                        np.concatenate([p.sigma_deg for p in parts]),
+                        {k: np.concatenate([p.extras[k] for p in parts])
+                         for k in parts[0].extras})
+
+
+def _decode_chunk(raw: np.ndarray, cfg: QuadrantConfig) -> DecodeResult:
+    """Decode one (n, 4) float64 chunk (see :func:`decode_quadrant`)."""
+    n = raw.shape[0]
+    flags = np.zeros(n, np.uint32)
     if n == 0:
         return _empty(0, flags)
-    u = raw - np.asarray(cfg.dark_offset_v)[None, :]
+    if any(d != 0.0 for d in cfg.dark_offset_v):
+        u = raw - np.asarray(cfg.dark_offset_v)[None, :]
+    else:
+        u = raw
     sig = cfg.effective_sigma_v
     neg_limit = -(5.0 * sig + 2.0 * cfg.lsb_v + 1e-6)
-    bad = ~np.isfinite(raw).all(axis=1)
-    with np.errstate(invalid='ignore'):
-        bad |= (u < neg_limit).any(axis=1)
+    with np.errstate(invalid='ignore', over='ignore'):
+        bad = ~np.isfinite(_sum4(raw))      # any NaN or inf makes the sum non-finite
+        low = np.minimum(np.minimum(u[:, 0], u[:, 1]), np.minimum(u[:, 2], u[:, 3]))
+        bad |= low < neg_limit
         if cfg.adc_bits > 0:
-            bad |= (raw > cfg.full_scale_v + 2.0 * cfg.lsb_v + 1e-6).any(axis=1)
+            high = np.maximum(np.maximum(raw[:, 0], raw[:, 1]),
+                              np.maximum(raw[:, 2], raw[:, 3]))
+            bad |= high > cfg.full_scale_v + 2.0 * cfg.lsb_v + 1e-6
+    if bad.any():
+        u = np.where(bad[:, None], 0.0, u)
     flags[bad] |= np.uint32(Flag.BAD_INPUT)
-    u = np.where(np.isfinite(u), u, 0.0)
-    total = u.sum(axis=1)
+    total = _sum4(u)
     flags[~bad & (total < cfg.sun_presence_v)] |= np.uint32(Flag.NO_SUN)
-    lit = (u > cfg.lit_fraction * np.maximum(total, 0.0)[:, None]) & (u > 0.0)
-    lit_count = lit.sum(axis=1).astype(np.int64)
+    thr = np.maximum(cfg.lit_fraction * total, 0.0)
+    lit = u > thr[:, None]
+    lit_count = (lit[:, 0].astype(np.int64) + lit[:, 1]) + (lit[:, 2].astype(np.int64) + lit[:, 3])
     flags[lit_count < cfg.min_lit_quadrants] |= np.uint32(Flag.TOO_FEW_LIT)
 
     sat = detect_saturation(u, cfg.u_sat_v, saturation_margin_v(cfg))
-    n_sat = sat.sum(axis=1)
-    code = saturated_channel_code(sat)
+    n_sat = (sat[:, 0].astype(np.int64) + sat[:, 1]) + (sat[:, 2].astype(np.int64) + sat[:, 3])
+    any_sat = bool(n_sat.any())
+    code = saturated_channel_code(sat) if any_sat else np.full(n, -1, np.int64)
     method = cfg.saturation_method
     max_ok = {'none': 0, 'paper': 1, 'censored': 2}[method]
-    flags[n_sat > max_ok] |= np.uint32(Flag.SATURATED_UNCORRECTABLE)
-    flags[(n_sat > 0) & (n_sat <= max_ok)] |= np.uint32(Flag.SATURATED_COMPENSATED)
+    if any_sat:
+        flags[n_sat > max_ok] |= np.uint32(Flag.SATURATED_UNCORRECTABLE)
+        flags[(n_sat > 0) & (n_sat <= max_ok)] |= np.uint32(Flag.SATURATED_COMPENSATED)
 
     todo = (flags & np.uint32(int(INVALID))) == 0
     spot = np.full((n, 2), np.nan)
     sigma = np.full(n, np.nan)
-    sat_rows = todo & (n_sat > 0)
+    sat_rows = todo & (n_sat > 0) if any_sat else np.zeros(n, bool)
     if method == 'paper' and sat_rows.any():
         u = u.copy()
         u[sat_rows] = paper_compensation(u[sat_rows], code[sat_rows], cfg.crosstalk_k,
                                          cfg.u_max_v)
     censored = sat_rows if method == 'censored' else np.zeros(n, bool)
     plain = todo & ~censored
-    if plain.any():
+    every = bool(plain.all())
+    if every or plain.any():
+        rows = u if every else u[plain]
         if cfg.decoder_method == 'forward':
             # Paper-compensated rows are no longer clipped: fit the unsaturated model.
             u_sat = math.inf if method == 'paper' else cfg.u_sat_v
-            spot[plain], sigma[plain] = _forward(u[plain], cfg, np.zeros(plain.sum(), bool),
-                                                 u_sat)
+            sp, sg = _forward(rows, cfg, np.zeros(rows.shape[0], bool), u_sat)
         else:
-            spot[plain] = _poly_spot(u[plain], cfg)
-            sigma[plain] = _poly_sigma(u[plain], spot[plain], cfg)
-            if cfg.calibration_status == 'uncalibrated':
+            sp, sg = _poly_decode(rows, cfg)
+            if _calibration_mismatch(cfg):
                 flags[plain] |= np.uint32(Flag.NOT_CALIBRATED)
+        if every:
+            spot, sigma = sp, sg
+        else:
+            spot[plain], sigma[plain] = sp, sg
     if censored.any():
         spot[censored], sigma[censored] = _forward(u[censored], cfg,
                                                    np.ones(censored.sum(), bool), cfg.u_sat_v)
 
     half = fine_fov_half_width_mm(cfg.radius_mm, cfg.gap_mm)
     with np.errstate(invalid='ignore'):
-        outside = todo & ~((np.abs(spot) <= half).all(axis=1))
-    flags[outside] |= np.uint32(Flag.OUT_OF_FINE_FOV)
+        inside = (np.abs(spot[:, 0]) <= half) & (np.abs(spot[:, 1]) <= half)
+    flags[todo & ~inside] |= np.uint32(Flag.OUT_OF_FINE_FOV)
     valid = (flags & np.uint32(int(INVALID))) == 0
-    rel = spot - np.asarray(cfg.pinhole_offset_mm)[None, :]
-    vec = np.full((n, 3), np.nan)
-    vec[valid] = spot_to_vector(rel[valid], cfg.pinhole_height_mm)
-    sigma[~valid] = np.nan
+    vec = _spot_vectors(spot, cfg)
+    if not valid.all():
+        vec[~valid] = np.nan
+        sigma[~valid] = np.nan
     extras = {'lit_quadrants': lit_count, 'saturated_channel': code,
               'spot_x_mm': spot[:, 0].copy(), 'spot_y_mm': spot[:, 1].copy()}
     return DecodeResult(vec, flags, sigma, extras)
+
+
+def _spot_vectors(spot: np.ndarray, cfg: QuadrantConfig) -> np.ndarray:
+    """Unit sun vectors (N, 3) from spot centres, as frames.spot_to_vector (inlined)."""
+    h = cfg.pinhole_height_mm
+    px = spot[:, 0] - cfg.pinhole_offset_x_mm
+    py = spot[:, 1] - cfg.pinhole_offset_y_mm
+    inv = 1.0 / np.sqrt(px * px + py * py + h * h)
+    vec = np.empty((spot.shape[0], 3))
+    vec[:, 0] = -px * inv
+    vec[:, 1] = -py * inv
+    vec[:, 2] = h * inv
+    return vec

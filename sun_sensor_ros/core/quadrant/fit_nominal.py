@@ -12,7 +12,8 @@ noise-free nominal simulator built by ``QuadrantSimParams.from_config`` from the
 configuration (HORYU-IV geometry, the sun's 0.53 deg disc, 2.0 V four-channel sum). The
 polynomials (eq. 13-14) and k_G (eq. 12) are fitted by
 :func:`~sun_sensor_ros.core.quadrant.polynomial.fit_polynomial_calibration` for the
-chosen polynomial method; ``u_max_v`` is the simulated normal-incidence sum. This is a tool
+chosen polynomial method; ``u_max_v`` is the median four-channel sum of the draws within
++-5 deg (``U_MAX_FOV_DEG``). A tool
 (it uses the simulator); the decoding core never imports it.
 """
 
@@ -21,8 +22,9 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from sun_sensor_ros.core.frames import angles_to_vector, vector_to_spot
+from sun_sensor_ros.core.frames import angles_to_vector, vector_to_angles, vector_to_spot
 from sun_sensor_ros.core.quadrant.config import QUADRANT_PARAMS, QuadrantConfig
+from sun_sensor_ros.core.quadrant.forward import U_MAX_FOV_DEG
 from sun_sensor_ros.core.quadrant.polynomial import fit_polynomial_calibration
 from sun_sensor_ros.io.params import write_params_file
 
@@ -38,7 +40,7 @@ def uniform_fov_draws(n: int, rng: np.random.Generator, fov_deg: float) -> np.nd
 
 
 def fit_nominal(cfg: QuadrantConfig, samples: int = 40000, seed: int = 20260101,
-                fov_deg: float = 5.2, method: str = 'polynomial_gaps'
+                fov_deg: float = 5.1, method: str = 'polynomial_gaps'
                 ) -> Tuple[QuadrantConfig, Dict[str, float]]:
     """Return ``cfg`` with poly_x, poly_y, k_g, u_max_v fitted on the nominal simulator.
 
@@ -50,18 +52,23 @@ def fit_nominal(cfg: QuadrantConfig, samples: int = 40000, seed: int = 20260101,
     from sun_sensor_ros.sim.quadrant import QuadrantSimParams, simulate_quadrant
 
     rng = np.random.default_rng(seed)
+    # The nominal sensor: four-channel sum 2.0 V at normal incidence (simulator default).
     sim = QuadrantSimParams.from_config(cfg, noise_sigma_v=0.0, adc_bits=0,
-                                        saturation_v=np.inf, crosstalk_k=0.0)
+                                        saturation_v=np.inf, crosstalk_k=0.0,
+                                        intensity_v=QuadrantSimParams().intensity_v)
     sun = uniform_fov_draws(samples, rng, fov_deg)
     sig = simulate_quadrant(sun, sim) - np.asarray(cfg.dark_offset_v)[None, :]
+    ang = np.degrees(np.abs(vector_to_angles(sun))).max(axis=1)
+    inner = ang <= U_MAX_FOV_DEG
+    u_max = float(np.median(sig[inner].sum(axis=1)))   # the paper's U_max, eq. 21
     sig = sig / np.asarray(cfg.channel_gain)[None, :]
     spot = vector_to_spot(sun, cfg.pinhole_height_mm) + np.asarray(cfg.pinhole_offset_mm)
     geom = (cfg.radius_mm, cfg.element_size_mm, cfg.gap_mm)
     gap_geom = geom if method == 'polynomial_gaps' else None
     px, py, k_g = fit_polynomial_calibration(sig, spot, gap_geom)
-    u_max = float(simulate_quadrant(np.array([[0.0, 0.0, 1.0]]), sim).sum())
     out = cfg.replace(poly_x=tuple(float(v) for v in px), poly_y=tuple(float(v) for v in py),
-                      k_g=float(k_g), u_max_v=u_max, calibration_status='nominal-sim')
+                      k_g=float(k_g), u_max_v=u_max, calibration_status='nominal-sim',
+                      poly_ratio='gap_corrected' if gap_geom else 'plain')
     est = polynomial_spot(sig, px, py, gap_geom, k_g)
     err = angular_error_deg(spot_to_vector(est - np.asarray(cfg.pinhole_offset_mm),
                                            cfg.pinhole_height_mm), sun)
@@ -90,7 +97,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument('--output', default='config/horyu4_quadrant.yaml')
     ap.add_argument('--samples', type=int, default=40000)
     ap.add_argument('--seed', type=int, default=20260101)
-    ap.add_argument('--fov-deg', type=float, default=5.2)
+    ap.add_argument('--fov-deg', type=float, default=5.1)
     ap.add_argument('--method', choices=('polynomial', 'polynomial_gaps'),
                     default='polynomial_gaps')
     args = ap.parse_args(argv)

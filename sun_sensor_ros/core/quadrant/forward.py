@@ -22,6 +22,7 @@ batch at once, solving the 3 x 3 normal equations in closed form (no per-sample 
 Samples flagged in ``fix_intensity`` solve for the spot only, with ``I`` held.
 """
 
+from functools import lru_cache
 import math
 from typing import NamedTuple, Optional, Tuple
 
@@ -32,12 +33,15 @@ from sun_sensor_ros.core.quadrant.geometry import quadrant_areas_jac
 
 __all__ = [
     'ForwardFit',
+    'U_MAX_FOV_DEG',
     'fit_forward',
+    'intensity_from_u_max',
     'model_signals',
     'source_offsets_mm',
 ]
 
 _MAX_STEP_MM = 0.1
+U_MAX_FOV_DEG = 5.0   # U_max is the median unsaturated sum over +-5 deg per axis
 
 
 class ForwardFit(NamedTuple):
@@ -123,6 +127,30 @@ def model_signals(spot_mm: np.ndarray, intensity_v: np.ndarray, cfg: QuadrantCon
         dleak = 0.5 * k * (np.roll(dex, 1, axis=1) + np.roll(dex, -1, axis=1))
         jac = (jac * (~over)[:, :, None] + dleak) * (pre < u_sat)[:, :, None]
     return out, jac
+
+
+@lru_cache(maxsize=64)
+def _unit_sum_median(cfg: QuadrantConfig, n_grid: int) -> float:
+    half = math.radians(U_MAX_FOV_DEG)
+    t = np.tan(np.linspace(-half, half, n_grid))
+    tx, ty = np.meshgrid(t, t)
+    spot = np.stack([-cfg.pinhole_height_mm * tx.ravel(), -cfg.pinhole_height_mm * ty.ravel()],
+                    -1) + np.asarray(cfg.pinhole_offset_mm)[None, :]
+    unit, _ = model_signals(spot, np.ones(spot.shape[0]), cfg, math.inf, False)
+    return float(np.median(unit.sum(axis=1)))
+
+
+def intensity_from_u_max(cfg: QuadrantConfig, n_grid: int = 81) -> float:
+    """Model intensity (V) whose median unsaturated four-channel sum is ``cfg.u_max_v``.
+
+    ``saturation.u_max_v`` is the paper's U_max (eq. 21), the unsaturated sum taken as
+    constant over the fine FOV; in the model the sum varies by a few per cent (cosine
+    factor, gap coverage), so the median over a grid uniform in the per-axis angles over
+    +-:data:`U_MAX_FOV_DEG` (the paper's +-5 deg fine FOV) is matched. Cached per
+    configuration.
+    """
+    med = _unit_sum_median(cfg, int(n_grid))
+    return cfg.u_max_v / med if med > 0 else math.nan
 
 
 def _solve3(a: np.ndarray, b: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,71 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Tests for sun_sensor_ros.nodes.parameters (descriptors and start-up resolution)."""
+
+from node_harness import overrides, TOY_ADAPTER
+import pytest
+from rcl_interfaces.msg import ParameterType
+
+from sun_sensor_ros.errors import ParameterError
+from sun_sensor_ros.io.params import ParamSpec
+from sun_sensor_ros.nodes.base import SensorNode
+from sun_sensor_ros.nodes.parameters import descriptor_for, NODE_PARAMS, resolve_node_params
+
+
+def test_descriptor_of_a_bounded_double():
+    d = descriptor_for(ParamSpec('a.b_mm', 1.0, 'a length', min=0.5, max=2.0, read_only=True))
+    assert d.name == 'a.b_mm' and d.type == ParameterType.PARAMETER_DOUBLE
+    assert d.read_only and d.description == 'a length'
+    r = d.floating_point_range[0]
+    assert (r.from_value, r.to_value, r.step) == (0.5, 2.0, 0.0)
+    assert d.additional_constraints == '[0.5, 2.0]'
+
+
+def test_descriptor_of_an_integer_rounds_bounds_inwards():
+    d = descriptor_for(ParamSpec('n', 3, 'count', min=0.5, max=9.7))
+    assert d.type == ParameterType.PARAMETER_INTEGER
+    assert (d.integer_range[0].from_value, d.integer_range[0].to_value) == (1, 9)
+    d = descriptor_for(ParamSpec('m', 3, 'count', min=2))
+    assert (d.integer_range[0].from_value, d.integer_range[0].to_value) == (2, 2 ** 63 - 1)
+
+
+def test_descriptor_of_arrays_and_strings():
+    d = descriptor_for(ParamSpec('g', [1.0, 1.0], 'gains', min=0.0, max=5.0, length=2,
+                                 aliases=('gains',)))
+    assert d.type == ParameterType.PARAMETER_DOUBLE_ARRAY
+    assert not d.floating_point_range  # rclpy checks ranges on scalars only
+    assert d.additional_constraints == ('each element in [0.0, 5.0]; length 2; also accepted '
+                                        'at start-up as: gains')
+    d = descriptor_for(ParamSpec('m', 'a', 'mode', choices=('a', 'b')))
+    assert d.type == ParameterType.PARAMETER_STRING
+    assert d.additional_constraints == 'one of a, b'
+    d = descriptor_for(ParamSpec('d', [], 'dead', kind='integer_array'))
+    assert d.type == ParameterType.PARAMETER_INTEGER_ARRAY
+
+
+def test_every_node_level_parameter_has_a_description():
+    assert all(s.description for s in NODE_PARAMS)
+    names = [s.name for s in NODE_PARAMS]
+    assert len(names) == len(set(names))
+
+
+def test_resolution_ignores_rclpy_parameters_and_maps_empty_lists():
+    specs = (ParamSpec('dead', [], 'dead', kind='integer_array', aliases=('dead_pixels',)),
+             ParamSpec('x', 1.0, 'x'))
+    values, unknown = resolve_node_params(specs, {
+        'use_sim_time': True, 'qos_overrides./raw.subscription.depth': 3,
+        'dead_pixels': None, 'x': 2, 'y': 1})
+    assert values == {'dead': [], 'x': 2.0}
+    assert unknown == ['y']
+    with pytest.raises(ParameterError, match="'x'"):
+        resolve_node_params(specs, {'x': None})
+
+
+def test_empty_list_override_reaches_the_node(ros_context):
+    node = SensorNode(TOY_ADAPTER, context=ros_context,
+                      parameter_overrides=overrides({'signal.dead': [2, 3]}))
+    try:
+        assert list(node.get_parameter('signal.dead').value) == [2, 3]
+        assert node.values['signal.dead'] == [2, 3]
+    finally:
+        node.destroy_node()

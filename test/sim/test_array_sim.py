@@ -1,0 +1,169 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Array simulator: hand-computed irradiance, every effect switched on alone, readout."""
+
+from dataclasses import replace
+import math
+
+import numpy as np
+import pytest
+
+from sun_sensor_ros.core.array import ArrayConfig, AxisGeometry
+from sun_sensor_ros.core.array.mask import lit_intervals_mm
+from sun_sensor_ros.core.frames import angles_to_vector
+from sun_sensor_ros.sim.array import ArraySimParams, array_irradiance, simulate_array
+
+# one slit [-0.5, 0.5], h = 2, t = 1, point source, no noise
+ONE = ArraySimParams(slit_edges_mm=(-0.5, 0.5), mask_height_mm=2.0, mask_thickness_mm=1.0,
+                     source_diameter_deg=0.0, noise_sigma=0.0)
+X = ONE.pixel_centres_mm()
+W = ONE.pixel_width_mm
+
+
+def _sun(ax_deg, ay_deg=0.0):
+    ax = np.atleast_1d(np.asarray(ax_deg, float))
+    ay = np.broadcast_to(np.atleast_1d(np.asarray(ay_deg, float)), ax.shape)
+    return angles_to_vector(np.radians(ax), np.radians(ay))
+
+
+def _expected(lo, hi):
+    return np.clip(np.minimum(hi, X + W / 2) - np.maximum(lo, X - W / 2), 0, None) / W
+
+
+@pytest.mark.parametrize('tan_x', [0.0, 0.2, -0.35, 0.9])
+def test_irradiance_hand_computed_lit_fraction(tan_x):
+    ix, iy = array_irradiance(_sun(math.degrees(math.atan(tan_x))), ONE)
+    lo, hi = ((-0.5 - 2.0 * tan_x, 0.5 - 3.0 * tan_x) if tan_x >= 0
+              else (-0.5 - 3.0 * tan_x, 0.5 - 2.0 * tan_x))
+    assert ix[0] == pytest.approx(_expected(lo, hi), abs=1e-12)
+    assert iy[0] == pytest.approx(_expected(-0.5, 0.5), abs=1e-12)
+
+
+def test_slit_closes_beyond_atan_width_over_thickness():
+    limit = math.degrees(math.atan(1.0 / 1.0))
+    ix, _ = array_irradiance(_sun([limit - 2.0, limit + 0.5, -limit - 0.5]), ONE)
+    assert ix[0].sum() > 0 and ix[1].sum() == 0 and ix[2].sum() == 0
+
+
+def test_default_pattern_matches_mask_geometry():
+    p = ArraySimParams(source_diameter_deg=0.0, noise_sigma=0.0)
+    g = AxisGeometry()
+    for a in (-40.0, 0.0, 17.0, 51.5):
+        ix, _ = array_irradiance(_sun(a), p)
+        lo, hi = lit_intervals_mm(g, np.array(math.tan(math.radians(a))))
+        exp = sum(_expected(lo_k, hi_k) for lo_k, hi_k in zip(lo, hi) if hi_k > lo_k)
+        assert ix[0] == pytest.approx(exp, abs=1e-12)
+
+
+def test_mirror_symmetry_of_the_default_sensor():
+    p = ArraySimParams(noise_sigma=0.0)
+    ix, _ = array_irradiance(_sun([23.4, -23.4]), p)
+    assert ix[0] == pytest.approx(ix[1][::-1], abs=1e-12)
+
+
+def test_finite_disc_blurs_but_keeps_the_lit_area():
+    sharp, _ = array_irradiance(_sun(10.0), ONE)
+    lamp, _ = array_irradiance(_sun(10.0), replace(ONE, source_diameter_deg=3.3))
+    assert lamp[0].sum() == pytest.approx(sharp[0].sum(), rel=0.01)
+    assert ((lamp[0] > 0.02) & (lamp[0] < 0.98)).sum() > ((sharp[0] > 0.02)
+                                                         & (sharp[0] < 0.98)).sum()
+    assert lamp[0].max() <= 1.0 + 1e-12
+
+
+def test_mask_offset_shifts_and_height_error_scales():
+    base, _ = array_irradiance(_sun(0.0), ONE)
+    off, _ = array_irradiance(_sun(0.0), replace(ONE, mask_offset_mm=(0.1, 0.0)))
+    assert off[0] == pytest.approx(_expected(-0.4, 0.6), abs=1e-12)
+    t = 0.3
+    hx, _ = array_irradiance(_sun(math.degrees(math.atan(t))),
+                             replace(ONE, mask_height_error_mm=0.5))
+    assert hx[0] == pytest.approx(_expected(-0.5 - 2.5 * t, 0.5 - 3.5 * t), abs=1e-12)
+    assert base[0] == pytest.approx(_expected(-0.5, 0.5))
+
+
+def test_rotation_couples_the_other_axis():
+    phi = math.radians(2.0)
+    tx, ty = 0.1, 0.4
+    sun = angles_to_vector(math.atan(tx), math.atan(ty))[None, :]
+    ix, iy = array_irradiance(sun, replace(ONE, mask_rotation_deg=2.0))
+    # x = e / cos(phi) - z (tan_x + tan_y tan(phi)) at z = h (rising) and h + t (falling)
+    kx = tx + ty * math.tan(phi)
+    lo = -0.5 / math.cos(phi) - 2.0 * kx
+    hi = 0.5 / math.cos(phi) - 3.0 * kx
+    assert ix[0] == pytest.approx(_expected(lo, hi), abs=1e-12)
+    ky = ty - tx * math.tan(phi)
+    assert iy[0] == pytest.approx(_expected(-0.5 / math.cos(phi) - 2.0 * ky,
+                                            0.5 / math.cos(phi) - 3.0 * ky), abs=1e-12)
+
+
+def test_stray_light_reflection_and_cosine():
+    base, _ = array_irradiance(_sun(20.0), ONE)
+    stray, _ = array_irradiance(_sun(20.0), replace(ONE, stray_light=0.07))
+    assert stray[0] == pytest.approx(base[0] + 0.07)
+    ghost, _ = array_irradiance(_sun(20.0), replace(ONE, reflection=0.1,
+                                                    reflection_shift_mm=0.5))
+    shifted, _ = array_irradiance(_sun(20.0), replace(ONE, mask_offset_mm=(0.5, 0.0)))
+    assert ghost[0] == pytest.approx(base[0] + 0.1 * shifted[0], abs=1e-12)
+    cosf, _ = array_irradiance(_sun(20.0), replace(ONE, cosine_factor=True))
+    assert cosf[0] == pytest.approx(base[0] * math.cos(math.radians(20.0)))
+
+
+def test_readout_modes_dead_hot_and_reads():
+    p = ArraySimParams(noise_sigma=0.0)
+    sun = _sun([0.0, 30.0])
+    c1, _ = simulate_array(sun, p)
+    assert c1.dtype == np.uint8 and c1.shape == (2, 144) and set(np.unique(c1)) <= {0, 1}
+    ix, _ = array_irradiance(sun, p)
+    assert np.array_equal(c1, (ix >= 0.5).astype(np.uint8))
+    c8, _ = simulate_array(sun, replace(p, readout_bits=8))
+    assert np.array_equal(c8, np.clip(np.rint(ix * 255), 0, 255).astype(np.uint8))
+    c4, _ = simulate_array(sun, replace(p, readout_bits=4))
+    assert c4.max() == 15
+    dh, _ = simulate_array(sun, replace(p, dead_pixels_x=(70,), hot_pixels_x=(3,)))
+    assert (dh[:, 70] == 0).all() and (dh[:, 3] == 1).all()
+    cr, cry = simulate_array(sun, replace(p, n_reads=5))
+    assert cr.shape == (2, 5, 144) and cry.shape == (2, 5, 144)
+    assert np.array_equal(cr[:, 2], c1)
+    th, _ = simulate_array(sun, replace(p, threshold_offset=0.3))
+    assert np.array_equal(th, (ix >= 0.8).astype(np.uint8))
+
+
+def test_noise_level_and_seeding():
+    p = ArraySimParams(readout_bits=8, noise_sigma=0.02, intensity=0.5)
+    sun = _sun(np.zeros(200))
+    a, _ = simulate_array(sun, p, np.random.default_rng(11))
+    b, _ = simulate_array(sun, p, np.random.default_rng(11))
+    assert np.array_equal(a, b)
+    ix, _ = array_irradiance(sun, p)
+    lit = ix[0] > 0.499
+    resid = a[:, lit] / 255.0 - ix[:, lit]
+    assert np.std(resid) == pytest.approx(0.02, rel=0.1)
+
+
+def test_readout_errors_flip_bursts():
+    p = ArraySimParams(noise_sigma=0.0, readout_error_rate=1.0, readout_error_burst=3)
+    sun = _sun(np.zeros(50))
+    clean, _ = simulate_array(sun, replace(p, readout_error_rate=0.0))
+    bad, _ = simulate_array(sun, p, np.random.default_rng(2))
+    diff = (bad != clean).sum(axis=1)
+    assert diff.min() >= 1 and diff.max() <= 3
+
+
+def test_from_config_and_overrides():
+    cfg = ArrayConfig.from_params({'readout.bits': 4, 'geometry.mask_offset_y_mm': 0.02,
+                                   'dead_pixels.y': [5]})
+    p = ArraySimParams.from_config(cfg, noise_sigma=0.0)
+    assert p.readout_bits == 4 and p.mask_offset_mm == (0.0, 0.02)
+    assert p.dead_pixels_y == (5,) and p.noise_sigma == 0.0
+    assert p.slit_edges_mm == cfg.x.slit_edges_mm and p.slit_edges_y_mm == ()
+    with pytest.raises(ValueError, match='no field'):
+        ArraySimParams.from_config(cfg, bogus=1)
+    with pytest.raises(ValueError, match='readout_bits'):
+        ArraySimParams(readout_bits=9)
+    with pytest.raises(ValueError, match='sun'):
+        array_irradiance(np.zeros((3, 2)), p)
+
+
+def test_sun_behind_the_sensor_is_dark():
+    ix, iy = array_irradiance(np.array([[0.0, 0.0, -1.0]]), ONE)
+    assert ix.sum() == 0 and iy.sum() == 0
