@@ -75,7 +75,7 @@ def _fov(cfg: ArrayConfig, axis: str) -> Tuple[float, float]:
     return float(a[lo]), float(a[hi])
 
 
-def _speed(cfg: ArrayConfig, n: int = 20000, repeats: int = 3) -> float:
+def _speed(cfg: ArrayConfig, n: int = 20000, repeats: int = 5) -> float:
     """Frames per second (both arrays) of decode_array on a smooth 2-axis trajectory."""
     t = np.linspace(0.0, 2.0 * math.pi, n)
     ax = 45.0 * np.sin(t)
@@ -100,7 +100,7 @@ def main() -> int:
     """Print the array tables; return 0 (targets are reported, not enforced)."""
     base = ArrayConfig(jump_limit_deg=10.0)
     geom = base.x
-    print('## Array sun sensor (DESCENT 5-slit design)')
+    print('Array sun sensor (DESCENT 5-slit design)')
     print(f'mask slit edges (mm): {list(geom.slit_edges_mm)}; h = {geom.mask_height_mm} mm, '
           f't = {geom.mask_thickness_mm} mm, {geom.pixel_count} px at '
           f'{geom.pixel_pitch_mm * 1000:.0f} um ({geom.pixel_width_mm * 1000:.0f} um wide)')
@@ -195,7 +195,7 @@ def main() -> int:
     print()
     fps1 = _speed(base)
     fps8 = _speed(replace(base, readout_bits=8))
-    print(f'decode speed (decode_array, both arrays, 20000 frames, best of 3, one process): '
+    print(f'decode speed (decode_array, both arrays, 20000 frames, best of 5, one process): '
           f'1 bit {fps1:,.0f} frames/s, 8 bit {fps8:,.0f} frames/s')
     print(f'target >= {TARGET_FPS:,.0f} frames/s (1 bit): {_met(fps1 >= TARGET_FPS)}'
           ' (timings depend on machine load)')

@@ -20,6 +20,7 @@ Run alone: ``.venv/bin/python bench/node_latency.py [--duration 10] [--rate 1000
 import argparse
 import os
 from pathlib import Path
+import subprocess
 import sys
 import tempfile
 import time
@@ -31,6 +32,8 @@ ROOT = Path(__file__).resolve().parents[1]
 NODES = {
     'quadrant': ('quadrant_sun_sensor', 'config/horyu4_quadrant.yaml'),
     'array': ('array_sun_sensor', 'config/descent_array.yaml'),
+    # The quadrant node with a decoder that costs nothing: the node layer's own share.
+    'passthrough': ('passthrough_sun_sensor', 'config/horyu4_quadrant.yaml'),
 }
 TARGET_P99_MS = 2.0
 
@@ -40,7 +43,7 @@ TARGET_P99_MS = 2.0
 def _telemetry(sensor: str, n: int, seed: int = 1) -> List[np.ndarray]:
     """Return ``n`` raw images (2-D arrays, image layout) over the sensor's FOV."""
     rng = np.random.default_rng(seed)
-    if sensor == 'quadrant':
+    if sensor in ('quadrant', 'passthrough'):
         from sun_sensor_ros.core.frames import angles_to_vector
         from sun_sensor_ros.core.quadrant import QUADRANT_PARAMS, QuadrantConfig
         from sun_sensor_ros.io.params import resolve_params
@@ -107,6 +110,26 @@ def _publisher(sensor: str, topic: str, rate_hz: float, duration_s: float, out: 
     return 0
 
 
+def _passthrough_node() -> int:
+    """Run the quadrant node with a constant decoder (conversion and publishing only)."""
+    from dataclasses import replace
+
+    from sun_sensor_ros.core.result import DecodeResult
+    from sun_sensor_ros.nodes.base import run_node, SensorNode
+    from sun_sensor_ros.nodes.quadrant_node import quadrant_adapter
+
+    def make_decoder(cfg: object):
+        def decode(signals: np.ndarray) -> DecodeResult:
+            n = signals.shape[0]
+            return DecodeResult(np.tile([0.0, 0.0, 1.0], (n, 1)), np.zeros(n, np.uint32),
+                                np.full(n, 0.01), {'lit_quadrants': np.full(n, 4)})
+        return decode
+
+    adapter = replace(quadrant_adapter(), make_decoder=make_decoder)
+    return run_node(lambda: SensorNode(adapter, 'quadrant_sun_sensor'), None,
+                    prog='passthrough_sun_sensor')
+
+
 # -- one node run ------------------------------------------------------------------------
 
 def measure(sensor: str, rate_hz: float = 1000.0, duration_s: float = 10.0,
@@ -126,7 +149,12 @@ def measure(sensor: str, rate_hz: float = 1000.0, duration_s: float = 10.0,
     with tempfile.TemporaryDirectory() as tmp, Launcher(env=env) as launcher:
         pfiles = [ROOT / yaml_file] if (ROOT / yaml_file).is_file() else []
         extra = [a for k, v in (params or {}).items() for a in ('-p', f'{k}:={v}')]
-        launcher.start(exe, name=exe, namespace=ns, params_files=pfiles, ros_args=extra)
+        if sensor == 'passthrough':
+            launcher.start(sys.executable, name=exe, namespace=ns, params_files=pfiles,
+                           ros_args=extra, args=['-P', str(Path(__file__).resolve()),
+                                                 '--passthrough-node'])
+        else:
+            launcher.start(exe, name=exe, namespace=ns, params_files=pfiles, ros_args=extra)
         ctx = launcher.context()
         node = rclpy.create_node('latency_receiver', context=ctx)
         arrivals: Dict[str, Dict[int, int]] = {'v': {}, 's': {}}
@@ -152,7 +180,7 @@ def measure(sensor: str, rate_hz: float = 1000.0, duration_s: float = 10.0,
             executor.spin_once(timeout_sec=0.01)
         stamps_file = os.path.join(tmp, 'stamps.npy')
         pub = launcher.start(sys.executable, name='publisher',
-                             args=[str(Path(__file__).resolve()), '--publisher', sensor,
+                             args=['-P', str(Path(__file__).resolve()), '--publisher', sensor,
                                    '--topic', f'/{ns}/raw', '--rate', str(rate_hz),
                                    '--duration', str(duration_s), '--stamps', stamps_file])
         end = time.monotonic() + duration_s + 40.0
@@ -209,17 +237,29 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument('--duration', type=float, default=10.0, help='seconds per node')
     parser.add_argument('--rate', type=float, default=1000.0, help='input rate (Hz)')
     parser.add_argument('--sensors', nargs='+', choices=sorted(NODES),
-                        default=['quadrant', 'array'])
+                        default=['quadrant', 'array', 'passthrough'],
+                        help='passthrough: the quadrant node with a no-cost decoder')
     parser.add_argument('--executor', choices=('events', 'single_threaded'), default=None,
                         help='executor of the node (default: its parameter, events)')
     parser.add_argument('--param', action='append', default=[], metavar='NAME:=VALUE',
                         help='extra node parameter (repeatable), e.g. decoder.method:=polynomial')
+    parser.add_argument('--inner', action='store_true', help=argparse.SUPPRESS)
     parser.add_argument('--publisher', choices=sorted(NODES), help=argparse.SUPPRESS)
+    parser.add_argument('--passthrough-node', action='store_true', help=argparse.SUPPRESS)
     parser.add_argument('--topic', help=argparse.SUPPRESS)
     parser.add_argument('--stamps', help=argparse.SUPPRESS)
-    args = parser.parse_args(list(argv) if argv is not None else [])
+    argv = list(argv) if argv is not None else []
+    if '--passthrough-node' in argv:
+        return _passthrough_node()  # its other arguments are --ros-args for rclpy
+    args = parser.parse_args(argv)
     if args.publisher:
         return _publisher(args.publisher, args.topic, args.rate, args.duration, args.stamps)
+    if not args.inner:
+        # Measure in a clean interpreter: ``-P`` keeps this folder off sys.path, where
+        # bench/array.py would shadow the stdlib ``array`` module that rclpy's messages need.
+        sys.stdout.flush()
+        return subprocess.call([sys.executable, '-P', str(Path(__file__).resolve()), '--inner']
+                               + argv)
     env = {'SUN_SENSOR_EXECUTOR': args.executor} if args.executor else None
     params = dict(p.split(':=', 1) for p in args.param)
     rows = {}

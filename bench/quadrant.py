@@ -35,8 +35,8 @@ from sun_sensor_ros.core.quadrant.decode import decode_quadrant  # noqa: E402
 from sun_sensor_ros.core.quadrant.fit_nominal import uniform_fov_draws  # noqa: E402
 from sun_sensor_ros.core.quadrant.polynomial import fit_polynomial_calibration  # noqa: E402
 from sun_sensor_ros.core.quadrant.polynomial import polynomial_spot  # noqa: E402
-from sun_sensor_ros.sim.quadrant import QuadrantSimParams  # noqa: E402
-from sun_sensor_ros.sim.quadrant import quadrant_crb_deg, simulate_quadrant  # noqa: E402
+from sun_sensor_ros.sim.quadrant import quadrant_crb_deg, QuadrantSimParams  # noqa: E402
+from sun_sensor_ros.sim.quadrant import simulate_quadrant  # noqa: E402
 
 __all__ = ['Setup', 'accuracy_table', 'main', 'saturation_table', 'speed_table']
 
@@ -73,8 +73,8 @@ class Setup:
         px, py, _ = fit_polynomial_calibration(train, spot, None)
         gx, gy, k_g = fit_polynomial_calibration(train, spot, geom)
         u_max = float(np.median(train.sum(axis=1)))  # the paper's constant U_max, eq. 21
-        sat = dict(u_sat_v=u_sat_v if math.isfinite(u_sat_v) else FULL_SCALE_V,
-                   crosstalk_k=crosstalk_k, u_max_v=u_max)
+        sat = {'u_sat_v': u_sat_v if math.isfinite(u_sat_v) else FULL_SCALE_V,
+               'crosstalk_k': crosstalk_k, 'u_max_v': u_max}
         self.cfg_plain = base.replace(poly_x=tuple(px), poly_y=tuple(py), poly_ratio='plain',
                                       decoder_method='polynomial', **sat)
         self.cfg_gaps = base.replace(poly_x=tuple(gx), poly_y=tuple(gy), k_g=k_g,
@@ -228,8 +228,8 @@ def saturation_table(noise_fraction: float, n_train: int, n_test: int, sat_fract
 def speed_table(setup: Setup, checks: List[Tuple[str, bool, str]], n_poly: int = 400000,
                 n_fwd: int = 100000) -> None:
     """Print decode throughput (samples/s, best of 3) of the core decoder, one process."""
-    print('\nSpeed of decode_quadrant (core, numpy, one process; best of 3; the machine may '
-          'be shared)')
+    print('\nSpeed of decode_quadrant (core, numpy, single thread; best of 3). Judged on CPU '
+          'time: wall time\n  also counts waiting for a shared core.')
     reps_poly = int(math.ceil(n_poly / len(setup.test)))
     reps_fwd = int(math.ceil(n_fwd / len(setup.test)))
     targets = (('polynomial', setup.cfg_plain, reps_poly, 1e6),
@@ -237,17 +237,21 @@ def speed_table(setup: Setup, checks: List[Tuple[str, bool, str]], n_poly: int =
                ('forward', setup.cfg_forward, reps_fwd, 5e4))
     for name, cfg, reps, target in targets:
         batch = np.tile(setup.test, (reps, 1))
-        best = math.inf
+        best_wall = best_cpu = math.inf
         for _ in range(3):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             decode_quadrant(batch, cfg)
-            best = min(best, time.perf_counter() - t0)
-        rate = batch.shape[0] / best
+            best_wall = min(best_wall, time.perf_counter() - t0)
+            best_cpu = min(best_cpu, time.process_time() - c0)
+        rate_wall = batch.shape[0] / best_wall
+        rate_cpu = batch.shape[0] / best_cpu
         tgt = f'target >= {target:,.0f}/s' if target else 'no target'
-        print(f'  {name:<18s} {rate:14,.0f} samples/s  (batch {batch.shape[0]}, {tgt})')
+        print(f'  {name:<18s} {rate_cpu:12,.0f} /s per CPU-second  {rate_wall:12,.0f} /s wall  '
+              f'(batch {batch.shape[0]}, {tgt})')
         if target:
-            checks.append((f'{name} speed >= {target:,.0f}/s', rate >= target,
-                           f'{rate:,.0f}/s'))
+            checks.append((f'{name} speed >= {target:,.0f}/s (CPU time, one core)',
+                           rate_cpu >= target,
+                           f'{rate_cpu:,.0f}/s per CPU-second, {rate_wall:,.0f}/s wall'))
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

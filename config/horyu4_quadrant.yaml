@@ -6,7 +6,7 @@
 # 40000 sun directions uniform over +-5.1 deg per axis (seed
 # 20260101), for decoder.method polynomial_gaps: odd 7th-order polynomials
 # (eq. 13-14) and k_G (eq. 12) by fit_polynomial_calibration; training RMS error
-# 0.0122 deg. The forward decoder needs no fitted coefficients
+# 0.0123 deg. The forward decoder needs no fitted coefficients
 # (it only uses the polynomial as its starting point). Refit with:
 #   python -m sun_sensor_ros.core.quadrant.fit_nominal --output <this file>
 # For a real sensor, fit from measurements with the calibration tool instead.
@@ -23,10 +23,10 @@
       dark_offset_v: [0.0, 0.0, 0.0, 0.0]
       noise_sigma_v: 0.0066
     calibration:
-      poly_x: [0.39256675495299737, 0.08073248609836192, -0.10925734066743926, 0.13236636786674735]
-      poly_y: [0.3925864831014735, 0.08049897532466274, -0.10859610173978392, 0.13183919713764836]
+      poly_x: [0.39246251324942966, 0.08080911329263198, -0.10944085396145677, 0.13249659796185853]
+      poly_y: [0.3924822622954262, 0.08057574726770098, -0.10878082411881838, 0.13197062653957614]
       poly_ratio: gap_corrected
-      k_g: 0.9854788343227439
+      k_g: 0.9874933340040633
       status: nominal-sim
     saturation: {u_sat_v: 3.3, crosstalk_k: 0.0, u_max_v: 2.0865184029674886, method: censored}
     decoder: {method: forward, iterations: 3, source_points: 3}

@@ -8,7 +8,7 @@
     duration_s: 0.0              # 0: run until SIGINT
     publish_clock: false         # true: publish /clock and stamp with simulation time
     start_time_s: 1000.0         # simulation time of the first step (with publish_clock)
-    wait_for_subscribers: false  # true: start when every raw topic has a subscriber
+    wait_for_subscribers: false  # true: start when every raw and truth topic has a subscriber
     wait_timeout_s: 30.0
     reliable: true               # raw and truth publishers reliable (else best effort)
     quadrant:

@@ -35,6 +35,7 @@ __all__ = [
     'DOMAIN_ID_RANGE',
     'Launcher',
     'NodeProcess',
+    'config_file',
     'find_executable',
     'reserve_domain_id',
 ]
@@ -107,6 +108,25 @@ def find_executable(name: str) -> List[str]:
     raise FileNotFoundError(
         f"executable '{name}' not found (searched {', '.join(str(c) for c in candidates)} "
         'and PATH)')
+
+
+def config_file(name: str) -> Path:
+    """Return the path of a shipped config file (``config/<name>``) of this package.
+
+    Looked up in the source checkout next to the package (editable installs, tests), then
+    in ``share/sun_sensor_ros/config`` of each AMENT_PREFIX_PATH entry and of the running
+    interpreter's prefix (colcon and pip installs). Raises FileNotFoundError.
+    """
+    here = Path(__file__).resolve().parent
+    candidates = [here.parent / 'config' / name]
+    prefixes = [p for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
+    prefixes.append(sys.prefix)
+    candidates += [Path(p) / 'share' / PACKAGE / 'config' / name for p in prefixes]
+    for c in candidates:
+        if c.is_file():
+            return c
+    raise FileNotFoundError(f"config file '{name}' not found (searched "
+                            + ', '.join(str(c) for c in candidates) + ')')
 
 
 @dataclass

@@ -5,10 +5,11 @@
 The residual function maps a parameter vector to per-sample residuals (M, K) (K components
 per sample: two angle axes, four channels, ...). Outlying samples are removed by iterative
 sigma clipping on the per-sample residual norm (threshold ``clip_sigma`` times a MAD-based
-robust scale), the fit repeated until the kept set is stable. Uncertainties are the
-heteroscedasticity-robust sandwich covariance ``(J'J)^-1 J' diag(r^2) J (J'J)^-1 * M/(M-P)``
-(HC1), never smaller than the classic ``s^2 (J'J)^-1``; the reported sigma is its square
-root (1 sigma) and the reports quote intervals with :data:`COVERAGE_FACTOR`.
+robust scale), after a first round with a soft-L1 loss, the fit repeated until the kept
+set is stable. Uncertainties are a cluster-robust (per sample), leverage-corrected (HC3)
+sandwich covariance, never smaller than the classic ``s^2 (J'J)^-1``; the reported sigma is
+its square root (1 sigma) and the reports quote intervals with :data:`COVERAGE_FACTOR`
+(+-2 sigma, about 95 %).
 """
 
 from dataclasses import dataclass, field
@@ -85,15 +86,25 @@ def _robust_scale(norms: np.ndarray) -> float:
     return max(1.4826 * mad + med, 1e-300)
 
 
-def _covariance(jac: np.ndarray, res: np.ndarray) -> np.ndarray:
-    """Sandwich (HC1) covariance, floored by the classic estimate, from J (M,P), r (M,)."""
+def _covariance(jac: np.ndarray, res: np.ndarray, k: int = 1) -> np.ndarray:
+    """Cluster-robust sandwich covariance from J (M, P) and r (M,), floored by the classic one.
+
+    The M = N * k residuals come in clusters of ``k`` per sample (for example the x and y
+    angle errors of one sample, which share its noise). Each residual is inflated by
+    ``1 / (1 - h)`` with ``h`` its leverage (the HC3 / jackknife correction, which keeps
+    the intervals honest for a few hundred samples), then the meat sums per sample:
+    ``(J'J)^-1 [sum_s (J_s' r_s)(J_s' r_s)'] (J'J)^-1``. The result is never below the
+    classic ``s^2 (J'J)^-1`` on the diagonal.
+    """
     m, p = jac.shape
     dof = max(m - p, 1)
     jtj_inv = np.linalg.pinv(jac.T @ jac)
     s2 = float(res @ res) / dof
     classic = s2 * jtj_inv
-    meat = (jac * (res ** 2)[:, None]).T @ jac
-    sandwich = jtj_inv @ meat @ jtj_inv * (m / dof)
+    lev = np.clip(np.sum((jac @ jtj_inv) * jac, axis=1), 0.0, 0.99)
+    r_adj = res / (1.0 - lev)
+    score = (jac * r_adj[:, None]).reshape(m // k, k, p).sum(axis=1)  # (N, P)
+    sandwich = jtj_inv @ (score.T @ score) @ jtj_inv
     d = np.sqrt(np.maximum(np.diag(sandwich), np.diag(classic))
                 / np.maximum(np.diag(sandwich), 1e-300))
     return sandwich * np.outer(d, d)
@@ -186,8 +197,14 @@ def robust_least_squares(residual_fn: ResidualFn, theta0: Sequence[float], n_sam
         if np.array_equal(new_kept, kept):
             break
         kept = new_kept
-        reasons = [f'residual norm above {clip_sigma:g} robust sigmas ({thr:.4g}), iterative '
-                   'sigma clipping']
+        reasons = []
+        if (finite & ~new_kept).any():
+            reasons.append(f'{int((finite & ~new_kept).sum())} with residual norm above '
+                           f'{clip_sigma:g} robust sigmas ({thr:.4g}), iterative sigma '
+                           'clipping')
+        if (~finite).any():
+            reasons.append(f'{int((~finite).sum())} undefined (decoded invalid) at the '
+                           'solution')
     n_clipped = int((~kept).sum())
     # Covariance: central differences over the kept samples; drop samples whose residual is
     # undefined at or next to the solution (a validity flip would fake a huge derivative).
@@ -211,7 +228,7 @@ def robust_least_squares(residual_fn: ResidualFn, theta0: Sequence[float], n_sam
     r = r0[good].ravel()
     if r.size <= p:
         raise CalibrationError(f'too few usable samples for {p} parameters: {good.sum()}')
-    cov = _covariance(j, r)
+    cov = _covariance(j, r, r0.shape[1])
     sigma = np.sqrt(np.maximum(np.diag(cov), 0.0))
     reason = '; '.join(reasons) if not kept.all() else ''
     return LsqResult(theta, sigma, cov, kept, res_all, reason, it,

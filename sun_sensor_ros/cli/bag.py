@@ -102,13 +102,13 @@ def _choose_raw_topic(topics: Dict[str, Any], wanted: Optional[str], sensor: Opt
 
 
 def _detect_sensor(raw_topic: str, params: Optional[str], namespace: str) -> str:
-    from sun_sensor_ros.io.bag_process import NODE_NAMES, SENSORS
+    from sun_sensor_ros.io.bag_process import node_name_of, SENSORS
     from sun_sensor_ros.io.params import load_params_file
     hits = [s for s in SENSORS if s in raw_topic]
     if len(hits) == 1:
         return hits[0]
     if params:
-        found = [s for s in SENSORS if load_params_file(params, NODE_NAMES[s], namespace)]
+        found = [s for s in SENSORS if load_params_file(params, node_name_of(s), namespace)]
         if len(found) == 1:
             return found[0]
     raise ParameterError('sensor', f"cannot tell the sensor of '{raw_topic}'; give --sensor "
@@ -168,18 +168,20 @@ def process_bag(in_path: str, out_path: str, params: Optional[str],
             batch_d: List[bytes] = []
 
             def flush() -> None:
-                outputs, problems = pipeline.process(batch_d)
-                # One problem per unreadable message, in order: name its topic and time.
-                lost = [t for t, p in zip(batch_t, outputs) if p is None]
-                summary.problems.extend(f'{topic} message at log time {t} ns: {p}'
-                                        for t, p in zip(lost, problems))
-                out.write_many(vec_topic, [(t, p[0]) for t, p in zip(batch_t, outputs)
-                                           if p is not None])
-                out.write_many(stat_topic, [(t, p[1]) for t, p in zip(batch_t, outputs)
-                                            if p is not None])
-                bar.update(len(batch_d))
+                # Take the batch first: a batch that fails is never written twice.
+                times, datas = batch_t[:], batch_d[:]
                 batch_t.clear()
                 batch_d.clear()
+                outputs, problems = pipeline.process(datas)
+                # One problem per unreadable message, in order: name its topic and time.
+                lost = [t for t, p in zip(times, outputs) if p is None]
+                summary.problems.extend(f'{topic} message at log time {t} ns: {p}'
+                                        for t, p in zip(lost, problems))
+                out.write_many(vec_topic, [(t, p[0]) for t, p in zip(times, outputs)
+                                           if p is not None])
+                out.write_many(stat_topic, [(t, p[1]) for t, p in zip(times, outputs)
+                                            if p is not None])
+                bar.update(len(datas))
 
             read = None if copy_inputs else [topic]
             try:
@@ -241,8 +243,8 @@ def cmd_play(args: argparse.Namespace) -> int:
     code = EXIT_OK
     try:
         with BagReader(args.bag) as bag:
-            topics = sorted(bag.topics) if not args.topics else ['/' + t.strip('/')
-                                                                  for t in args.topics]
+            topics = (['/' + t.strip('/') for t in args.topics] if args.topics
+                      else sorted(bag.topics))
             for t in topics:
                 if t not in bag.topics:
                     raise BagError(f"bag '{args.bag}': no topic '{t}'")

@@ -36,7 +36,7 @@ from scipy.special import log_ndtr
 from sun_sensor_ros.core.frames import angular_error_deg, vector_to_angles
 from sun_sensor_ros.io.measurements import MeasurementSet
 
-__all__ = ['ArrayGapModel', 'EDGE_CAP_PX', 'LOG_FLOOR', 'edge_distances']
+__all__ = ['ArrayGapModel', 'EDGE_CAP_PX', 'LOG_FLOOR', 'edge_distances', 'model_source_order']
 
 LOG_FLOOR = -20.0
 EDGE_CAP_PX = 5.0
@@ -72,6 +72,19 @@ def edge_distances(lit_meas: np.ndarray, lit_sim: np.ndarray, cap: float = EDGE_
         out += [_nearest(a, b, cap), _nearest(b, a, cap)]
         frames += [fr[a], fr[b]]
     return np.concatenate(out), np.concatenate(frames)
+
+
+def model_source_order(params: Any) -> Tuple[int, int]:
+    """Disc quadrature of the fitting model: 12 points up to 1 deg, 40 beyond, 1 for 0.
+
+    An explicit ``source_order`` in the params is kept.
+    """
+    if tuple(params.source_order) != (0, 0):
+        return tuple(params.source_order)
+    d = float(params.source_diameter_deg)
+    if d <= 0.0:
+        return (1, 1)
+    return (2, 6) if d <= 1.0 else (4, 10)
 
 
 class ArrayGapModel:
@@ -147,9 +160,30 @@ class ArrayGapModel:
 
     # ------------------------------------------------------------ likelihood
     def analog(self, params: Any, idx: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-        """Simulated analog irradiance (n, P) of both arrays for samples ``idx``."""
+        """Simulated analog irradiance (n, P) of both arrays for samples ``idx``.
+
+        The simulator's pattern is linear in ``intensity`` and ``stray_light`` adds a uniform
+        level (sim/array.py), so the pattern is computed by
+        :func:`sun_sensor_ros.sim.array.array_irradiance` once per geometry (intensity 1, no
+        stray light), cached, and scaled: fits of the nuisances and of the readout effects
+        then cost no new ray tracing. The disc quadrature is chosen for fitting speed
+        (:func:`model_source_order`); its error is below the pixel noise.
+        """
         from sun_sensor_ros.sim.array import array_irradiance
-        return array_irradiance(self.sun[idx], params)
+        geo = replace(params, intensity=1.0, stray_light=0.0, noise_sigma=0.0,
+                      threshold_offset=0.0, readout_error_rate=0.0, dead_pixels_x=(),
+                      dead_pixels_y=(), hot_pixels_x=(), hot_pixels_y=(),
+                      source_order=model_source_order(params))
+        key = (geo, len(idx), hash(np.asarray(idx).tobytes()))
+        pat = self._cache.get(key)
+        if pat is None:
+            pat = array_irradiance(self.sun[idx], geo)
+            if len(self._cache) >= 24:
+                self._cache.pop(next(iter(self._cache)))
+            self._cache[key] = pat
+        on = (self.sun[idx, 2] > 0)[:, None]
+        i0, s0 = float(params.intensity), float(params.stray_light)
+        return pat[0] * i0 + s0 * on, pat[1] * i0 + s0 * on
 
     def _logp(self, codes: np.ndarray, a: np.ndarray, params: Any, dead: Tuple[int, ...],
               hot: Tuple[int, ...]) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:

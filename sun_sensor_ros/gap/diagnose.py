@@ -46,7 +46,7 @@ Z_GOF = 5.0
 #: Extra held-out t a greedy addition must reach to join the selected combination.
 T_GREEDY = 4.0
 #: Training samples used by the least squares (the held-out scores use every sample).
-FIT_SUBSAMPLE = {'quadrant': 1500, 'array': 400}
+FIT_SUBSAMPLE = {'quadrant': 1500, 'array': 300}
 
 
 def make_model(ms: MeasurementSet, values: Mapping[str, Any]) -> Any:

@@ -21,17 +21,12 @@ throttled per kind of problem.
 
 from dataclasses import dataclass
 import math
-import os
-import sys
 import time
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Vector3Stamped
 import numpy as np
-import rclpy
-from rclpy._rclpy_pybind11 import RCLError
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Image
@@ -44,11 +39,14 @@ from sun_sensor_ros.io.params import ParamSpec
 from sun_sensor_ros.io.status import diagnostics_fields, RateCounter, status_fields, StatusFields
 from sun_sensor_ros.nodes.parameters import (declare_specs, NODE_PARAMS, read_overrides,
                                              resolve_node_params, RuntimeParameters)
+from sun_sensor_ros.nodes.process import run_node, spin_node
 
 __all__ = [
+    'NodeState',
     'SensorAdapter',
     'SensorNode',
     'StampChecker',
+    'build_state',
     'decode_message',
     'decode_messages',
     'fill_status',
@@ -99,8 +97,18 @@ class SensorAdapter:
 
 
 @dataclass(frozen=True)
-class _State:
-    """Everything the message path needs; replaced whole on a parameter change."""
+class NodeState:
+    """Everything the message path needs; replaced whole on a parameter change.
+
+    Attributes:
+        cfg: the sensor configuration (``QuadrantConfig``, ``ArrayConfig``).
+        decode: the decoder callable built from ``cfg``.
+        frame_id: header.frame_id of the outputs.
+        hardware_id: DiagnosticStatus.hardware_id (the frame_id when the parameter is empty).
+        calibration_status: the ``calibration.status`` parameter ('unknown' if none).
+        decoder_method: the ``decoder.method`` parameter ('' if none).
+
+    """
 
     cfg: Any
     decode: Decoder
@@ -108,6 +116,30 @@ class _State:
     hardware_id: str
     calibration_status: str
     decoder_method: str
+
+
+_State = NodeState  # the name used before NodeState was public
+
+
+def build_state(adapter: SensorAdapter, values: Mapping[str, Any]) -> NodeState:
+    """Build the config and decoder from full parameter values (sensor and node level).
+
+    Raises:
+        ParameterError: naming the parameter when the values do not make a configuration.
+
+    """
+    sensor_values = {s.name: values[s.name] for s in adapter.specs}
+    try:
+        cfg = adapter.build_config(sensor_values)
+    except ParameterError:
+        raise
+    except (ValueError, TypeError, KeyError) as exc:
+        raise ParameterError('configuration', str(exc)) from None
+    frame_id = str(values.get('frame_id', ''))
+    return NodeState(cfg=cfg, decode=adapter.make_decoder(cfg), frame_id=frame_id,
+                     hardware_id=str(values.get('hardware_id', '')) or frame_id,
+                     calibration_status=str(values.get('calibration.status', 'unknown')),
+                     decoder_method=str(values.get('decoder.method', '')))
 
 
 def rejected_result(invalid_extras: Mapping[str, float]) -> DecodeResult:
@@ -136,7 +168,7 @@ def _checked(result: DecodeResult, arr: np.ndarray) -> Outcome:
     return result, '', ''
 
 
-def decode_message(msg: Any, adapter: SensorAdapter, state: _State) -> Outcome:
+def decode_message(msg: Any, adapter: SensorAdapter, state: NodeState) -> Outcome:
     """Decode one raw Image message; never raises.
 
     Returns:
@@ -155,7 +187,7 @@ def decode_message(msg: Any, adapter: SensorAdapter, state: _State) -> Outcome:
     return _checked(result, arr)
 
 
-def decode_messages(msgs: Sequence[Any], adapter: SensorAdapter, state: _State
+def decode_messages(msgs: Sequence[Any], adapter: SensorAdapter, state: NodeState
                     ) -> List[Outcome]:
     """Decode several raw messages, in order, with one decoder call when possible; never raises.
 
@@ -334,22 +366,11 @@ class SensorNode(Node):
             f"'{self._state.frame_id}', decoder '{self._state.decoder_method}', "
             f"calibration '{self._state.calibration_status}'")
 
-    def _build_state(self, values: Mapping[str, Any]) -> _State:
+    def _build_state(self, values: Mapping[str, Any]) -> NodeState:
         """Build config and decoder from full values; raises ParameterError if invalid."""
-        sensor_values = {s.name: values[s.name] for s in self._adapter.specs}
-        try:
-            cfg = self._adapter.build_config(sensor_values)
-        except ParameterError:
-            raise
-        except (ValueError, TypeError, KeyError) as exc:
-            raise ParameterError('configuration', str(exc)) from None
-        frame_id = str(values.get('frame_id', ''))
-        return _State(cfg=cfg, decode=self._adapter.make_decoder(cfg), frame_id=frame_id,
-                      hardware_id=str(values['hardware_id']) or frame_id,
-                      calibration_status=str(values.get('calibration.status', 'unknown')),
-                      decoder_method=str(values.get('decoder.method', '')))
+        return build_state(self._adapter, values)
 
-    def _apply_state(self, values: Dict[str, Any], state: _State) -> None:
+    def _apply_state(self, values: Dict[str, Any], state: NodeState) -> None:
         self._state = state
         self.get_logger().info('parameters updated; decoder rebuilt (calibration '
                                f"'{state.calibration_status}')")
@@ -397,7 +418,7 @@ class SensorNode(Node):
             self._publish(msg, result, problem, error, state)
 
     def _publish(self, msg: Image, result: DecodeResult, problem: str, error: str,
-                 state: _State) -> None:
+                 state: NodeState) -> None:
         stamp = msg.header.stamp
         anomaly = self._stamps.check(stamp.sec, stamp.nanosec)
         if anomaly:
@@ -438,65 +459,3 @@ class SensorNode(Node):
             self._diag_pub.publish(msg)
         except Exception as exc:
             self._warn('diagnostics', f'cannot publish /diagnostics: {exc!r}')
-
-
-def _executor(kind: str) -> Any:
-    env = os.environ.get('SUN_SENSOR_EXECUTOR', '').strip()
-    kind = env or kind
-    if kind == 'events':
-        from rclpy.experimental import EventsExecutor
-        return EventsExecutor()
-    if kind == 'single_threaded':
-        return SingleThreadedExecutor()
-    raise ParameterError('executor', f"'{kind}' (from SUN_SENSOR_EXECUTOR) is not one of "
-                         'events, single_threaded')
-
-
-def spin_node(node: SensorNode) -> None:
-    """Spin ``node`` until shutdown (SIGINT/SIGTERM shut the context down).
-
-    ``EventsExecutor.spin()`` was seen to busy-loop and ignore SIGTERM; a loop of
-    ``spin_once`` with a timeout checks ``rclpy.ok()`` ten times a second instead.
-    """
-    executor = _executor(node.executor_kind)
-    executor.add_node(node)
-    try:
-        while rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
-    finally:
-        executor.remove_node(node)
-
-
-def run_node(factory: Callable[[], SensorNode], args: Optional[List[str]] = None,
-             prog: str = 'sun_sensor_node') -> int:
-    """Run a node process: the Jazzy init / spin / shutdown idiom; returns the exit code.
-
-    0 after SIGINT or SIGTERM; 1 for a bad parameter (the message names it); 2 when rcl
-    cannot start (for example an unreadable ``--params-file``).
-    """
-    try:
-        rclpy.init(args=args)
-    except RCLError as exc:
-        print(f'{prog}: error: cannot start: {exc}', file=sys.stderr)
-        return 2
-    node = None
-    code = 0
-    try:
-        node = factory()
-        spin_node(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ParameterError as exc:
-        print(f'{prog}: error: {exc}', file=sys.stderr)
-        code = 1
-    except RCLError as exc:
-        if rclpy.ok():
-            print(f'{prog}: error: {exc}', file=sys.stderr)
-            code = 2
-        # else: SIGINT/SIGTERM shut the context down while the node was starting; a clean
-        # stop, not an error.
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return code

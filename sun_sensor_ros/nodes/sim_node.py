@@ -58,8 +58,9 @@ SIM_PARAMS: Tuple[ParamSpec, ...] = (
               read_only=True),
     ParamSpec('start_time_s', 1000.0, 'simulation time of the first step with publish_clock '
               '(s)', min=0.0, read_only=True),
-    ParamSpec('wait_for_subscribers', False, 'start the motion only when every raw topic has '
-              'a subscriber (so a recorder or node gets the first message)', read_only=True),
+    ParamSpec('wait_for_subscribers', False, 'start the motion only when every raw and truth '
+              'topic has a subscriber (so recorders and nodes get the first message)',
+              read_only=True),
     ParamSpec('wait_timeout_s', 30.0, 'with wait_for_subscribers: start anyway after this '
               'long (s)', min=0.0, read_only=True),
     ParamSpec('reliable', True, 'publish raw and truth reliable (else best effort)',
@@ -226,13 +227,22 @@ class SunSensorSimNode(Node):
             f"motion '{self.motion.params.kind}' (period {self.motion.period_s:g} s), seed "
             f"{values['seed']}{', publishing /clock' if self._own_clock else ''}")
 
+    def flush(self, timeout_s: float = 2.0) -> None:
+        """Wait until reliable subscribers acknowledged everything (before exiting)."""
+        from rclpy.duration import Duration
+        for _, _, raw_pub, truth_pub, _, _ in self._sims:
+            for pub in (raw_pub, truth_pub):
+                pub.wait_for_all_acked(Duration(seconds=timeout_s))
+
     def _ready(self) -> bool:
         """Return True once stepping may start (subscribers matched or waited long enough)."""
         if self._started:
             return True
         if self.values['wait_for_subscribers']:
             waited_s = (self.get_clock().now() - self._created).nanoseconds * 1e-9
-            matched = all(pub.get_subscription_count() > 0 for _, _, pub, *_ in self._sims)
+            matched = all(pub.get_subscription_count() > 0
+                          for _, _, raw_pub, truth_pub, *_ in self._sims
+                          for pub in (raw_pub, truth_pub))
             if not matched and waited_s < float(self.values['wait_timeout_s']):
                 return False
             if not matched:
@@ -284,6 +294,7 @@ def main(args: Optional[List[str]] = None) -> int:
         while rclpy.ok() and not node.finished:
             executor.spin_once(timeout_sec=0.1)
         if node.finished:
+            node.flush()
             node.get_logger().info(f'done: {node.published} steps published')
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

@@ -83,7 +83,7 @@ class QuadrantSimParams:
 
     @classmethod
     def from_config(cls, cfg: QuadrantConfig, **overrides: Any) -> 'QuadrantSimParams':
-        """Simulator matching a decoder configuration (nominal geometry, source, signal).
+        """Return a simulator matching a decoder configuration (geometry, source, signal).
 
         The intensity is chosen so that the median unsaturated four-channel sum over the
         fine FOV equals ``cfg.u_max_v`` (the paper's U_max, see

@@ -67,7 +67,7 @@ def source_offsets_rad(diameter_deg: float, n_radial: int, n_angular: int
 
 def source_directions(sun: np.ndarray, diameter_deg: float, n_radial: int = 0,
                       n_angular: int = 0) -> Tuple[np.ndarray, np.ndarray]:
-    """Unit directions (N, M, 3) covering a source disc around each sun vector, weights (M,).
+    """Return unit directions (N, M, 3) covering a source disc around each sun, weights (M,).
 
     ``sun`` is (N, 3) (normalised here). Each offset ``(a, b)`` (rad) is applied as a
     rotation by the angle ``|(a, b)|`` towards the tangent direction

@@ -27,6 +27,27 @@ def vector_key(msg: Any) -> Tuple:
             tuple('nan' if math.isnan(c) else c for c in (v.x, v.y, v.z)))
 
 
+def _ulps(a: float, b: float) -> int:
+    """Distance between two doubles in units in the last place (0 when equal)."""
+    ia = np.array([a]).view(np.int64)[0]
+    ib = np.array([b]).view(np.int64)[0]
+    if (ia < 0) != (ib < 0):
+        return abs(int(ia & 0x7FFFFFFFFFFFFFFF)) + abs(int(ib & 0x7FFFFFFFFFFFFFFF))
+    return abs(int(ia) - int(ib))
+
+
+def vectors_match(x: Tuple, y: Tuple, max_ulps: int) -> bool:
+    """Stamps and frame equal, components equal or within ``max_ulps``."""
+    if x[:2] != y[:2]:
+        return False
+    for a, b in zip(x[2], y[2]):
+        if a == b:
+            continue
+        if 'nan' in (a, b) or _ulps(a, b) > max_ulps:
+            return False
+    return True
+
+
 def status_key(msg: Any) -> Tuple:
     """Comparable content of a DiagnosticArray."""
     return (stamp_ns(msg.header.stamp), msg.header.frame_id,
@@ -35,15 +56,27 @@ def status_key(msg: Any) -> Tuple:
 
 
 def assert_same_outputs(live: Dict[str, List], offline: Dict[str, List],
-                        topics: Sequence[str]) -> None:
-    """Assert equal outputs, message for message, in order (stamps included)."""
+                        topics: Sequence[str], max_ulps: int = 4) -> int:
+    """Assert equal outputs, message for message, in order (stamps included).
+
+    Status messages must be identical. Vector components must be identical or differ in
+    the last bits only (at most ``max_ulps``): the vectorised core may round a sample
+    differently inside a batch. Returns the number of vectors that were not bit-identical.
+    """
+    inexact = 0
     for topic in topics:
-        key = vector_key if topic.endswith('sun_vector') else status_key
+        is_vec = topic.endswith('sun_vector')
+        key = vector_key if is_vec else status_key
         a = [key(m) for _, m in live[topic]]
         b = [key(m) for _, m in offline[topic]]
         assert len(a) == len(b), f'{topic}: {len(a)} live vs {len(b)} offline messages'
         for i, (x, y) in enumerate(zip(a, b)):
-            assert x == y, f'{topic} message {i}:\nlive    {x}\noffline {y}'
+            if x == y:
+                continue
+            assert is_vec and vectors_match(x, y, max_ulps), \
+                f'{topic} message {i}:\nlive    {x}\noffline {y}'
+            inexact += 1
+    return inexact
 
 
 def inject_bad_messages(src: str, dst: str) -> Dict[str, int]:

@@ -45,6 +45,7 @@ class _Client:
                                  subscribers=[f'{ns}/raw'])
         self._spin_until(lambda: self.pub.get_subscription_count() >= 1, launcher)
         self.launcher = launcher
+        self._warm = False
 
     def _spin_until(self, cond, launcher, timeout_s: float = 20.0) -> None:
         deadline = time.monotonic() + timeout_s
@@ -71,12 +72,29 @@ class _Client:
         assert self.statuses, 'node never answered'
         self.vectors.clear()
         self.statuses.clear()
+        self._warm = True
 
     def exchange(self, msgs) -> None:
-        """Send each message and wait for its output pair."""
+        """Send each message and wait for its output pair.
+
+        Without a :meth:`warm_up` before, the first message is resent (after 1 s without an
+        answer) until it is answered, so it may be answered more than once.
+        """
+        base = len(self.statuses)
         for i, msg in enumerate(msgs):
-            target = i + 1
+            target = base + i + 1
             self.pub.publish(msg)
+            if i == 0 and not self._warm:
+                deadline = time.monotonic() + 20.0
+                while len(self.statuses) < target and time.monotonic() < deadline:
+                    end = time.monotonic() + 1.0
+                    while len(self.statuses) < target and time.monotonic() < end:
+                        self.executor.spin_once(timeout_sec=0.02)
+                    if len(self.statuses) < target:
+                        self.pub.publish(msg)
+                self._warm = True
+                base = len(self.statuses) - 1
+                target = base + 1
             self._spin_until(lambda: len(self.vectors) >= target
                              and len(self.statuses) >= target, self.launcher)
 

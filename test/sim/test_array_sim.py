@@ -11,7 +11,7 @@ import pytest
 from sun_sensor_ros.core.array import ArrayConfig, AxisGeometry
 from sun_sensor_ros.core.array.mask import lit_intervals_mm
 from sun_sensor_ros.core.frames import angles_to_vector
-from sun_sensor_ros.sim.array import ArraySimParams, array_irradiance, simulate_array
+from sun_sensor_ros.sim.array import array_irradiance, ArraySimParams, simulate_array
 
 # one slit [-0.5, 0.5], h = 2, t = 1, point source, no noise
 ONE = ArraySimParams(slit_edges_mm=(-0.5, 0.5), mask_height_mm=2.0, mask_thickness_mm=1.0,
@@ -65,8 +65,8 @@ def test_finite_disc_blurs_but_keeps_the_lit_area():
     sharp, _ = array_irradiance(_sun(10.0), ONE)
     lamp, _ = array_irradiance(_sun(10.0), replace(ONE, source_diameter_deg=3.3))
     assert lamp[0].sum() == pytest.approx(sharp[0].sum(), rel=0.01)
-    assert ((lamp[0] > 0.02) & (lamp[0] < 0.98)).sum() > ((sharp[0] > 0.02)
-                                                         & (sharp[0] < 0.98)).sum()
+    blurred = ((lamp[0] > 0.02) & (lamp[0] < 0.98)).sum()
+    assert blurred > ((sharp[0] > 0.02) & (sharp[0] < 0.98)).sum()
     assert lamp[0].max() <= 1.0 + 1e-12
 
 

@@ -8,10 +8,10 @@ See :mod:`sun_sensor_ros.core.array.mask` for the sign convention and the wall (
 
 from sun_sensor_ros.core.array.config import (ARRAY_PARAMS, ArrayConfig, DECODER_METHODS,
                                               SideCalibration)
-from sun_sensor_ros.core.array.decode import (ArrayDecoder, AxisResult, JumpHistory,
-                                              apply_calibration, decode_array, decode_axis)
-from sun_sensor_ros.core.array.mask import (AxisGeometry, DEFAULT_SLIT_EDGES_MM, DesignReport,
-                                            design_check, edge_tan, predicted_edges_mm)
+from sun_sensor_ros.core.array.decode import (apply_calibration, ArrayDecoder, AxisResult,
+                                              decode_array, decode_axis, JumpHistory)
+from sun_sensor_ros.core.array.mask import (AxisGeometry, DEFAULT_SLIT_EDGES_MM, design_check,
+                                            DesignReport, edge_tan, predicted_edges_mm)
 
 __all__ = [
     'ARRAY_PARAMS',

@@ -28,14 +28,20 @@ __all__ = [
 DECODER_METHODS = ('auto', 'intersect', 'average', 'center_slit')
 
 
-def _geo(name: str, default: Any, description: str, **kw: Any) -> Tuple[str, dict]:
+def _opt(**kw: Any) -> Dict[str, Any]:
+    """Keyword arguments of one ParamSpec (keeps the table below readable)."""
+    return kw
+
+
+def _geo(name: str, default: Any, description: str, **kw: Any) -> Tuple[str, Dict[str, Any]]:
+    """Read-only geometry parameter, also accepted under its last name component."""
     leaf = name.split('.')[-1]
-    return (name, dict(default=default, description=description, read_only=True,
+    return (name, _opt(default=default, description=description, read_only=True,
                        aliases=(leaf,), **kw))
 
 
 _SPECS = [
-    ('frame_id', dict(default='sun_sensor_array',
+    ('frame_id', _opt(default='sun_sensor_array',
                       description='frame_id of the published sun_vector')),
     _geo('geometry.slit_edges_mm', list(DEFAULT_SLIT_EDGES_MM),
          'slit edges [a0, b0, a1, b1, ...] (mm, increasing, mask coordinates, 0 over the '
@@ -52,76 +58,76 @@ _SPECS = [
          min=-5.0, max=5.0),
     _geo('geometry.mask_offset_y_mm', 0.0, 'mask shift along +y over the Y array (mm)',
          min=-5.0, max=5.0),
-    ('geometry.x.slit_edges_mm', dict(
+    ('geometry.x.slit_edges_mm', _opt(
         default=[], kind='double_array', read_only=True, min=-50.0, max=50.0,
         description='X-array slit edges (mm) if they differ; empty = geometry.slit_edges_mm',
         aliases=('slit_edges_x_mm',))),
-    ('geometry.y.slit_edges_mm', dict(
+    ('geometry.y.slit_edges_mm', _opt(
         default=[], kind='double_array', read_only=True, min=-50.0, max=50.0,
         description='Y-array slit edges (mm) if they differ; empty = geometry.slit_edges_mm',
         aliases=('slit_edges_y_mm',))),
-    ('geometry.x.mask_height_mm', dict(
+    ('geometry.x.mask_height_mm', _opt(
         default=0.0, min=0.0, max=50.0, read_only=True, aliases=('mask_height_x_mm',),
         description='X-array mask height (mm) if it differs; 0 = geometry.mask_height_mm')),
-    ('geometry.y.mask_height_mm', dict(
+    ('geometry.y.mask_height_mm', _opt(
         default=0.0, min=0.0, max=50.0, read_only=True, aliases=('mask_height_y_mm',),
         description='Y-array mask height (mm) if it differs; 0 = geometry.mask_height_mm')),
-    ('geometry.x.mask_thickness_mm', dict(
+    ('geometry.x.mask_thickness_mm', _opt(
         default=0.0, min=0.0, max=20.0, read_only=True, aliases=('mask_thickness_x_mm',),
         description='X-array mask thickness (mm) if it differs; 0 = shared value')),
-    ('geometry.y.mask_thickness_mm', dict(
+    ('geometry.y.mask_thickness_mm', _opt(
         default=0.0, min=0.0, max=20.0, read_only=True, aliases=('mask_thickness_y_mm',),
         description='Y-array mask thickness (mm) if it differs; 0 = shared value')),
-    ('readout.bits', dict(default=1, min=1, max=8, aliases=('readout_bits',),
+    ('readout.bits', _opt(default=1, min=1, max=8, aliases=('readout_bits',),
                           description='bits per pixel code (1, 2, 4 or 8; codes 0..2^bits-1)')),
-    ('readout.threshold', dict(
+    ('readout.threshold', _opt(
         default=0.5, min=0.0, max=1.0, aliases=('threshold',),
         description='lit/dark threshold on the mean of the reads, fraction of full scale')),
-    ('dead_pixels.x', dict(default=[], kind='integer_array', min=0, max=4095,
+    ('dead_pixels.x', _opt(default=[], kind='integer_array', min=0, max=4095,
                            description='X-array pixel indices to mask (dead or stuck)')),
-    ('dead_pixels.y', dict(default=[], kind='integer_array', min=0, max=4095,
+    ('dead_pixels.y', _opt(default=[], kind='integer_array', min=0, max=4095,
                            description='Y-array pixel indices to mask (dead or stuck)')),
-    ('calibration.status', dict(
+    ('calibration.status', _opt(
         default='nominal', description="origin of the calibration ('nominal', 'fitted', ...; "
         "'uncalibrated' sets NOT_CALIBRATED)")),
-    ('decoder.method', dict(
+    ('decoder.method', _opt(
         default='auto', choices=DECODER_METHODS,
         description="'auto' (interval intersection for 1 bit, weighted sub-pixel edges for "
         "more bits), 'intersect', 'average' (plain mean of edge angles), 'center_slit' "
-        "(the paper: centre slit only)")),
-    ('decoder.jump_limit_deg', dict(
+        '(the paper: centre slit only)')),
+    ('decoder.jump_limit_deg', _opt(
         default=10.0, min=0.0, max=180.0,
         description='reject a readout whose angle jumps more than this against the previous '
         'accepted one (deg; 0 disables)')),
-    ('decoder.jump_confirm', dict(
+    ('decoder.jump_confirm', _opt(
         default=3, min=1, max=100,
         description='this many consecutive mutually consistent jumps re-seed the history')),
-    ('decoder.match_tolerance_mm', dict(
+    ('decoder.match_tolerance_mm', _opt(
         default=0.125, min=0.01, max=2.0,
         description='an observed edge matches a predicted mask edge within this (mm)')),
-    ('decoder.fov_deg', dict(
+    ('decoder.fov_deg', _opt(
         default=62.0, min=1.0, max=89.0,
         description='decoded angles beyond this per axis are flagged OUT_OF_FOV (deg)')),
-    ('decoder.remove_single_pixel', dict(
+    ('decoder.remove_single_pixel', _opt(
         default=True, description='remove single-pixel anomalies (one pixel unlike both '
         'neighbours) before edge detection')),
-    ('thresholds.min_lit_pixels', dict(
+    ('thresholds.min_lit_pixels', _opt(
         default=2, min=1, max=4096,
         description='an array with fewer lit pixels sees no sun')),
-    ('thresholds.min_edges', dict(
+    ('thresholds.min_edges', _opt(
         default=2, min=1, max=64, description='minimum matched edges per axis')),
-    ('thresholds.edge_disagreement_deg', dict(
+    ('thresholds.edge_disagreement_deg', _opt(
         default=0.5, min=0.0, max=45.0,
         description='edges whose angle constraints miss each other by more than this are '
         'dropped (EDGES_REJECTED) or the readout flagged EDGES_DISAGREE (deg)')),
 ]
 for _axis in ('x', 'y'):
     for _side in ('neg', 'pos'):
-        _SPECS.append((f'calibration.{_axis}.alpha_{_side}', dict(
+        _SPECS.append((f'calibration.{_axis}.alpha_{_side}', _opt(
             default=1.0, min=0.01, max=100.0,
             description=f'{_axis} axis, {_side} side: theta_cal = alpha * theta + beta '
             '(eq. 3-4)')))
-        _SPECS.append((f'calibration.{_axis}.beta_{_side}_deg', dict(
+        _SPECS.append((f'calibration.{_axis}.beta_{_side}_deg', _opt(
             default=0.0, min=-90.0, max=90.0,
             description=f'{_axis} axis, {_side} side: offset beta of eq. 4 (deg)')))
 
@@ -142,7 +148,7 @@ class SideCalibration:
 
     @property
     def is_identity(self) -> bool:
-        """True when both sides are ``alpha = 1, beta = 0``."""
+        """Return True when both sides are ``alpha = 1, beta = 0``."""
         return (self.alpha_neg == 1.0 and self.alpha_pos == 1.0
                 and self.beta_neg_deg == 0.0 and self.beta_pos_deg == 0.0)
 
@@ -198,7 +204,7 @@ class ArrayConfig:
         return self.x if name == 'x' else self.y
 
     def dead_pixels(self, name: str) -> Tuple[int, ...]:
-        """Configured dead pixels of axis 'x' or 'y'."""
+        """Return the configured dead pixels of axis 'x' or 'y'."""
         return self.dead_pixels_x if name == 'x' else self.dead_pixels_y
 
     def calibration(self, name: str) -> SideCalibration:
@@ -258,7 +264,7 @@ class ArrayConfig:
                    edge_disagreement_deg=v['thresholds.edge_disagreement_deg'])
 
     def to_params(self) -> Dict[str, Any]:
-        """Full dotted parameter names and values; ``from_params(to_params())`` round-trips.
+        """Return full dotted parameter names and values (``from_params`` round-trips them).
 
         Per-axis overrides are written only where the axes differ.
         """

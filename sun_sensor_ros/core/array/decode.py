@@ -346,7 +346,7 @@ def decode_axis(codes: object, geom: AxisGeometry, cfg: ArrayConfig,
         f[es.count == 0] |= np.uint32(Flag.READOUT_ERROR)
         f[es.count > max_e] |= np.uint32(Flag.READOUT_ERROR)
         labels, cost, amb = _identify(geom, es.kind, es.est_mm, es.count,
-                                         cfg.match_tolerance_mm)
+                                      cfg.match_tolerance_mm)
         n_match = (labels >= 0).sum(axis=1)
         f[amb] |= np.uint32(Flag.AMBIGUOUS)
         f[(cost > 2) | (n_match < cfg.min_edges)] |= np.uint32(Flag.READOUT_ERROR)

@@ -176,13 +176,18 @@ def find_edges(lit: np.ndarray, geom: AxisGeometry, max_edges: int,
     hi_i = col + 1
     near_dead = np.zeros((n, e), bool)
     if len(dead):
+        # the true edge lies anywhere between the live pixels around a run of dead ones
         is_dead = np.zeros(p, bool)
         is_dead[np.asarray(dead, int)] = True
-        d_lo = is_dead[lo_i]
-        d_hi = is_dead[np.minimum(hi_i, p - 1)]
-        near_dead = used & (d_lo | d_hi)
-        lo_i = np.where(d_lo, np.maximum(lo_i - 1, 0), lo_i)
-        hi_i = np.where(d_hi, np.minimum(hi_i + 1, p - 1), hi_i)
+        live = np.where(~is_dead, np.arange(p), -1)
+        live_left = np.maximum.accumulate(live)
+        live_left = np.where(live_left < 0, 0, live_left)
+        live_r = np.where(~is_dead, np.arange(p), p)
+        live_right = np.minimum.accumulate(live_r[::-1])[::-1]
+        live_right = np.where(live_right >= p, p - 1, live_right)
+        lo_i = live_left[col]
+        hi_i = live_right[np.minimum(col + 1, p - 1)]
+        near_dead = used & ((lo_i != col) | (hi_i != col + 1))
     lo_mm = x[lo_i]
     hi_mm = x[hi_i]
     est = 0.5 * (lo_mm + hi_mm)
@@ -225,8 +230,8 @@ def subpixel_positions(values: np.ndarray, kind: np.ndarray, col: np.ndarray,
     e = kind.shape[1]
     pitch = geom.pixel_pitch_mm
     x0 = -geom.half_span_mm
-    lit = values >= 0.5 * (values.max(axis=1, keepdims=True) + values.min(axis=1,
-                                                                            keepdims=True))
+    mid = 0.5 * (values.max(axis=1, keepdims=True) + values.min(axis=1, keepdims=True))
+    lit = values >= mid
     lit_level, dark_level = _levels(values, lit)
     span = lit_level - dark_level
     ok_frame = span > 0.2

@@ -69,7 +69,7 @@ class AxisGeometry:
 
     @property
     def n_slits(self) -> int:
-        """Number of slits S."""
+        """Return the number of slits S."""
         return len(self.slit_edges_mm) // 2
 
     @property
@@ -85,7 +85,7 @@ class AxisGeometry:
 
     @property
     def rising(self) -> np.ndarray:
-        """(2S,) bool, True for rising (even) edges."""
+        """Return a bool array (2S,), True for the even-indexed edges (rising ones)."""
         return (np.arange(2 * self.n_slits) % 2) == 0
 
     def pixel_centres_mm(self) -> np.ndarray:

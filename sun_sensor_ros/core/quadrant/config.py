@@ -29,98 +29,103 @@ POLY_RATIOS = ('plain', 'gap_corrected')
 _FS_V = 3.3
 _LSB_V = _FS_V / 4095.0
 
-# (parameter name, dataclass field, ParamSpec keyword arguments)
+
+def _row(name: str, field: str, **spec: Any) -> Tuple[str, str, Dict[str, Any]]:
+    """Return one table row: (parameter name, dataclass field, ParamSpec keywords)."""
+    return name, field, spec
+
+
 _TABLE = (
-    ('frame_id', 'frame_id', dict(
-        default='sun_sensor_quadrant', description='frame_id of the published sun_vector')),
-    ('geometry.pinhole_diameter_mm', 'pinhole_diameter_mm', dict(
-        default=1.0, min=0.01, max=10.0, read_only=True,
-        description='pinhole diameter d (mm); the spot radius is d/2',
-        aliases=('pinhole_diameter_mm',))),
-    ('geometry.pinhole_height_mm', 'pinhole_height_mm', dict(
-        default=5.0, min=0.1, max=100.0, read_only=True,
-        description='pinhole height h above the photodiode plane (mm)',
-        aliases=('pinhole_height_mm',))),
-    ('geometry.element_size_mm', 'element_size_mm', dict(
-        default=1.45, min=0.01, max=50.0, read_only=True,
-        description='side L of one square photodiode element (mm; S4349: 1.45)',
-        aliases=('element_size_mm',))),
-    ('geometry.gap_mm', 'gap_mm', dict(
-        default=0.1, min=0.0, max=5.0, read_only=True,
-        description='gap g between neighbouring elements (mm)', aliases=('gap_mm',))),
-    ('geometry.pinhole_offset_x_mm', 'pinhole_offset_x_mm', dict(
-        default=0.0, min=-5.0, max=5.0, read_only=True,
-        description='pinhole x position over the detector centre (mm)',
-        aliases=('pinhole_offset_x_mm',))),
-    ('geometry.pinhole_offset_y_mm', 'pinhole_offset_y_mm', dict(
-        default=0.0, min=-5.0, max=5.0, read_only=True,
-        description='pinhole y position over the detector centre (mm)',
-        aliases=('pinhole_offset_y_mm',))),
-    ('geometry.source_diameter_deg', 'source_diameter_deg', dict(
-        default=0.53, min=0.0, max=10.0, read_only=True,
-        description='angular diameter of the light source the decoder models (deg; sun 0.53)',
-        aliases=('source_diameter_deg',))),
-    ('signal.full_scale_v', 'full_scale_v', dict(
-        default=_FS_V, min=0.01, max=100.0, description='ADC full scale (V)')),
-    ('signal.adc_bits', 'adc_bits', dict(
-        default=12, min=0, max=32, description='ADC resolution (bits; 0 = analog input)')),
-    ('signal.counts_to_v', 'counts_to_v', dict(
-        default=_LSB_V, min=1e-12, max=10.0,
-        description='volts per count for integer (16UC1/mono16) raw images')),
-    ('signal.channel_gain', 'channel_gain', dict(
-        default=[1.0, 1.0, 1.0, 1.0], min=0.01, max=100.0, length=4,
-        description='relative gain of channels [A, B, C, D]')),
-    ('signal.dark_offset_v', 'dark_offset_v', dict(
-        default=[0.0, 0.0, 0.0, 0.0], min=-10.0, max=10.0, length=4,
-        description='dark offset of channels [A, B, C, D] (V), subtracted first')),
-    ('signal.noise_sigma_v', 'noise_sigma_v', dict(
-        default=0.0066, min=0.0, max=10.0,
-        description='per-channel 1-sigma noise (V), for sigma estimates and validity margins')),
-    ('calibration.poly_x', 'poly_x', dict(
-        default=[0.5, 0.0, 0.0, 0.0], min=-1e3, max=1e3, length=4,
-        description='x polynomial [p1, p3, p5, p7]: ratio -> spot x (mm), eq. 13')),
-    ('calibration.poly_y', 'poly_y', dict(
-        default=[0.5, 0.0, 0.0, 0.0], min=-1e3, max=1e3, length=4,
-        description='y polynomial [p1, p3, p5, p7]: ratio -> spot y (mm), eq. 14')),
-    ('calibration.poly_ratio', 'poly_ratio', dict(
-        default='gap_corrected', choices=POLY_RATIOS,
-        description="ratio the polynomials map: 'plain' (eq. 1-2) or 'gap_corrected' "
-                    "(eq. 3-4, 12); must match decoder.method polynomial / polynomial_gaps")),
-    ('calibration.k_g', 'k_g', dict(
-        default=1.0, min=0.01, max=1e6, description='gap coefficient k_G of eq. 12')),
-    ('calibration.status', 'calibration_status', dict(
-        default='uncalibrated',
-        description="origin of the calibration values ('nominal-sim', 'fitted', ...)")),
-    ('saturation.u_sat_v', 'u_sat_v', dict(
-        default=_FS_V, min=0.0, max=100.0,
-        description='channel saturation level U_sat (V, after dark-offset subtraction)')),
-    ('saturation.crosstalk_k', 'crosstalk_k', dict(
-        default=0.0, min=0.0, max=0.99,
-        description='fraction k of a clipped excess leaking into the two neighbours, eq. 18')),
-    ('saturation.u_max_v', 'u_max_v', dict(
-        default=2.09, min=0.0, max=100.0,
-        description='U_max of eq. 21 (V): median unsaturated four-channel sum over the '
-                    'fine FOV')),
-    ('saturation.method', 'saturation_method', dict(
-        default='censored', choices=SATURATION_METHODS,
-        description="saturation handling: 'none' (flag), 'paper' (eq. 15-26), 'censored'")),
-    ('decoder.method', 'decoder_method', dict(
-        default='forward', choices=DECODER_METHODS,
-        description="'polynomial' (eq. 1-2, 13-14), 'polynomial_gaps' (eq. 3-14), 'forward'")),
-    ('decoder.iterations', 'iterations', dict(
-        default=3, min=1, max=50,
-        description='Gauss-Newton iterations of the forward decoder')),
-    ('decoder.source_points', 'source_points', dict(
-        default=3, min=1, max=64,
-        description='quadrature points of the source disc in the forward model (1 = point)')),
-    ('thresholds.sun_presence_v', 'sun_presence_v', dict(
-        default=0.2, min=0.0, max=100.0,
-        description='minimum four-channel sum (V) for the sun to count as present')),
-    ('thresholds.lit_fraction', 'lit_fraction', dict(
-        default=0.002, min=0.0, max=1.0,
-        description='a channel is lit above this fraction of the four-channel sum')),
-    ('thresholds.min_lit_quadrants', 'min_lit_quadrants', dict(
-        default=3, min=1, max=4, description='minimum number of lit quadrants')),
+    _row('frame_id', 'frame_id',
+         default='sun_sensor_quadrant', description='frame_id of the published sun_vector'),
+    _row('geometry.pinhole_diameter_mm', 'pinhole_diameter_mm',
+         default=1.0, min=0.01, max=10.0, read_only=True,
+         description='pinhole diameter d (mm); the spot radius is d/2',
+         aliases=('pinhole_diameter_mm',)),
+    _row('geometry.pinhole_height_mm', 'pinhole_height_mm',
+         default=5.0, min=0.1, max=100.0, read_only=True,
+         description='pinhole height h above the photodiode plane (mm)',
+         aliases=('pinhole_height_mm',)),
+    _row('geometry.element_size_mm', 'element_size_mm',
+         default=1.45, min=0.01, max=50.0, read_only=True,
+         description='side L of one square photodiode element (mm; S4349: 1.45)',
+         aliases=('element_size_mm',)),
+    _row('geometry.gap_mm', 'gap_mm',
+         default=0.1, min=0.0, max=5.0, read_only=True,
+         description='gap g between neighbouring elements (mm)', aliases=('gap_mm',)),
+    _row('geometry.pinhole_offset_x_mm', 'pinhole_offset_x_mm',
+         default=0.0, min=-5.0, max=5.0, read_only=True,
+         description='pinhole x position over the detector centre (mm)',
+         aliases=('pinhole_offset_x_mm',)),
+    _row('geometry.pinhole_offset_y_mm', 'pinhole_offset_y_mm',
+         default=0.0, min=-5.0, max=5.0, read_only=True,
+         description='pinhole y position over the detector centre (mm)',
+         aliases=('pinhole_offset_y_mm',)),
+    _row('geometry.source_diameter_deg', 'source_diameter_deg',
+         default=0.53, min=0.0, max=10.0, read_only=True,
+         description='angular diameter of the light source the decoder models (deg; sun 0.53)',
+         aliases=('source_diameter_deg',)),
+    _row('signal.full_scale_v', 'full_scale_v',
+         default=_FS_V, min=0.01, max=100.0, description='ADC full scale (V)'),
+    _row('signal.adc_bits', 'adc_bits',
+         default=12, min=0, max=32, description='ADC resolution (bits; 0 = analog input)'),
+    _row('signal.counts_to_v', 'counts_to_v',
+         default=_LSB_V, min=1e-12, max=10.0,
+         description='volts per count for integer (16UC1/mono16) raw images'),
+    _row('signal.channel_gain', 'channel_gain',
+         default=[1.0, 1.0, 1.0, 1.0], min=0.01, max=100.0, length=4,
+         description='relative gain of channels [A, B, C, D]'),
+    _row('signal.dark_offset_v', 'dark_offset_v',
+         default=[0.0, 0.0, 0.0, 0.0], min=-10.0, max=10.0, length=4,
+         description='dark offset of channels [A, B, C, D] (V), subtracted first'),
+    _row('signal.noise_sigma_v', 'noise_sigma_v',
+         default=0.0066, min=0.0, max=10.0,
+         description='per-channel 1-sigma noise (V), for sigma estimates and validity margins'),
+    _row('calibration.poly_x', 'poly_x',
+         default=[0.5, 0.0, 0.0, 0.0], min=-1e3, max=1e3, length=4,
+         description='x polynomial [p1, p3, p5, p7]: ratio -> spot x (mm), eq. 13'),
+    _row('calibration.poly_y', 'poly_y',
+         default=[0.5, 0.0, 0.0, 0.0], min=-1e3, max=1e3, length=4,
+         description='y polynomial [p1, p3, p5, p7]: ratio -> spot y (mm), eq. 14'),
+    _row('calibration.poly_ratio', 'poly_ratio',
+         default='gap_corrected', choices=POLY_RATIOS,
+         description=('ratio the polynomials map: plain (eq. 1-2) or gap_corrected '
+                      '(eq. 3-4, 12); must match decoder.method polynomial / polynomial_gaps')),
+    _row('calibration.k_g', 'k_g',
+         default=1.0, min=0.01, max=1e6, description='gap coefficient k_G of eq. 12'),
+    _row('calibration.status', 'calibration_status',
+         default='uncalibrated',
+         description="origin of the calibration values ('nominal-sim', 'fitted', ...)"),
+    _row('saturation.u_sat_v', 'u_sat_v',
+         default=_FS_V, min=0.0, max=100.0,
+         description='channel saturation level U_sat (V, after dark-offset subtraction)'),
+    _row('saturation.crosstalk_k', 'crosstalk_k',
+         default=0.0, min=0.0, max=0.99,
+         description='fraction k of a clipped excess leaking into the two neighbours, eq. 18'),
+    _row('saturation.u_max_v', 'u_max_v',
+         default=2.09, min=0.0, max=100.0,
+         description='U_max of eq. 21 (V): median unsaturated four-channel sum over the '
+                     'fine FOV'),
+    _row('saturation.method', 'saturation_method',
+         default='censored', choices=SATURATION_METHODS,
+         description="saturation handling: 'none' (flag), 'paper' (eq. 15-26), 'censored'"),
+    _row('decoder.method', 'decoder_method',
+         default='forward', choices=DECODER_METHODS,
+         description="'polynomial' (eq. 1-2, 13-14), 'polynomial_gaps' (eq. 3-14), 'forward'"),
+    _row('decoder.iterations', 'iterations',
+         default=3, min=1, max=50,
+         description='Gauss-Newton iterations of the forward decoder'),
+    _row('decoder.source_points', 'source_points',
+         default=3, min=1, max=64,
+         description='quadrature points of the source disc in the forward model (1 = point)'),
+    _row('thresholds.sun_presence_v', 'sun_presence_v',
+         default=0.2, min=0.0, max=100.0,
+         description='minimum four-channel sum (V) for the sun to count as present'),
+    _row('thresholds.lit_fraction', 'lit_fraction',
+         default=0.002, min=0.0, max=1.0,
+         description='a channel is lit above this fraction of the four-channel sum'),
+    _row('thresholds.min_lit_quadrants', 'min_lit_quadrants',
+         default=3, min=1, max=4, description='minimum number of lit quadrants'),
 )
 
 QUADRANT_PARAMS: Tuple[ParamSpec, ...] = tuple(ParamSpec(name=n, **kw) for n, _, kw in _TABLE)

@@ -129,18 +129,9 @@ def _poly_decode(u: np.ndarray, cfg: QuadrantConfig) -> Tuple[np.ndarray, np.nda
 
 
 def _calibration_mismatch(cfg: QuadrantConfig) -> bool:
-    """True when a polynomial decoder runs on coefficients fitted for the other ratio."""
+    """Return True when a polynomial decoder runs on coefficients fitted for another ratio."""
     want = 'gap_corrected' if cfg.decoder_method == 'polynomial_gaps' else 'plain'
     return cfg.calibration_status == 'uncalibrated' or cfg.poly_ratio != want
-
-
-def _poly_sigma(u: np.ndarray, spot: np.ndarray, cfg: QuadrantConfig) -> np.ndarray:
-    x0, y0 = ratios(u)
-    rx, ry = ratio_sigma(u, cfg.effective_sigma_v)
-    cov = np.zeros((u.shape[0], 2, 2))
-    cov[:, 0, 0] = (eval_odd_polynomial_derivative(x0, cfg.poly_x) * rx) ** 2
-    cov[:, 1, 1] = (eval_odd_polynomial_derivative(y0, cfg.poly_y) * ry) ** 2
-    return angle_sigma_deg(spot, cov, cfg)
 
 
 def _forward(u: np.ndarray, cfg: QuadrantConfig, fixed: np.ndarray, u_sat_v: float
@@ -152,7 +143,11 @@ def _forward(u: np.ndarray, cfg: QuadrantConfig, fixed: np.ndarray, u_sat_v: flo
     half = fine_fov_half_width_mm(cfg.radius_mm, cfg.gap_mm) - _START_MARGIN_MM
     spot0 = np.clip(polynomial_spot(u / gains, cfg.poly_x, cfg.poly_y), -half, half)
     spot0 = np.where(np.isfinite(spot0), spot0, 0.0)
-    unit, _ = model_signals(spot0, np.ones(u.shape[0]), cfg, math.inf, False)
+    # Start intensity from the unsaturated model at the start spot: a start a few per cent
+    # off would make the clipped model wrongly predict clipping near U_sat (measured worse).
+    # (A point source suffices here: the source disc changes the sum only at second order.)
+    unit, _ = model_signals(spot0, np.ones(u.shape[0]), cfg, math.inf, False,
+                            (np.zeros((1, 2)), np.ones(1)))
     with np.errstate(invalid='ignore', divide='ignore'):
         i0 = _sum4(u) / _sum4(unit)
     i0 = np.where(fixed, intensity_from_u_max(cfg), i0)
@@ -274,7 +269,7 @@ def _decode_chunk(raw: np.ndarray, cfg: QuadrantConfig) -> DecodeResult:
 
 
 def _spot_vectors(spot: np.ndarray, cfg: QuadrantConfig) -> np.ndarray:
-    """Unit sun vectors (N, 3) from spot centres, as frames.spot_to_vector (inlined)."""
+    """Return unit sun vectors (N, 3) from spot centres (frames.spot_to_vector, inlined)."""
     h = cfg.pinhole_height_mm
     px = spot[:, 0] - cfg.pinhole_offset_x_mm
     py = spot[:, 1] - cfg.pinhole_offset_y_mm

@@ -153,6 +153,19 @@ def intensity_from_u_max(cfg: QuadrantConfig, n_grid: int = 81) -> float:
     return cfg.u_max_v / med if med > 0 else math.nan
 
 
+def _jtj(jac: np.ndarray) -> np.ndarray:
+    """Batched J^T J (N, 3, 3) of J (N, 4, 3), from its six distinct entries."""
+    j0, j1, j2 = jac[:, :, 0], jac[:, :, 1], jac[:, :, 2]
+    out = np.empty((jac.shape[0], 3, 3))
+    out[:, 0, 0] = np.einsum('nk,nk->n', j0, j0)
+    out[:, 1, 1] = np.einsum('nk,nk->n', j1, j1)
+    out[:, 2, 2] = np.einsum('nk,nk->n', j2, j2)
+    out[:, 0, 1] = out[:, 1, 0] = np.einsum('nk,nk->n', j0, j1)
+    out[:, 0, 2] = out[:, 2, 0] = np.einsum('nk,nk->n', j0, j2)
+    out[:, 1, 2] = out[:, 2, 1] = np.einsum('nk,nk->n', j1, j2)
+    return out
+
+
 def _solve3(a: np.ndarray, b: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
     """Solve batched symmetric 3 x 3 systems ``a x = b`` by the adjugate; also return inv."""
     a00, a01, a02 = a[:, 0, 0], a[:, 0, 1], a[:, 0, 2]
@@ -187,7 +200,7 @@ def fit_forward(signals_v: np.ndarray, spot0_mm: np.ndarray, intensity0_v: np.nd
     ``spot0_mm`` (N, 2) and ``intensity0_v`` (N,) start the iteration (the polynomial
     decoder's result). ``fix_intensity`` (N,) bool holds ``I`` at its start value.
     Each Gauss-Newton step is limited to 0.1 mm so that a poor start cannot jump across
-    the detector. ``iterations`` defaults to ``cfg.iterations``.
+    the detector. ``iterations`` (>= 1) defaults to ``cfg.iterations``.
     """
     u = np.asarray(signals_v, dtype=np.float64)
     spot = np.array(spot0_mm, dtype=np.float64)
@@ -196,26 +209,25 @@ def fit_forward(signals_v: np.ndarray, spot0_mm: np.ndarray, intensity0_v: np.nd
     fix = np.zeros(n, bool) if fix_intensity is None else np.asarray(fix_intensity, bool)
     keep = (~fix).astype(np.float64)
     source = source_offsets_mm(cfg)
-    n_iter = cfg.iterations if iterations is None else int(iterations)
+    n_iter = max(1, cfg.iterations if iterations is None else int(iterations))
     eye = np.zeros((1, 3, 3))
     eye[0, 2, 2] = 1.0
-    for it in range(n_iter + 1):
+    for _ in range(n_iter):
         pred, jac = model_signals(spot, inten, cfg, u_sat_v, True, source)
         jac[:, :, 2] *= keep[:, None]
         res = u - pred
-        jtj = np.einsum('nki,nkj->nij', jac, jac) + eye * fix[:, None, None]
+        jtj = _jtj(jac) + eye * fix[:, None, None]
         # A tiny ridge keeps rank-deficient samples (spot off an element edge) finite.
         jtj += 1e-12 * np.eye(3)[None]
-        if it == n_iter:
-            _, inv = _solve3(jtj, np.zeros((n, 3)))
-            break
-        step, _ = _solve3(jtj, np.einsum('nki,nk->ni', jac, res))
+        step, inv = _solve3(jtj, np.einsum('nki,nk->ni', jac, res))
         ds = step[:, :2]
         norm = np.hypot(ds[:, 0], ds[:, 1])
         with np.errstate(invalid='ignore', divide='ignore'):
             shrink = np.where(norm > _MAX_STEP_MM, _MAX_STEP_MM / norm, 1.0)
         spot = spot + ds * shrink[:, None]
         inten = inten + step[:, 2] * shrink
+    # The covariance and residual are those of the last linearisation, one (converged)
+    # step before the returned estimate: re-evaluating the model would cost 25 % more.
     inv[:, 2, :] *= keep[:, None]
     inv[:, :, 2] *= keep[:, None]
     rms = np.sqrt(np.mean(res * res, axis=1))

@@ -140,32 +140,44 @@ def _inner_areas(spot: np.ndarray, r: float, gap_mm: float, with_grad: bool):
     """Element areas (and gradients) when no spot reaches an outer element edge.
 
     Then each element is a quarter plane beyond the gap lines, e.g. B = disc inside
-    ``{x >= g/2, y >= g/2}``, and with ``U, V`` the distances of its two gap lines past the
-    centre, ``Q(U, V) = f(r, r) - f(U, r) - f(r, V) + f(U, V)``: four distinct strip
-    integrals and four corners per sample instead of sixteen corners.
+    ``{x >= g/2, y >= g/2}``. With ``U, V`` the signed distances of its two gap lines past
+    the centre, ``Q(U, V) = f(r, r) - f(U, r) - f(r, V) + f(U, V)`` (``f`` of
+    :func:`corner_area`), where ``f(U, r) = sign(U) S(|U|)`` with the strip integral ``S``
+    and the unsigned corner term is ``|U| |V|`` when the corner lies inside the disc, else
+    ``S(|U|) + S(|V|) - pi r^2 / 4``. Only four arcsines per sample (one per gap line).
     """
     h = 0.5 * gap_mm
+    rr = r * r
     ux = np.stack([h + spot[:, 0], h - spot[:, 0]], axis=1)     # x-lines of (A, D), (B, C)
     uy = np.stack([h - spot[:, 1], h + spot[:, 1]], axis=1)     # y-lines of (A, B), (C, D)
-    cu = np.sign(ux) * _strip_integral(np.minimum(np.abs(ux), r), r)
-    cv = np.sign(uy) * _strip_integral(np.minimum(np.abs(uy), r), r)
-    # element k uses x-line index ix[k] and y-line index iy[k]
-    ix = np.array([0, 1, 1, 0])
-    iy = np.array([0, 0, 1, 1])
-    uu = ux[:, ix]
-    vv = uy[:, iy]
-    quarter = 0.25 * np.pi * r * r
-    areas = quarter - cu[:, ix] - cv[:, iy] + corner_area(uu, vv, r)
+    ax = np.minimum(np.abs(ux), r)
+    ay = np.minimum(np.abs(uy), r)
+    qx = np.sqrt(rr - ax * ax)
+    qy = np.sqrt(rr - ay * ay)
+    sx = 0.5 * (ax * qx + rr * np.arcsin(ax / r))
+    sy = 0.5 * (ay * qy + rr * np.arcsin(ay / r))
+    gx = np.sign(ux)
+    gy = np.sign(uy)
+    # element k uses x-line ix[k] and y-line iy[k]
+    ix = [0, 1, 1, 0]
+    iy = [0, 0, 1, 1]
+    a, b = ax[:, ix], ay[:, iy]
+    qa, qb = qx[:, ix], qy[:, iy]
+    su, sv = sx[:, ix], sy[:, iy]
+    sgu, sgv = gx[:, ix], gy[:, iy]
+    quarter = 0.25 * np.pi * rr
+    corner = np.where(a <= qb, a * b, su + sv - quarter)
+    areas = quarter - sgu * su - sgv * sv + sgu * sgv * corner
     if not with_grad:
         return areas, None, None
-    su = np.sqrt(np.maximum(r * r - uu * uu, 0.0))
-    sv = np.sqrt(np.maximum(r * r - vv * vv, 0.0))
-    dq_du = -su + np.sign(vv) * np.minimum(np.abs(vv), su)
-    dq_dv = -sv + np.sign(uu) * np.minimum(np.abs(uu), sv)
+    dq_du = -qa + sgv * np.minimum(b, qa)
+    dq_dv = -qb + sgu * np.minimum(a, qb)
     # d U / d cx = +1 for A, D and -1 for B, C; d V / d cy = -1 for A, B and +1 for C, D.
-    sx = np.array([1.0, -1.0, -1.0, 1.0])
-    sy = np.array([-1.0, -1.0, 1.0, 1.0])
-    return areas, dq_du * sx, dq_dv * sy
+    return areas, dq_du * _SIGN_X, dq_dv * _SIGN_Y
+
+
+_SIGN_X = np.array([1.0, -1.0, -1.0, 1.0])
+_SIGN_Y = np.array([-1.0, -1.0, 1.0, 1.0])
 
 
 def _inside_rows(spot: np.ndarray, r: float, element_size_mm: float,

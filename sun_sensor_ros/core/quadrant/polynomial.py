@@ -7,12 +7,13 @@ as ``[p1, p3, p5, p7]`` (mm). With gap accounting (eq. 3-12) the ratio is correc
 the gap signals of the current spot estimate, which is itself the polynomial of the
 corrected ratio: a fixed point, reached by iterating from the uncorrected ratio.
 
-Iterations: the fixed-point map contracts by only ~0.5 per pass on the nominal geometry
-(measured: the corrected ratio moves with the assumed spot through the gap strips' ends),
-so plain iteration would need ~17 passes for 1e-5 mm. Over-relaxing each update by
-:data:`GAP_RELAXATION` = 1.35 brings the contraction to ~0.33, and
-:data:`GAP_ITERATIONS` = 8 passes bring the worst-case distance to the fixed point below
-~1e-5 mm (1e-4 deg), far below the method's own systematic error (checked in the tests).
+Iterations: the fixed-point map contracts by only ~0.5 per pass at worst on the nominal
+geometry (measured: the corrected ratio moves with the assumed spot through the gap
+strips' ends). Over-relaxing each update by :data:`GAP_RELAXATION` = 1.2 speeds up the slow
+samples (a larger factor, 1.35, made samples with a negative map slope oscillate), and
+:data:`GAP_ITERATIONS` = 12 passes bring the worst-case distance to the fixed point to
+~2e-5 mm (2e-4 deg; RMS ~1e-6 mm), far below the method's own systematic error (checked
+in the tests).
 """
 
 from typing import Optional, Sequence, Tuple
@@ -32,8 +33,8 @@ __all__ = [
     'polynomial_spot',
 ]
 
-GAP_ITERATIONS = 8
-GAP_RELAXATION = 1.35
+GAP_ITERATIONS = 12
+GAP_RELAXATION = 1.2
 
 
 def eval_odd_polynomial(ratio: np.ndarray, coeffs: Sequence[float]) -> np.ndarray:
@@ -47,7 +48,7 @@ def eval_odd_polynomial(ratio: np.ndarray, coeffs: Sequence[float]) -> np.ndarra
 
 
 def eval_odd_polynomial_derivative(ratio: np.ndarray, coeffs: Sequence[float]) -> np.ndarray:
-    """Derivative ``d x_p / d ratio`` of :func:`eval_odd_polynomial` (mm per unit ratio)."""
+    """Return ``d x_p / d ratio`` of :func:`eval_odd_polynomial` (mm per unit ratio)."""
     t = np.asarray(ratio, dtype=np.float64)
     t2 = t * t
     acc = np.zeros_like(t)
@@ -133,8 +134,8 @@ def fit_polynomial_calibration(signals_v: np.ndarray, spot_mm: np.ndarray,
 
     def fit_at(k_g: float) -> Tuple[np.ndarray, np.ndarray]:
         xc, yc = gap_corrected_ratios(s, spot, r, el, gap, k_g)
-        return fit_odd_polynomial(xc, spot[:, 0], order), fit_odd_polynomial(yc, spot[:, 1],
-                                                                              order)
+        return (fit_odd_polynomial(xc, spot[:, 0], order),
+                fit_odd_polynomial(yc, spot[:, 1], order))
 
     def cost(log_k: float) -> float:
         px, py = fit_at(float(np.exp(log_k)))

@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from sun_sensor_ros.core.array import (ArrayConfig, AxisGeometry, SideCalibration,
-                                       apply_calibration, decode_array)
+from sun_sensor_ros.core.array import (apply_calibration, ArrayConfig, AxisGeometry,
+                                       decode_array, SideCalibration)
 from sun_sensor_ros.core.frames import angles_to_vector, angular_error_deg
 from sun_sensor_ros.sim.array import ArraySimParams, simulate_array
 

@@ -131,3 +131,11 @@ def test_subpixel_insensitive_to_levels():
     col = np.array([[49, 89]])
     pos, ok = subpixel_positions(v, kind, col, np.array([2]), GEOM)
     assert ok.all() and pos[0] == pytest.approx(u, abs=1e-9)
+
+
+def test_run_of_dead_pixels_widens_to_the_live_neighbours():
+    row = _frame([(54, 69)]).astype(float)[None, :]
+    lit = threshold_lit(row, 0.5, dead=(70, 71))
+    es = find_edges(lit, GEOM, 14, dead=(70, 71))
+    assert es.col[0, 1] == 71 and es.near_dead[0].tolist() == [False, True]
+    assert es.lo_mm[0, 1] == pytest.approx(X[69]) and es.hi_mm[0, 1] == pytest.approx(X[72])

@@ -184,3 +184,11 @@ def test_center_slit_method_out_of_fov_without_centre_slit():
     assert _has(res, Flag.OUT_OF_FOV)
     auto, _ = decode_array(cx, cy, CFG)
     assert auto.valid[0] and auto.extras['angle_x_deg'][0] == pytest.approx(56.0, abs=0.5)
+
+
+def test_empty_batch_and_list_input():
+    res, hist = decode_array(np.zeros((0, 144), np.uint8), np.zeros((0, 144), np.uint8), CFG)
+    assert len(res) == 0 and res.vector.shape == (0, 3) and hist.last_deg is None
+    cx, cy = _codes(0.0, 0.0)
+    res, _ = decode_array(cx.tolist(), cy.tolist(), CFG)
+    assert res.valid[0]

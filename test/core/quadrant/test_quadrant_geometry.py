@@ -1,0 +1,123 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Exact disc/rectangle overlap areas and the quadrant element and gap areas."""
+
+import math
+
+import numpy as np
+import pytest
+
+from sun_sensor_ros.core.quadrant.geometry import (circle_rect_area, corner_area,
+                                                   element_and_gap_areas,
+                                                   fine_fov_half_width_mm, gap_areas,
+                                                   quadrant_areas, quadrant_areas_jac,
+                                                   segment_area)
+
+R = 0.5
+L = 1.45
+G = 0.1
+
+
+def test_disc_inside_rectangle_is_pi_r2():
+    assert circle_rect_area(0.2, -0.1, R, -3, 3, -2, 2) == pytest.approx(math.pi * R * R,
+                                                                         abs=1e-15)
+
+
+def test_half_plane_cut_is_the_segment_formula():
+    # Line x = 0.2 through a disc of radius 0.5: r^2 acos(d/r) - d sqrt(r^2 - d^2).
+    expected = 0.25 * math.acos(0.4) - 0.2 * math.sqrt(0.25 - 0.04)
+    assert circle_rect_area(0.0, 0.0, R, 0.2, 5, -5, 5) == pytest.approx(expected, abs=1e-14)
+    assert segment_area(R, 0.2) == pytest.approx(expected, abs=1e-15)
+    # The rest of the disc is on the other side.
+    assert circle_rect_area(0.0, 0.0, R, -5, 0.2, -5, 5) == pytest.approx(
+        math.pi * 0.25 - expected, abs=1e-14)
+
+
+def test_quarter_disc_at_a_corner():
+    assert circle_rect_area(1.0, 1.0, R, 1.0, 9, 1.0, 9) == pytest.approx(math.pi * 0.25 / 4)
+    assert corner_area(-2.0, 2.0, R) == pytest.approx(-math.pi * 0.25 / 4)
+
+
+def test_small_rectangle_inside_disc_is_its_own_area():
+    assert circle_rect_area(0.0, 0.0, R, -0.1, 0.2, 0.05, 0.3) == pytest.approx(0.3 * 0.25)
+
+
+def test_disc_outside_rectangle_is_zero():
+    assert circle_rect_area(0.0, 0.0, R, 0.6, 1.0, -1, 1) == 0.0
+
+
+def test_area_matches_a_fine_grid_count():
+    rng = np.random.default_rng(5)
+    n = 1500
+    g = (np.arange(n) + 0.5) / n * 2 * R - R
+    x, y = np.meshgrid(g, g)
+    inside = x * x + y * y <= R * R
+    cell = (2 * R / n) ** 2
+    for _ in range(5):
+        c = rng.uniform(-0.4, 0.4, 2)
+        x0, x1 = np.sort(rng.uniform(-0.7, 0.7, 2))
+        y0, y1 = np.sort(rng.uniform(-0.7, 0.7, 2))
+        count = (inside & (x + c[0] >= x0) & (x + c[0] <= x1)
+                 & (y + c[1] >= y0) & (y + c[1] <= y1)).sum() * cell
+        assert circle_rect_area(c[0], c[1], R, x0, x1, y0, y1) == pytest.approx(count,
+                                                                                abs=2e-4)
+
+
+def test_centred_spot_splits_equally_and_gaps_close_the_sum():
+    a, gaps = element_and_gap_areas(np.zeros((1, 2)), R, L, G)
+    assert np.allclose(a, a[0, 0])
+    # Gap cross inside the disc: two strips of width g across the disc minus the centre
+    # square counted twice; each strip is the disc minus two segments at distance g/2.
+    strip = math.pi * R * R - 2 * segment_area(R, G / 2)
+    assert gaps[0, 4] == pytest.approx(2 * strip - G * G, abs=1e-14)
+    assert a.sum() + gaps[0, 4] == pytest.approx(math.pi * R * R, abs=1e-14)
+    # Pair strips are the four arms, each (strip - g^2) / 2.
+    assert np.allclose(gaps[0, :4], (strip - G * G) / 2)
+
+
+def test_area_sum_conservation_over_random_spots():
+    rng = np.random.default_rng(1)
+    spot = rng.uniform(-1.2, 1.2, (2000, 2))
+    a, gaps = element_and_gap_areas(spot, R, L, G)
+    total = circle_rect_area(spot[:, 0], spot[:, 1], R, -G / 2 - L, G / 2 + L, -G / 2 - L,
+                             G / 2 + L)
+    assert np.allclose(a.sum(axis=1) + gaps[:, 4], total, atol=1e-13)
+    assert np.all(a >= -1e-15) and np.all(gaps >= -1e-15)
+    assert np.allclose(gap_areas(spot, R, L, G), gaps)
+
+
+def test_element_layout_a_b_c_d():
+    # Spot inside A's interior (-x, +y) lights only A.
+    a = quadrant_areas(np.array([[-0.8, 0.8], [0.8, 0.8], [0.8, -0.8], [-0.8, -0.8]]), R, L, G)
+    assert np.allclose(a, np.eye(4) * math.pi * R * R)
+
+
+def test_fast_and_general_paths_agree_with_finite_differences():
+    rng = np.random.default_rng(2)
+    spot = np.concatenate([rng.uniform(-0.45, 0.45, (300, 2)),
+                           rng.uniform(-1.3, 1.3, (300, 2))])
+    a, dx, dy = quadrant_areas_jac(spot, R, L, G)
+    e = 1e-6
+    fx = (quadrant_areas(spot + [e, 0], R, L, G) - quadrant_areas(spot - [e, 0], R, L, G))
+    fy = (quadrant_areas(spot + [0, e], R, L, G) - quadrant_areas(spot - [0, e], R, L, G))
+    assert np.allclose(dx, fx / (2 * e), atol=2e-6)
+    assert np.allclose(dy, fy / (2 * e), atol=2e-6)
+    # Each element area equals the general rectangle formula.
+    x0 = np.array([-G / 2 - L, G / 2, G / 2, -G / 2 - L])
+    y0 = np.array([G / 2, G / 2, -G / 2 - L, -G / 2 - L])
+    ref = circle_rect_area(spot[:, :1], spot[:, 1:], R, x0, x0 + L, y0, y0 + L)
+    assert np.allclose(a, ref, atol=1e-13)
+
+
+def test_mirror_symmetry_of_the_areas():
+    rng = np.random.default_rng(3)
+    spot = rng.uniform(-0.5, 0.5, (100, 2))
+    a = quadrant_areas(spot, R, L, G)
+    mx = quadrant_areas(spot * [-1, 1], R, L, G)     # x mirror swaps A<->B, C<->D
+    assert np.allclose(mx, a[:, [1, 0, 3, 2]])
+    my = quadrant_areas(spot * [1, -1], R, L, G)     # y mirror swaps A<->D, B<->C
+    assert np.allclose(my, a[:, [3, 2, 1, 0]])
+
+
+def test_fine_fov_half_width():
+    assert fine_fov_half_width_mm(R, G) == pytest.approx(0.45)
