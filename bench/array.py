@@ -38,12 +38,12 @@ def _sweep(axis: str, lo: float, hi: float, step: float) -> Tuple[np.ndarray, np
 
 
 def _errors(cfg: ArrayConfig, axis: str, a: np.ndarray, sun: np.ndarray, seed: int
-            ) -> Tuple[np.ndarray, np.ndarray]:
-    """Per-axis angle error (deg, NaN where invalid) and validity for one sweep."""
+            ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per-axis angle error (deg, NaN where invalid), validity and edges used, one sweep."""
     cx, cy = simulate_array(sun, ArraySimParams.from_config(cfg), np.random.default_rng(seed))
     res, _ = decode_array(cx, cy, cfg)
     err = res.extras[f'angle_{axis}_deg'] - a
-    return np.where(res.valid, err, np.nan), res.valid
+    return np.where(res.valid, err, np.nan), res.valid, res.extras[f'edges_{axis}']
 
 
 def _visible_edges(geom: AxisGeometry, a_deg: np.ndarray) -> np.ndarray:
@@ -62,7 +62,7 @@ def _rmse(e: np.ndarray) -> float:
 def _fov(cfg: ArrayConfig, axis: str) -> Tuple[float, float]:
     """Contiguous valid range around 0 (deg) of a 0.1 deg sweep over +-70 deg."""
     a, sun = _sweep(axis, -70.0, 70.0, STEP_DEG)
-    _, valid = _errors(replace(cfg, jump_limit_deg=0.0), axis, a, sun, SEED + 7)
+    _, valid, _ = _errors(replace(cfg, jump_limit_deg=0.0), axis, a, sun, SEED + 7)
     i0 = int(np.argmin(np.abs(a)))
     if not valid[i0]:
         return float('nan'), float('nan')
@@ -92,6 +92,47 @@ def _speed(cfg: ArrayConfig, n: int = 20000, repeats: int = 5) -> float:
     return n / best
 
 
+ROBUSTNESS = (
+    ('nominal', {}, {}),
+    ('8 bit', {'readout_bits': 8}, {}),
+    ('lamp 3.3 deg disc', {}, {'source_diameter_deg': 3.3}),
+    ('readout errors 30 %/frame', {}, {'readout_error_rate': 0.3}),
+    ('2 dead px, not configured', {}, {'dead_pixels_x': (70, 71)}),
+    ('2 dead px, configured', {'dead_pixels_x': (70, 71)}, {}),
+    ('hot pixel', {}, {'hot_pixels_x': (10,)}),
+    ('stray light 10 %', {}, {'stray_light': 0.1}),
+    ('reflection ghost 20 %', {}, {'reflection': 0.2}),
+    ('mask rotation 1 deg', {}, {'mask_rotation_deg': 1.0}),
+    ('mask offset 50 um', {}, {'mask_offset_mm': (0.05, 0.0)}),
+    ('mask height +50 um', {}, {'mask_height_error_mm': 0.05}),
+    ('cosine falloff', {}, {'cosine_factor': True}),
+    ('noise 5 %', {}, {'noise_sigma': 0.05}),
+)
+
+
+def _robustness(n: int = 2000) -> None:
+    """Vector error of the nominal decoder when the simulator has one effect switched on."""
+    from sun_sensor_ros.core.flags import DEGRADED
+    from sun_sensor_ros.core.frames import angular_error_deg
+    rng = np.random.default_rng(SEED + 99)
+    ang = rng.uniform(-FOV_DEG, FOV_DEG, (n, 2))
+    sun = angles_to_vector(np.radians(ang[:, 0]), np.radians(ang[:, 1]))
+    print(f'Robustness: {n} random directions within +-{FOV_DEG} deg per axis, 1 bit unless '
+          'stated, decoder with the nominal geometry (no calibration), jump rejection off.')
+    print(f'{"simulator effect":28s} {"valid":>6s} {"degraded":>8s} {"RMS deg":>8s} '
+          f'{"max deg":>8s}')
+    for name, cfg_kw, sim_kw in ROBUSTNESS:
+        cfg = replace(ArrayConfig(jump_limit_deg=0.0), **cfg_kw)
+        cx, cy = simulate_array(sun, ArraySimParams.from_config(cfg, **sim_kw),
+                                np.random.default_rng(SEED + 5))
+        res, _ = decode_array(cx, cy, cfg)
+        ok = res.valid
+        err = angular_error_deg(res.vector[ok], sun[ok])
+        deg = np.mean((res.flags[ok] & np.uint32(int(DEGRADED))) != 0) if ok.any() else 0.0
+        print(f'{name:28s} {ok.mean():6.3f} {deg:8.3f} {_rmse(err):8.3f} '
+              f'{(err.max() if err.size else float("nan")):8.3f}')
+
+
 def _met(ok: bool) -> str:
     return 'MET' if ok else 'NOT MET'
 
@@ -118,20 +159,25 @@ def main() -> int:
         ('auto 8b', replace(base, readout_bits=8)),
     ]
     errs: Dict[str, Dict[str, np.ndarray]] = {m: {} for m, _ in methods}
+    used: Dict[str, np.ndarray] = {}
     angles = {}
     for axis in ('x', 'y'):
         a, sun = _sweep(axis, -FOV_DEG, FOV_DEG, STEP_DEG)
         angles[axis] = a
         for k, (name, cfg) in enumerate(methods):
-            e, _ = _errors(cfg, axis, a, sun, SEED + 13 * k + (axis == 'y'))
+            e, _, n_used = _errors(cfg, axis, a, sun, SEED + 13 * k + (axis == 'y'))
             errs[name][axis] = e
+            if name == 'intersect 1b':
+                used[axis] = n_used
     a_all = np.concatenate([angles['x'], angles['y']])
     n_vis = _visible_edges(geom, a_all)
+    n_used = np.concatenate([used['x'], used['y']])
     t_abs = np.abs(a_all)
     print('Per-axis angle RMSE (deg), X and Y sweeps pooled, by incidence |alpha|. '
-          'q_h / q_ht: one pixel pitch as angle for an edge on the h / h+t wall '
-          '(p cos^2(alpha) / H); q/sqrt12: 1-bit RMS of one h+t edge.')
-    head = (f'{"|alpha| deg":>12s} {"edges":>5s} {"q_h":>6s} {"q_ht":>6s} {"q/sqrt12":>8s} '
+          'edges: visible (geometry) / used by the decoder (intersect 1b); q_h / q_ht: one '
+          'pixel pitch as angle for an edge on the h / h+t wall (p cos^2(alpha) / H); '
+          'q/sqrt12: 1-bit RMS of one h+t edge.')
+    head = (f'{"|alpha| deg":>12s} {"edges":>9s} {"q_h":>6s} {"q_ht":>6s} {"q/sqrt12":>8s} '
             + ' '.join(f'{m:>14s}' for m, _ in methods))
     print(head)
     print('-' * len(head))
@@ -144,20 +190,22 @@ def main() -> int:
         cells = ' '.join(
             f'{_rmse(np.concatenate([errs[m]["x"], errs[m]["y"]])[sel]):14.4f}'
             for m, _ in methods)
-        print(f'{f"{lo:g}-{hi:g}":>12s} {n_vis[sel].mean():5.1f} {q_h:6.3f} {q_ht:6.3f} '
+        edges = f'{n_vis[sel].mean():.1f}/{n_used[sel].mean():.1f}'
+        print(f'{f"{lo:g}-{hi:g}":>12s} {edges:>9s} {q_h:6.3f} {q_ht:6.3f} '
               f'{q_ht / math.sqrt(12):8.3f} {cells}')
     print('-' * len(head))
     q0 = math.degrees(geom.pixel_pitch_mm / geom.mask_height_mm)
     q0t = math.degrees(geom.pixel_pitch_mm / (geom.mask_height_mm + geom.mask_thickness_mm))
     for axis in ('x', 'y'):
         cells = ' '.join(f'{_rmse(errs[m][axis]):14.4f}' for m, _ in methods)
-        print(f'{"all, " + axis:>12s} {_visible_edges(geom, angles[axis]).mean():5.1f} '
+        edges = f'{_visible_edges(geom, angles[axis]).mean():.1f}/{used[axis].mean():.1f}'
+        print(f'{"all, " + axis:>12s} {edges:>9s} '
               f'{q0:6.3f} {q0t:6.3f} {q0t / math.sqrt(12):8.3f} {cells}')
     valid_frac = ' '.join(
         f'{np.mean(np.isfinite(np.concatenate([errs[m]["x"], errs[m]["y"]]))):14.4f}'
         for m, _ in methods)
-    print(f'{"valid frac":>12s} {"":5s} {"":6s} {"":6s} {"":8s} {valid_frac}')
-    print(f'{"paper":>12s} {"":5s} {"":6s} {"":6s} {"":8s} {"0.31 sim/0.33 lab":>14s}')
+    print(f'{"valid frac":>12s} {"":9s} {"":6s} {"":6s} {"":8s} {valid_frac}')
+    print(f'{"paper":>12s} {"":9s} {"":6s} {"":6s} {"":8s} {"0.31 sim/0.33 lab":>14s}')
     print()
     best_1 = max(_rmse(errs['intersect 1b'][ax]) for ax in ('x', 'y'))
     best_8 = max(_rmse(errs['auto 8b'][ax]) for ax in ('x', 'y'))
@@ -192,6 +240,8 @@ def main() -> int:
                 fov_ok &= lo <= -FOV_DEG and hi >= FOV_DEG
         print(f'  {name:15s} ' + ', '.join(parts))
     print(f'target FOV >= +-{FOV_DEG} deg per axis: {_met(fov_ok)}')
+    print()
+    _robustness()
     print()
     fps1 = _speed(base)
     fps8 = _speed(replace(base, readout_bits=8))

@@ -257,15 +257,24 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if not args.inner:
         # Measure in a clean interpreter: ``-P`` keeps this folder off sys.path, where
         # bench/array.py would shadow the stdlib ``array`` module that rclpy's messages need.
-        sys.stdout.flush()
-        return subprocess.call([sys.executable, '-P', str(Path(__file__).resolve()), '--inner']
-                               + argv)
+        # Its output is printed from here, so bench/run.py's tee to the results file sees it.
+        res = subprocess.run([sys.executable, '-P', str(Path(__file__).resolve()), '--inner']
+                             + argv, stdout=subprocess.PIPE, text=True)
+        print(res.stdout, end='')
+        if res.returncode:
+            raise RuntimeError(f'node latency measurement failed (exit code {res.returncode})')
+        return 0
     env = {'SUN_SENSOR_EXECUTOR': args.executor} if args.executor else None
     params = dict(p.split(':=', 1) for p in args.param)
     rows = {}
+    load_before = os.getloadavg()[0]
     for sensor in args.sensors:
         rows[NODES[sensor][0]] = measure(sensor, args.rate, args.duration, env, params)
     print(_table(rows, args.rate, args.duration))
+    # Three Python processes per run share the machine: other load distorts the numbers.
+    print(f'\n{os.cpu_count()} CPUs; 1-min load average {load_before:.2f} before, '
+          f'{os.getloadavg()[0]:.2f} after; node parameters: {params or "as in the YAML"}; '
+          f'executor: {args.executor or "events"}')
     return 0
 
 

@@ -13,8 +13,14 @@
 /**/quadrant_sun_sensor:
   ros__parameters:
     frame_id: sun_sensor_quadrant
-    geometry: {pinhole_diameter_mm: 1.0, pinhole_height_mm: 5.0, element_size_mm: 1.45, gap_mm: 0.1,
-      pinhole_offset_x_mm: 0.0, pinhole_offset_y_mm: 0.0, source_diameter_deg: 0.53}
+    geometry:
+      pinhole_diameter_mm: 1.0
+      pinhole_height_mm: 5.0
+      element_size_mm: 1.45
+      gap_mm: 0.1
+      pinhole_offset_x_mm: 0.0
+      pinhole_offset_y_mm: 0.0
+      source_diameter_deg: 0.53
     signal:
       full_scale_v: 3.3
       adc_bits: 12
@@ -28,6 +34,16 @@
       poly_ratio: gap_corrected
       k_g: 0.9874933340040633
       status: nominal-sim
-    saturation: {u_sat_v: 3.3, crosstalk_k: 0.0, u_max_v: 2.0865184029674886, method: censored}
-    decoder: {method: forward, iterations: 3, source_points: 3}
-    thresholds: {sun_presence_v: 0.2, lit_fraction: 0.002, min_lit_quadrants: 3}
+    saturation:
+      u_sat_v: 3.3
+      crosstalk_k: 0.0
+      u_max_v: 2.0865184029674886
+      method: censored
+    decoder:
+      method: forward
+      iterations: 4
+      source_points: 4
+    thresholds:
+      sun_presence_v: 0.2
+      lit_fraction: 0.002
+      min_lit_quadrants: 3

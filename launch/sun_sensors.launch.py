@@ -1,6 +1,6 @@
 # Copyright 2026 sun_sensor_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Launch both sun-sensor nodes with their shipped YAML, and optionally the simulator.
+r"""Launch both sun-sensor nodes with their shipped YAML, and optionally the simulator.
 
 Usage on a ROS 2 Jazzy install (after ``colcon build`` and sourcing the workspace)::
 

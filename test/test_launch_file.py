@@ -42,7 +42,7 @@ def test_sim_yaml_loads_and_validates():
     from sun_sensor_ros.nodes.sim_node import SIM_PARAMS
     path = ROOT / 'config' / 'sun_sensor_sim.yaml'
     assert 'ros__parameters' in yaml.safe_load(path.read_text())['/**/sun_sensor_sim']
-    values, unknown = resolve_params(SIM_PARAMS, load_params_file(path, 'sun_sensor_sim',
-                                                                   '/any'))
+    given = load_params_file(path, 'sun_sensor_sim', '/any')
+    values, unknown = resolve_params(SIM_PARAMS, given)
     assert unknown == []
     assert values['motion.kind'] == 'cone' and values['sensors'] == ['quadrant', 'array']

@@ -9,10 +9,12 @@ Stages:
    that is dark in more than 90 % of them is dead; among those in which both neighbours are
    dark, one lit in more than 90 % is stuck. A pixel needs at least 10 such samples to be
    judged; both lists are merged with the base ``dead_pixels``.
-2. ``decode`` (angle space): the mask offset per axis, the mask height, the readout
-   threshold (multi-bit readout only: with 1-bit codes every threshold in (0, 1) decodes
-   alike, so it is reported as not constrained), and the per-side linear calibration
-   alpha, beta of each axis (eq. 3-4) are fitted jointly by decoding the samples with
+2. ``levels``: the readout threshold, midway between the dark and the lit code levels
+   (multi-bit readout only: with 1-bit codes every threshold in (0, 1) decodes alike, so
+   it is reported as not constrained).
+3. ``decode`` (angle space): the mask offset per axis, the mask height and the per-side
+   linear calibration alpha, beta of each axis (eq. 3-4) are fitted jointly by decoding
+   the samples with
    :class:`ArrayDecoder` (residuals: decoded minus truth angles, deg). Jump rejection is
    switched off while fitting (the samples of a set need not form a smooth stream); the
    written YAML keeps the base jump limit. Joint fitting keeps the strong correlation
@@ -28,14 +30,15 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from sun_sensor_ros.calibration.common import make_config
-from sun_sensor_ros.calibration.fitting import find_unconstrained, FitParam, robust_least_squares
+from sun_sensor_ros.calibration.fitting import (
+    find_unconstrained, FitParam, jackknife_sigma, robust_least_squares)
 from sun_sensor_ros.calibration.quadrant import QuadrantFit as ArrayFit
 from sun_sensor_ros.core.frames import vector_to_angles
 from sun_sensor_ros.errors import CalibrationError, ParameterError
 from sun_sensor_ros.io.measurements import MeasurementSet
 
-__all__ = ['ArrayFit', 'MIN_AXIS_SPAN_DEG', 'find_bad_pixels', 'fit_array',
-           'min_samples_array']
+__all__ = ['ArrayFit', 'MIN_AXIS_SPAN_DEG', 'estimate_threshold', 'find_bad_pixels',
+           'fit_array', 'min_samples_array']
 
 MIN_AXIS_SPAN_DEG = 2.0
 _MIN_SIDE_SAMPLES = 10
@@ -51,31 +54,74 @@ def find_bad_pixels(codes: np.ndarray, max_code: int, min_cases: int = 10,
                     fraction: float = 0.9) -> Tuple[List[int], List[int], List[int]]:
     """Find dead and stuck pixels of one array from its codes (N, P).
 
-    Returns ``(dead, stuck, unjudged)`` pixel index lists (see the module docstring).
+    Returns ``(dead, stuck, unjudged)`` pixel index lists (see the module docstring). A
+    second pass judges the pixels left over (for example two adjacent dead pixels) against
+    their nearest neighbours that are neither flagged nor unjudged, up to 3 pixels away.
     """
     lit = np.asarray(codes, dtype=np.float64) >= 0.5 * max_code
     n, p = lit.shape
-    dead, stuck, unjudged = [], [], []
+    dead: List[int] = []
+    stuck: List[int] = []
+
+    def judge(i: int, nb: List[int]) -> Optional[str]:
+        both_lit = lit[:, nb[0]] & lit[:, nb[1]]
+        both_dark = ~lit[:, nb[0]] & ~lit[:, nb[1]]
+        verdict = None
+        if both_lit.sum() >= min_cases:
+            verdict = 'ok'
+            if np.mean(~lit[both_lit, i]) > fraction:
+                return 'dead'
+        if both_dark.sum() >= min_cases:
+            verdict = 'ok'
+            if np.mean(lit[both_dark, i]) > fraction:
+                return 'stuck'
+        return verdict
+
+    unjudged = []
     for i in range(p):
         nb = [j for j in (i - 1, i + 1) if 0 <= j < p]
         if len(nb) == 1:  # an end pixel: use the two pixels on its inner side
             nb = [nb[0], nb[0] + (1 if i == 0 else -1)]
-        both_lit = lit[:, nb[0]] & lit[:, nb[1]]
-        both_dark = ~lit[:, nb[0]] & ~lit[:, nb[1]]
-        judged = False
-        if both_lit.sum() >= min_cases:
-            judged = True
-            if np.mean(~lit[both_lit, i]) > fraction:
-                dead.append(i)
-                continue
-        if both_dark.sum() >= min_cases:
-            judged = True
-            if np.mean(lit[both_dark, i]) > fraction:
-                stuck.append(i)
-                continue
-        if not judged:
+        v = judge(i, nb)
+        if v == 'dead':
+            dead.append(i)
+        elif v == 'stuck':
+            stuck.append(i)
+        elif v is None:
             unjudged.append(i)
-    return dead, stuck, unjudged
+    still = []
+    for i in unjudged:
+        bad = set(dead) | set(stuck) | set(unjudged)
+        left = [j for j in range(i - 1, max(i - 4, -1), -1) if j not in bad][:1]
+        right = [j for j in range(i + 1, min(i + 4, p)) if j not in bad][:1]
+        nb = left + right
+        v = judge(i, nb) if len(nb) == 2 else None
+        if v == 'dead':
+            dead.append(i)
+        elif v == 'stuck':
+            stuck.append(i)
+        elif v is None:
+            still.append(i)
+    return sorted(dead), sorted(stuck), still
+
+
+def estimate_threshold(codes: np.ndarray, max_code: int) -> Tuple[float, float]:
+    """Readout threshold (fraction of full scale) midway between dark and lit levels.
+
+    Returns ``(threshold, sigma)``: the midpoint of the median dark code (below half scale)
+    and the median lit code, and its 1-sigma from the spreads of the two populations.
+    Multi-bit readout only (1-bit codes carry no level information).
+    """
+    c = np.asarray(codes, dtype=np.float64).ravel() / float(max_code)
+    dark, lit = c[c < 0.5], c[c >= 0.5]
+    if dark.size < 10 or lit.size < 10:
+        raise CalibrationError('readout.threshold: too few dark or lit pixel codes to find '
+                               'the levels')
+
+    def med_sigma(a: np.ndarray) -> float:
+        return 1.2533 * float(np.std(a)) / math.sqrt(a.size)
+    thr = 0.5 * (float(np.median(dark)) + float(np.median(lit)))
+    return thr, 0.5 * math.hypot(med_sigma(dark), med_sigma(lit))
 
 
 def _get(values: Mapping[str, Any], name: str) -> float:
@@ -84,7 +130,7 @@ def _get(values: Mapping[str, Any], name: str) -> float:
 
 def fit_array(ms: MeasurementSet, base: Mapping[str, Any],
               fit: Optional[Sequence[str]] = None, clip_sigma: float = 4.0,
-              progress: Progress = None) -> ArrayFit:
+              progress: Progress = None, uncertainty: str = 'sandwich') -> ArrayFit:
     """Fit the array sensor to ``ms`` (stages in the module docstring).
 
     ``fit`` lists parameter names to fit (default: all the data constrains); a listed
@@ -126,7 +172,7 @@ def fit_array(ms: MeasurementSet, base: Mapping[str, Any],
                      + (f'; {len(unjudged)} pixel(s) never seen with both neighbours lit '
                         'or dark could not be judged' if unjudged else '')
                      + f'; written: {merged}')
-    # Stage 2: decode-space fit.
+    # Stage 2: readout threshold from the code levels, then the decode-space fit.
     ang = ms.angles_deg()
     span = ang.max(axis=0) - ang.min(axis=0)
     if (span < MIN_AXIS_SPAN_DEG).all():
@@ -148,7 +194,14 @@ def fit_array(ms: MeasurementSet, base: Mapping[str, Any],
     for n in h_names:
         names.append(n)
     if cfg0.readout_bits > 1:
-        names.append('readout.threshold')
+        if wanted('readout.threshold'):
+            thr, thr_sigma = estimate_threshold(np.concatenate([ms.codes_x, ms.codes_y]),
+                                                cfg0.max_code)
+            values['readout.threshold'] = thr
+            fit_vals['readout.threshold'] = thr
+            params.append(FitParam('readout.threshold', thr, thr_sigma,
+                                   _get(base, 'readout.threshold'), True,
+                                   'midway between the dark and lit code levels', 'levels'))
     else:
         kept.append(('readout.threshold', '1-bit codes decode alike for every threshold'))
     for k, axis in enumerate(('x', 'y')):
@@ -213,9 +266,14 @@ def fit_array(ms: MeasurementSet, base: Mapping[str, Any],
                                        diff_step=np.array([_scale(n) for n in names]) * 1e-2)
             params += [FitParam(n, _get(values, n), math.nan, _get(base, n), False,
                                 'not constrained', 'decode') for n in weak]
+        sigma = lsq.sigma
+        if uncertainty == 'jackknife':
+            sc = np.array([_scale(n) for n in names])
+            jk = jackknife_sigma(resid, lsq, sc, diff_step=sc * 1e-2, progress=progress)
+            sigma = np.maximum(jk, lsq.sigma)
         for i, n in enumerate(names):
             values[n] = float(lsq.theta[i])
-            params.append(FitParam(n, float(lsq.theta[i]), float(lsq.sigma[i]), _get(base, n),
+            params.append(FitParam(n, float(lsq.theta[i]), float(sigma[i]), _get(base, n),
                                    True, '', 'decode'))
         rms = float(np.sqrt(np.mean(lsq.residuals[lsq.kept] ** 2)))
         stages.append({'name': 'decode (decoded angles, jump rejection off)',

@@ -25,6 +25,7 @@ __all__ = [
     'FitParam',
     'LsqResult',
     'find_unconstrained',
+    'jackknife_sigma',
     'robust_least_squares',
 ]
 
@@ -276,3 +277,46 @@ def find_unconstrained(jac: np.ndarray, names: Sequence[str], scale: Sequence[fl
         out.append(names[worst])
         active.remove(worst)
     return out
+
+
+def jackknife_sigma(residual_fn: ResidualFn, lsq: LsqResult, x_scale: Sequence[float],
+                    groups: int = 10, seed: int = 0,
+                    diff_step: Optional[Sequence[float]] = None,
+                    progress: Optional[Callable[[int], None]] = None) -> np.ndarray:
+    """Delete-a-group jackknife 1-sigma of the parameters of a finished fit.
+
+    The kept samples are split at random into ``groups`` groups; the fit is repeated
+    without each group (starting from the solution, no further clipping) and
+    ``var = (G - 1) / G * sum_g (theta_g - mean)^2``. Slower than the sandwich but it
+    makes no smoothness or independence assumption beyond exchangeable groups; it is used
+    where the decoder's quantisation makes the linearised covariance optimistic.
+    """
+    kept = np.flatnonzero(lsq.kept)
+    rng = np.random.default_rng(seed)
+    labels = rng.permutation(kept.size) % groups
+    p = lsq.theta.size
+    scale = np.asarray(x_scale, dtype=np.float64)
+    steps = (1e-4 * scale) if diff_step is None else np.asarray(diff_step, dtype=np.float64)
+    est = []
+    for g in range(groups):
+        idx = kept[labels != g]
+
+        def fun(th: np.ndarray, idx=idx) -> np.ndarray:
+            r = np.asarray(residual_fn(th, idx), dtype=np.float64).ravel()
+            return np.where(np.isfinite(r), r, 10.0)
+
+        def jac(th: np.ndarray, idx=idx) -> np.ndarray:
+            f0 = fun(th, idx)
+            cols = []
+            for i in range(p):
+                tp = th.copy()
+                tp[i] += steps[i]
+                cols.append((fun(tp, idx) - f0) / steps[i])
+            return np.stack(cols, axis=1)
+        sol = least_squares(fun, lsq.theta, jac=jac, x_scale=scale, method='lm', xtol=1e-10,
+                            ftol=1e-10, gtol=1e-10, max_nfev=50)
+        est.append(sol.x)
+        if progress is not None:
+            progress(1)
+    est = np.asarray(est)
+    return np.sqrt((groups - 1) / groups * np.sum((est - est.mean(axis=0)) ** 2, axis=0))

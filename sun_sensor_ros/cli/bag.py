@@ -57,6 +57,7 @@ class ProcessSummary:
         self.elapsed_s = 0.0
         self.problems: List[str] = []
         self.damaged = False
+        self.jobs = 1
 
     @property
     def rate_msgs_s(self) -> float:
@@ -76,7 +77,8 @@ class ProcessSummary:
             f'bad input {c.get("bad_input", 0)}, stamp anomalies '
             f'{c.get("stamp_anomaly", 0)}, unreadable {c.get("unreadable", 0)}',
             f'  wrote {self.written} messages ({self.copied} copied inputs) in '
-            f'{self.elapsed_s:.2f} s ({self.rate_msgs_s:,.0f} raw msgs/s)',
+            f'{self.elapsed_s:.2f} s ({self.rate_msgs_s:,.0f} raw msgs/s, {self.jobs} '
+            f"job{'s' if self.jobs > 1 else ''})",
         ]
         lines += [f'  problem: {p}' for p in self.problems]
         return '\n'.join(lines)
@@ -119,8 +121,14 @@ def process_bag(in_path: str, out_path: str, params: Optional[str],
                 sensor: Optional[str] = None, raw_topic: Optional[str] = None,
                 copy_inputs: bool = False, storage: str = 'sqlite3',
                 namespace: Optional[str] = None, node_name: Optional[str] = None,
-                overwrite: bool = False, progress: Optional[bool] = None) -> ProcessSummary:
+                overwrite: bool = False, progress: Optional[bool] = None,
+                jobs: int = 0) -> ProcessSummary:
     """Decode every raw message of ``in_path`` and write the outputs to ``out_path``.
+
+    ``jobs`` worker processes decode chunks in parallel for sensors whose decoder keeps no
+    state between messages (quadrant); 0 picks up to 4 for bags of 16,384 raw messages or
+    more; the array sensor always runs in order in this process. The output is the same
+    byte for byte whatever the number of jobs.
 
     Raises BagError / ParameterError for what prevents processing; a bag damaged mid-way is
     processed up to the damage and reported in ``summary.problems`` (``damaged`` True).
@@ -131,6 +139,7 @@ def process_bag(in_path: str, out_path: str, params: Optional[str],
     from sun_sensor_ros.io.bag_process import build_pipeline, output_topics
     from sun_sensor_ros.io.bags import (BagReader, BagWriter, DIAGNOSTIC_ARRAY, IMAGE,
                                         VECTOR3_STAMPED)
+    from sun_sensor_ros.io.bag_process import STATELESS
     summary = ProcessSummary()
     t0 = time.perf_counter()
     with BagReader(in_path) as bag:
@@ -150,6 +159,10 @@ def process_bag(in_path: str, out_path: str, params: Optional[str],
             raise BagError(f"bag '{in_path}' already has {', '.join(clash)}; cannot copy the "
                            'inputs and add outputs of the same name')
         total = bag.topics[topic].count
+        if sensor not in STATELESS:
+            jobs = 1  # the decoder's history must see every frame in order
+        elif jobs <= 0:
+            jobs = min(os.cpu_count() or 1, 4) if total >= 4 * _BATCH else 1
         show = (total >= 20000 and sys.stderr.isatty()) if progress is None else progress
         bar = tqdm(total=total, unit='msg', desc='process', disable=not show,
                    file=sys.stderr, mininterval=0.5)
@@ -166,13 +179,9 @@ def process_bag(in_path: str, out_path: str, params: Optional[str],
                         summary.problems.append(f'not copied: {exc}')
             batch_t: List[int] = []
             batch_d: List[bytes] = []
+            runner = _Runner(pipeline, jobs, (sensor, params, ns, node_name))
 
-            def flush() -> None:
-                # Take the batch first: a batch that fails is never written twice.
-                times, datas = batch_t[:], batch_d[:]
-                batch_t.clear()
-                batch_d.clear()
-                outputs, problems = pipeline.process(datas)
+            def write(times: List[int], outputs: List[Any], problems: List[str]) -> None:
                 # One problem per unreadable message, in order: name its topic and time.
                 lost = [t for t, p in zip(times, outputs) if p is None]
                 summary.problems.extend(f'{topic} message at log time {t} ns: {p}'
@@ -181,7 +190,15 @@ def process_bag(in_path: str, out_path: str, params: Optional[str],
                                            if p is not None])
                 out.write_many(stat_topic, [(t, p[1]) for t, p in zip(times, outputs)
                                             if p is not None])
-                bar.update(len(datas))
+                bar.update(len(times))
+
+            def flush() -> None:
+                # Take the batch first: a batch that fails is never written twice.
+                times, datas = batch_t[:], batch_d[:]
+                batch_t.clear()
+                batch_d.clear()
+                for done in runner.submit(times, datas):
+                    write(*done)
 
             read = None if copy_inputs else [topic]
             try:
@@ -198,15 +215,97 @@ def process_bag(in_path: str, out_path: str, params: Optional[str],
                 summary.damaged = True
                 summary.problems.append(str(exc))
             finally:
-                if batch_d:
-                    flush()
-                bar.close()
+                try:
+                    if batch_d:
+                        flush()
+                    for done in runner.drain():
+                        write(*done)
+                finally:
+                    runner.close()
+                    bar.close()
             summary.written = sum(out.counts.values())
         problems = [e for e in bag.errors if e not in summary.problems]
         summary.problems = problems + summary.problems
-        summary.counts = dict(pipeline.counts)
+        summary.counts = runner.counts
+        summary.jobs = runner.jobs
     summary.elapsed_s = time.perf_counter() - t0
     return summary
+
+
+_WORKER_PIPELINE: Any = None
+
+
+def _worker_init(spec: Tuple[str, Optional[str], str, Optional[str]]) -> None:
+    """Build the pipeline once per worker process; Ctrl-C is the parent's to handle."""
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    from sun_sensor_ros.io.bag_process import build_pipeline
+    global _WORKER_PIPELINE
+    _WORKER_PIPELINE = build_pipeline(*spec)
+
+
+def _worker_run(previous: Optional[Tuple[int, int]], datas: List[bytes]
+                ) -> Tuple[List[Any], List[str], Dict[str, int]]:
+    """Process one chunk in a worker; the stamp check continues from ``previous``."""
+    pipe = _WORKER_PIPELINE
+    pipe.seed_stamps(previous)
+    pipe.counts = dict.fromkeys(pipe.counts, 0)
+    outputs, problems = pipe.process(datas)
+    return outputs, problems, pipe.counts
+
+
+class _Runner:
+    """Run chunks through the pipeline, here or in worker processes, results in order."""
+
+    def __init__(self, pipeline: Any, jobs: int, spec: Tuple) -> None:
+        self.pipeline = pipeline
+        self.jobs = max(1, int(jobs))
+        self.counts: Dict[str, int] = dict.fromkeys(pipeline.counts, 0)
+        self._pending: List[Tuple[List[int], Any]] = []
+        self._previous: Optional[Tuple[int, int]] = None
+        self._pool = None
+        if self.jobs > 1:
+            import concurrent.futures
+            import multiprocessing
+            self._pool = concurrent.futures.ProcessPoolExecutor(
+                self.jobs, mp_context=multiprocessing.get_context('fork'),
+                initializer=_worker_init, initargs=(spec,))
+
+    def _add(self, counts: Dict[str, int]) -> None:
+        for k, v in counts.items():
+            self.counts[k] += v
+
+    def submit(self, times: List[int], datas: List[bytes]) -> List[Tuple]:
+        """Queue a chunk; return the chunks finished so far, in bag order."""
+        if self._pool is None:
+            before = dict(self.pipeline.counts)
+            outputs, problems = self.pipeline.process(datas)
+            self._add({k: v - before[k] for k, v in self.pipeline.counts.items()})
+            return [(times, outputs, problems)]
+        from sun_sensor_ros.io.bag_process import last_stamp
+        self._pending.append((times, self._pool.submit(_worker_run, self._previous, datas)))
+        self._previous = last_stamp(datas) or self._previous
+        done = []
+        while len(self._pending) > 2 * self.jobs or (self._pending and
+                                                      self._pending[0][1].done()):
+            done.append(self._collect())
+        return done
+
+    def _collect(self) -> Tuple:
+        times, future = self._pending.pop(0)
+        outputs, problems, counts = future.result()
+        self._add(counts)
+        return times, outputs, problems
+
+    def drain(self) -> List[Tuple]:
+        """Wait for every queued chunk; return them in order."""
+        return [self._collect() for _ in range(len(self._pending))]
+
+    def close(self) -> None:
+        """Stop the worker processes."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
 
 
 # -- live: play and record (rclpy) ------------------------------------------------------------
@@ -451,6 +550,8 @@ def _parser() -> argparse.ArgumentParser:
     pr.add_argument('--storage', choices=('sqlite3', 'mcap'), default='sqlite3')
     pr.add_argument('--overwrite', action='store_true', help='replace an existing OUT')
     pr.add_argument('--no-progress', action='store_true', help='never show a progress bar')
+    pr.add_argument('--jobs', type=int, default=0, help='worker processes for stateless '
+                    'decoders (quadrant); 0 = automatic (default), 1 = none')
     pl = sub.add_parser('play', help='replay a bag onto the ROS graph')
     pl.add_argument('bag')
     pl.add_argument('--rate', type=float, default=1.0, help='speed factor (default 1)')
@@ -513,7 +614,8 @@ def main(argv: Optional[List[str]] = None) -> int:
             return cmd_record(args)
         summary = process_bag(args.bag, args.out, args.params, args.sensor, args.raw_topic,
                               args.copy_inputs, args.storage, args.namespace, args.node_name,
-                              args.overwrite, False if args.no_progress else None)
+                              args.overwrite, False if args.no_progress else None,
+                              args.jobs)
         print(summary.text())
         return EXIT_DAMAGED if summary.damaged else EXIT_OK
     except ParameterError as exc:

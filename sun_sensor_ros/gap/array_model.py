@@ -41,6 +41,7 @@ __all__ = ['ArrayGapModel', 'EDGE_CAP_PX', 'LOG_FLOOR', 'edge_distances', 'model
 LOG_FLOOR = -20.0
 EDGE_CAP_PX = 5.0
 _INTENSITY_PRIOR = np.log(1.25)
+_GEOMETRY_EFFECTS = ('source_angular_size', 'mask_offset', 'mask_height_error', 'mask_rotation')
 
 
 def _nearest(src: np.ndarray, dst: np.ndarray, cap: float) -> np.ndarray:
@@ -157,6 +158,10 @@ class ArrayGapModel:
             g1 = np.linspace(-p1.sample_high, p1.sample_high, 5)
             return [np.array([a, b]) for a in g0 for b in g1 if abs(a) + abs(b) > 0]
         return []
+
+    def is_expensive(self, effect: Any) -> bool:
+        """True for effects that change the ray-traced pattern (geometry, source size)."""
+        return effect.name in _GEOMETRY_EFFECTS
 
     # ------------------------------------------------------------ likelihood
     def analog(self, params: Any, idx: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:

@@ -239,12 +239,112 @@ def fit_combination(model: GapModel, effects: Sequence[Effect], train_idx: np.nd
                 best = (sol.x, float(sol.cost), bool(sol.success), str(sol.message))
         return best
 
+    expensive = np.zeros(len(lo), dtype=bool)
+    grids: Dict[int, np.ndarray] = {}
+    is_exp = getattr(model, 'is_expensive', None)
+    if is_exp is not None:
+        for i, e in enumerate(effects):
+            if e.discrete or not is_exp(e):
+                continue
+            for j, prm in enumerate(e.params):
+                col = slices[i].start + j
+                expensive[col] = True
+                grids[col] = _grid(prm, lo[col], hi[col],
+                                   warm[e.name][j] if e.name in warm else None)
+    if expensive.any():
+        def run(x0s: List[np.ndarray]) -> Tuple[np.ndarray, float, bool, str]:
+            return _profiled(fun, x0s, lo, hi, scale, expensive, grids)
+
     x, cost, ok, msg = run(starts)
     if discrete:
         p_cont, _ = build(x)
         for i in discrete:
             discrete[i] = model.fit_discrete(effects[i], p_cont, x[k:], train_idx)
-        x, cost, ok, msg = run([x])
+        if expensive.any():
+            x, cost = _inner(fun, x, lo, hi, scale, ~expensive)
+        else:
+            x, cost, ok, msg = run([x])
     params, thetas = build(x)
     n_free = k + sum(len(discrete[i][0]) + len(discrete[i][1]) for i in discrete)
     return FitResult(effects, thetas, x[k:].copy(), params, cost, n_free, ok, msg)
+
+
+def _grid(prm: Any, lo: float, hi: float, warm: Optional[float]) -> np.ndarray:
+    """Coarse scan values of one expensive parameter (over its sampling range)."""
+    if prm.signed:
+        g = prm.null + np.linspace(-1.2 * prm.sample_high, 1.2 * prm.sample_high, 9)
+    else:
+        g = prm.null + np.linspace(0.0, 1.2 * prm.sample_high, 7)
+    g = list(np.clip(g, lo, hi))
+    if warm is not None:
+        g.append(float(warm))
+    return np.unique(np.asarray(g, dtype=np.float64))
+
+
+def _inner(fun: Any, x: np.ndarray, lo: np.ndarray, hi: np.ndarray, scale: np.ndarray,
+           free: np.ndarray, max_nfev: int = 15) -> Tuple[np.ndarray, float]:
+    """Least squares over the cheap coordinates ``free`` with the others held fixed."""
+    if not free.any():
+        r = fun(x)
+        return x, 0.5 * float(r @ r)
+
+    def f2(c: np.ndarray) -> np.ndarray:
+        y = x.copy()
+        y[free] = c
+        return fun(y)
+    try:
+        sol = least_squares(f2, np.clip(x[free], lo[free], hi[free]),
+                            bounds=(lo[free], hi[free]), x_scale=scale[free], method='trf',
+                            max_nfev=max_nfev, diff_step=1e-3)
+    except (ValueError, np.linalg.LinAlgError):
+        r = fun(x)
+        return x, 0.5 * float(r @ r)
+    y = x.copy()
+    y[free] = sol.x
+    return y, float(sol.cost)
+
+
+def _profiled(fun: Any, x0s: List[np.ndarray], lo: np.ndarray, hi: np.ndarray,
+              scale: np.ndarray, expensive: np.ndarray, grids: Dict[int, np.ndarray]
+              ) -> Tuple[np.ndarray, float, bool, str]:
+    """Fit with a coordinate search over the expensive (geometry) parameters.
+
+    The likelihood of 1-bit codes is rough at the micrometre scale, and every change of the
+    geometry costs a ray trace, so the geometry parameters are scanned on a coarse grid and
+    refined by halving steps, while the cheap parameters (nuisances, readout effects) are
+    re-optimised by least squares at each geometry (profile likelihood).
+    """
+    free = ~expensive
+    costs = []
+    for s in x0s:
+        r = fun(s)
+        costs.append(0.5 * float(r @ r))
+    x = x0s[int(np.argmin(costs))].copy()
+    x, cost = _inner(fun, x, lo, hi, scale, free)
+    cols = list(np.flatnonzero(expensive))
+    for sweep in range(2 if len(cols) > 1 else 1):
+        for j in cols:
+            g = grids[j]
+            cands = g if sweep == 0 else np.array([])
+            for v in cands:
+                if abs(v - x[j]) < 1e-12:
+                    continue
+                y = x.copy()
+                y[j] = v
+                y, c = _inner(fun, y, lo, hi, scale, free, max_nfev=8)
+                if c < cost:
+                    x, cost = y, c
+            step = float(np.median(np.diff(g))) / 2.0 if len(g) > 1 else scale[j]
+            if sweep:
+                step /= 4.0
+            for _ in range(4):
+                for v in (x[j] - step, x[j] + step):
+                    v = float(np.clip(v, lo[j], hi[j]))
+                    y = x.copy()
+                    y[j] = v
+                    y, c = _inner(fun, y, lo, hi, scale, free, max_nfev=8)
+                    if c < cost:
+                        x, cost = y, c
+                step /= 2.0
+    x, cost = _inner(fun, x, lo, hi, scale, free)
+    return x, cost, True, 'profile search'

@@ -13,7 +13,7 @@ It does not re-implement the node: it runs the node's own message path from
 1. the parameter YAML through :func:`~sun_sensor_ros.io.params.load_params_file` for the
    node's name and namespace, validated by the node's ``resolve_node_params`` against the
    sensor's ``*_PARAMS`` plus the node-level ``NODE_PARAMS``, and the node's configuration
-   / decoder construction (``SensorNode._build_state``);
+   / decoder construction (``build_state``);
 2. ``decode_messages`` with the sensor's ``SensorAdapter``: ``image_to_array``, the
    per-sensor conversion, one batched decoder call per chunk of messages (the array
    decoder's jump-rejection history runs in message order across the whole bag), BAD_INPUT
@@ -29,7 +29,6 @@ sensor nodes need anyway; no ROS graph, context or node is created.
 
 from dataclasses import dataclass, field
 from struct import error as struct_error
-from types import SimpleNamespace
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
@@ -43,12 +42,17 @@ from sun_sensor_ros.io.status import status_fields
 __all__ = [
     'SENSORS',
     'SensorPipeline',
+    'STATELESS',
     'build_pipeline',
+    'last_stamp',
     'node_name_of',
     'output_topics',
 ]
 
 SENSORS = ('quadrant', 'array')
+# Sensors whose decoder keeps no state between messages: chunks may be decoded in parallel.
+# (The array decoder's jump rejection compares each frame with the previous ones.)
+STATELESS = ('quadrant',)
 
 _INVALID = int(INVALID)
 _DEGRADED = int(DEGRADED)
@@ -103,6 +107,17 @@ class SensorPipeline:
     def cfg(self) -> Any:
         """Return the sensor configuration."""
         return self.state.cfg
+
+    def seed_stamps(self, previous: Optional[Tuple[int, int]]) -> None:
+        """Restart the stamp check as if the message before the next one had ``previous``.
+
+        Lets chunks of one bag be processed independently (in worker processes) with the
+        same STAMP_ANOMALY flags as one sequential pass; None starts afresh.
+        """
+        from sun_sensor_ros.nodes.base import StampChecker
+        self._stamps = StampChecker()
+        if previous is not None:
+            self._stamps.check(*previous)
 
     def process(self, raw: Sequence[bytes]) -> Tuple[List[Optional[Tuple[bytes, bytes]]],
                                                      List[str]]:
@@ -166,6 +181,18 @@ class SensorPipeline:
         c['unreadable'] += unreadable
 
 
+def last_stamp(raw: Sequence[bytes]) -> Optional[Tuple[int, int]]:
+    """Return ``(sec, nanosec)`` of the last readable Image in ``raw`` (None if none)."""
+    for data in reversed(raw):
+        try:
+            m = decode_image(data)
+        except (ValueError, IndexError, UnicodeDecodeError, TypeError, struct_error):
+            m = _slow_image(data, [])
+        if m is not None:
+            return int(m.header.stamp.sec), int(m.header.stamp.nanosec)
+    return None
+
+
 def _slow_image(data: bytes, problems: List[str]) -> Any:
     """Deserialize with rosbags (any valid CDR); None and a problem if impossible."""
     from sun_sensor_ros.errors import BagError
@@ -185,7 +212,7 @@ def build_pipeline(sensor: str, params_path: Optional[str], namespace: str = '/'
     ``overrides`` (flat dotted names) are applied over the YAML, like ``-p`` arguments.
     Raises ParameterError naming a bad parameter, or the YAML file.
     """
-    from sun_sensor_ros.nodes.base import SensorNode
+    from sun_sensor_ros.nodes.base import build_state
     from sun_sensor_ros.nodes.parameters import NODE_PARAMS, resolve_node_params
     if sensor not in SENSORS:
         raise ParameterError('sensor', f"'{sensor}' is not one of {', '.join(SENSORS)}")
@@ -196,9 +223,8 @@ def build_pipeline(sensor: str, params_path: Optional[str], namespace: str = '/'
         given.update(load_params_file(params_path, node_name, namespace))
     given.update(overrides or {})
     values, unknown = resolve_node_params(tuple(adapter.specs) + NODE_PARAMS, given)
-    # The node's own state builder (config, decoder, frame_id, hardware_id), called on a
-    # stand-in that only carries the adapter: no rclpy node is created.
-    state = SensorNode._build_state(SimpleNamespace(_adapter=adapter), values)
+    # The node's own state builder (config, decoder, frame_id, hardware_id).
+    state = build_state(adapter, values)
     ns = '/' + namespace.strip('/') if namespace.strip('/') else ''
     return SensorPipeline(sensor=sensor, adapter=adapter, state=state,
                           status_name=f'{ns}/{node_name}', unknown=unknown)

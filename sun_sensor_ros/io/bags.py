@@ -27,7 +27,8 @@ import os
 from pathlib import Path
 import shutil
 import tempfile
-from typing import Any, Dict, Iterator, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import (Any, Dict, Iterator, List, Mapping, NamedTuple, Optional, Sequence, Tuple,
+                    Union)
 
 import numpy as np
 
@@ -108,9 +109,11 @@ class TopicMeta:
     digest: str = ''
 
 
-@dataclass(frozen=True)
-class BagMessage:
-    """One serialized message: topic, type, log time (ns since epoch) and CDR bytes."""
+class BagMessage(NamedTuple):
+    """One serialized message: topic, type, log time (ns since epoch) and CDR bytes.
+
+    A NamedTuple, not a dataclass: one is built per message on the hot path.
+    """
 
     topic: str
     msgtype: str
@@ -231,8 +234,8 @@ class BagReader:
         try:
             for conn, t_ns, data in self._reader.messages(connections=conns):
                 n += 1
-                yield BagMessage(conn.topic, conn.msgtype, int(t_ns),
-                                 data if isinstance(data, bytes) else bytes(data))
+                yield BagMessage(conn.topic, conn.msgtype, t_ns,
+                                 data if data.__class__ is bytes else bytes(data))
         except BagError:
             raise
         except Exception as exc:

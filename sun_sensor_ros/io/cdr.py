@@ -16,8 +16,6 @@ a uint32 length that counts the terminating NUL, then the bytes and the NUL.
 import struct
 from typing import Any, Sequence, Tuple
 
-import numpy as np
-
 __all__ = [
     'ImageView',
     'OutputEncoder',
@@ -46,12 +44,12 @@ class ImageView:
 
     @property
     def header(self) -> 'ImageView':
-        """Return the header (this object: it has ``stamp`` and ``frame_id``)."""
+        """Return this object, which has the header fields ``stamp`` and ``frame_id``."""
         return self
 
     @property
     def stamp(self) -> 'ImageView':
-        """Return the stamp (this object: it has ``sec`` and ``nanosec``)."""
+        """Return this object, which has the stamp fields ``sec`` and ``nanosec``."""
         return self
 
 

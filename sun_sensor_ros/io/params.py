@@ -260,10 +260,22 @@ def unflatten(values: Mapping[str, Any]) -> Dict[str, Any]:
     return root
 
 
+class _ParamsDumper(yaml.SafeDumper):
+    """Block-style maps, flow-style lists of scalars: how hand-written params files look."""
+
+
+def _represent_list(dumper: yaml.SafeDumper, data: list) -> yaml.Node:
+    flow = all(not isinstance(v, (list, dict)) for v in data)
+    return dumper.represent_sequence('tag:yaml.org,2002:seq', data, flow_style=flow)
+
+
+_ParamsDumper.add_representer(list, _represent_list)
+
+
 def dump_params_yaml(node_name: str, values: Mapping[str, Any], header: str = '') -> str:
     """Render a parameter YAML keyed ``/**/node_name`` (loads in any namespace)."""
-    body = yaml.safe_dump({f'/**/{node_name}': {'ros__parameters': unflatten(values)}},
-                          sort_keys=False, default_flow_style=None, width=99)
+    body = yaml.dump({f'/**/{node_name}': {'ros__parameters': unflatten(values)}},
+                     Dumper=_ParamsDumper, sort_keys=False, default_flow_style=False, width=99)
     lines = ''.join(f'# {line}\n' if line else '#\n' for line in header.splitlines())
     return lines + body
 

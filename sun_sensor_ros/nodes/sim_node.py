@@ -156,7 +156,7 @@ def _replace(p: Any, **changes: Any) -> Any:
 
 
 def _sensor_values(specs: Any, path: str, node_name: str, param: str) -> Dict[str, Any]:
-    """Resolved values of a sensor YAML (node-level entries such as qos.* are skipped)."""
+    """Resolve a sensor YAML against its specs (node-level entries such as qos.* skipped)."""
     given = load_params_file(path, node_name) if path else {}
     names = {n for s in specs for n in (s.name, *s.aliases)}
     try:

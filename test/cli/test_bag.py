@@ -70,8 +70,8 @@ def test_process_writes_one_output_pair_per_input(quadrant_bag, tmp_path, capsys
     raw = _read(quadrant_bag, '/quadrant/raw')
     vec = _read(out, '/quadrant/sun_vector')
     stat = _read(out, '/quadrant/status')
-    truth = {stamp_ns(m.header.stamp): m.vector for _, m in _read(quadrant_bag,
-                                                                   '/quadrant/truth')}
+    truth_msgs = _read(quadrant_bag, '/quadrant/truth')
+    truth = {stamp_ns(m.header.stamp): m.vector for _, m in truth_msgs}
     assert len(vec) == len(stat) == len(raw) == N + 5
     errors = []
     for (t_raw, r), (t_vec, v), (t_st, s) in zip(raw, vec, stat):

@@ -21,7 +21,7 @@ def read_topics(path: str, topics: Sequence[str]) -> Dict[str, List[Tuple[int, A
 
 
 def vector_key(msg: Any) -> Tuple:
-    """Comparable content of a Vector3Stamped (NaN compares equal to NaN)."""
+    """Return the comparable content of a Vector3Stamped (NaN equal to NaN)."""
     v = msg.vector
     return (stamp_ns(msg.header.stamp), msg.header.frame_id,
             tuple('nan' if math.isnan(c) else c for c in (v.x, v.y, v.z)))
@@ -49,7 +49,7 @@ def vectors_match(x: Tuple, y: Tuple, max_ulps: int) -> bool:
 
 
 def status_key(msg: Any) -> Tuple:
-    """Comparable content of a DiagnosticArray."""
+    """Return the comparable content of a DiagnosticArray."""
     return (stamp_ns(msg.header.stamp), msg.header.frame_id,
             tuple((int(s.level), s.name, s.message, s.hardware_id,
                    tuple((kv.key, kv.value) for kv in s.values)) for s in msg.status))

@@ -96,8 +96,8 @@ def test_live_nodes_equal_offline_process(sim_bag, tmp_path):
         rec = launcher.start('sun_sensor_bag', name='record', args=[
             'record', str(live_path), '--duration', '90', '--count',
             str(2 * sum(counts.values())), '--topics', *OUT_TOPICS, '--type', *TYPES])
-        launcher.wait_for_topics(publishers=OUT_TOPICS, subscribers=['/quadrant/raw',
-                                                                      '/array/raw'])
+        launcher.wait_for_topics(publishers=OUT_TOPICS,
+                                 subscribers=['/quadrant/raw', '/array/raw'])
         launcher.wait_for_topics(subscribers=OUT_TOPICS)
         play = launcher.start('sun_sensor_bag', name='play', args=[
             'play', str(bag), '--clock', '--wait-for-subscribers', '--topics',

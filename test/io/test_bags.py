@@ -83,7 +83,7 @@ def test_writer_refuses_existing_output_and_keeps_partial_on_error(tmp_path):
             raise RuntimeError('stop here')
     assert not target.exists()
     partial = tmp_path / 'out.partial'
-    assert "7 messages written so far were kept in" in ''.join(info.value.__notes__)
+    assert '7 messages written so far were kept in' in ''.join(info.value.__notes__)
     with BagReader(partial) as bag:
         assert len(list(bag.messages())) == 7
     assert not [p for p in tmp_path.iterdir() if p.name.startswith('.out.')]
@@ -195,11 +195,12 @@ def test_cdr_encoders_equal_rosbags(frame_id):
     values = [('flags', '65'), ('flag_names', 'NO_SUN,BAD_INPUT'), ('x', ''), ('sigma', 'nan')]
     for level in (0, 1, 2):
         for vals in (values, values[:1], []):
-            diag = T['diagnostic_msgs/msg/DiagnosticArray'](header=_header(5, 7, frame_id),
-                                                              status=[T[
-                'diagnostic_msgs/msg/DiagnosticStatus'](
+            kvs = [T['diagnostic_msgs/msg/KeyValue'](key=k, value=v) for k, v in vals]
+            st = T['diagnostic_msgs/msg/DiagnosticStatus'](
                 level=level, name='/ns/node', message='invalid: NO_SUN', hardware_id=frame_id,
-                values=[T['diagnostic_msgs/msg/KeyValue'](key=k, value=v) for k, v in vals])])
+                values=kvs)
+            diag = T['diagnostic_msgs/msg/DiagnosticArray'](
+                header=_header(5, 7, frame_id), status=[st])
             want = serialize(diag, 'diagnostic_msgs/msg/DiagnosticArray')
             assert encode_diagnostic_array(5, 7, frame_id, [
                 (level, '/ns/node', 'invalid: NO_SUN', frame_id, vals)]) == want

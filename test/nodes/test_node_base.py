@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """In-process tests of SensorNode with a toy sensor adapter (no sensor core needed)."""
 
+from dataclasses import replace
 import math
 
 from node_harness import (Harness, level, make_image, overrides, status_values, TOY_ADAPTER,
@@ -13,7 +14,10 @@ from rclpy.parameter import Parameter
 
 from sun_sensor_ros.core.flags import Flag
 from sun_sensor_ros.errors import ParameterError
-from sun_sensor_ros.nodes.base import SensorNode, StampChecker
+from sun_sensor_ros.io.params import resolve_params
+from sun_sensor_ros.nodes.base import (build_state, decode_message, decode_messages, SensorNode,
+                                       StampChecker)
+from sun_sensor_ros.nodes.parameters import NODE_PARAMS
 
 FAST = {'qos.raw.reliability': 'reliable', 'qos.raw.depth': 1000}
 
@@ -249,3 +253,44 @@ def test_runtime_array_and_wrong_type(harness):
     assert not res.successful and 'signal.dead' in res.reason
     harness.send([make_image([[2.0, 0.0], [0.0, 0.0]], sec=3)])
     assert harness.vectors[-1].vector.x == pytest.approx(1 / math.sqrt(2))  # (2-1, 0, 1)
+
+
+# -- batched decoding -----------------------------------------------------------------------
+
+def _state(adapter):
+    values, _ = resolve_params(tuple(adapter.specs) + NODE_PARAMS, {})
+    return build_state(adapter, values)
+
+
+def test_decode_messages_batches_and_isolates_bad_messages():
+    calls = []
+
+    def stack(inputs):
+        calls.append(len(inputs))
+        return np.concatenate(inputs, axis=0)
+
+    adapter = replace(TOY_ADAPTER, stack=stack)
+    state = _state(adapter)
+    msgs = [make_image([[float(i), 1.0], [0.0, 0.0]], sec=i) for i in range(1, 6)]
+    msgs[2].encoding = 'rgb8'
+    out = decode_messages(msgs, adapter, state)
+    assert calls == [4]  # the four good messages in one decoder call
+    single = [decode_message(m, adapter, state) for m in msgs]
+    for (r, p, e), (r1, p1, e1) in zip(out, single):
+        assert (p, e) == (p1, e1)
+        np.testing.assert_array_equal(r.flags, r1.flags)
+        np.testing.assert_allclose(r.vector, r1.vector)
+    assert out[2][1] == 'input:encoding' and "'encoding'" in out[2][2]
+
+
+def test_decode_messages_falls_back_to_one_by_one():
+    adapter = replace(TOY_ADAPTER, stack=lambda inputs: None)  # cannot stack
+    state = _state(adapter)
+    msgs = [make_image([[999.0, 0.0], [0.0, 0.0]]), make_image([[1.0, 0.0], [0.0, 0.0]])]
+    out = decode_messages(msgs, adapter, state)
+    assert out[0][1] == 'decoder' and 'boom' in out[0][2]  # only the bad one fails
+    assert out[1][1] == '' and out[1][0].vector[0, 0] == pytest.approx(1 / math.sqrt(2))
+    # A batch call that raises is retried one by one, too.
+    adapter = replace(TOY_ADAPTER, stack=lambda inputs: np.concatenate(inputs, axis=0))
+    out = decode_messages(msgs, adapter, _state(adapter))
+    assert out[0][1] == 'decoder' and out[1][1] == ''

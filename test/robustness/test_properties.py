@@ -38,12 +38,12 @@ from sun_sensor_ros.core.flags import Flag, INVALID
 from sun_sensor_ros.core.frames import angles_to_vector
 from sun_sensor_ros.core.quadrant import decode_quadrant, QUADRANT_PARAMS, QuadrantConfig
 from sun_sensor_ros.io.params import load_params_file, resolve_params
-from sun_sensor_ros.sim.array import ArraySimParams, array_irradiance, simulate_array
+from sun_sensor_ros.sim.array import array_irradiance, ArraySimParams, simulate_array
 from sun_sensor_ros.sim.quadrant import QuadrantSimParams, simulate_quadrant
 
 ROOT = Path(__file__).resolve().parents[2]
-PROFILE = dict(deadline=None, derandomize=True, database=None,
-               suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+PROFILE = {'deadline': None, 'derandomize': True, 'database': None,
+           'suppress_health_check': [HealthCheck.too_slow, HealthCheck.data_too_large]}
 FEW = settings(max_examples=40, **PROFILE)
 SOME = settings(max_examples=60, **PROFILE)
 INV = int(INVALID)
@@ -70,6 +70,7 @@ Q_METHODS = {
     'polynomial': _quadrant_cfg(**{'decoder.method': 'polynomial',
                                    'calibration.poly_ratio': 'plain'}),
     'forward_paper': _quadrant_cfg(**{'saturation.method': 'paper'}),
+    'forward_4pt': _quadrant_cfg(**{'decoder.source_points': 4}),
     'poly_none': _quadrant_cfg(**{'decoder.method': 'polynomial_gaps',
                                   'saturation.method': 'none'}),
 }
@@ -160,7 +161,15 @@ def test_quadrant_decoder_mirror_symmetry(method, a, noise, scale):
     for perm, sign in ((MIRROR_X, [-1.0, 1.0, 1.0]), (MIRROR_Y, [1.0, -1.0, 1.0])):
         m = decode_quadrant(u[:, perm], cfg)
         assert int(m.flags[0]) == int(base.flags[0])
-        np.testing.assert_allclose(m.vector[0], base.vector[0] * sign, atol=1e-9,
+        # The shipped forward model samples the sun disc with decoder.source_points 3: a
+        # ring at 60, 180, 300 deg, symmetric about the x axis but not the y axis, so the
+        # x mirror holds to ~2e-6 rad (1e-4 deg); with 4 points (diagonals) or the ratio
+        # decoders both mirrors hold to the fit's stopping tolerance / rounding.
+        if cfg.decoder_method == 'forward':
+            tol = 2e-5 if (perm is MIRROR_X and cfg.source_points % 4) else 1e-6
+        else:
+            tol = 1e-9
+        np.testing.assert_allclose(m.vector[0], base.vector[0] * sign, atol=tol,
                                    equal_nan=True)
 
 
@@ -188,10 +197,11 @@ def test_quadrant_decode_is_invariant_to_a_global_intensity_scale(method, a, k):
 @given(a=angles_deg, k=st.floats(0.01, 100.0))
 def test_quadrant_simulator_is_linear_in_intensity_and_ignores_sun_norm(a, k):
     s = _sun(a)
-    base = simulate_quadrant(s, Q_SIM)
-    np.testing.assert_allclose(simulate_quadrant(s, replace(Q_SIM, intensity_v=Q_SIM.intensity_v
-                                                            * k)), base * k, rtol=1e-12)
-    np.testing.assert_allclose(simulate_quadrant(s * k, Q_SIM), base, rtol=1e-12)
+    p = replace(Q_SIM, saturation_v=math.inf)     # linear up to saturation, by design
+    base = simulate_quadrant(s, p)
+    np.testing.assert_allclose(simulate_quadrant(s, replace(p, intensity_v=p.intensity_v * k)),
+                               base * k, rtol=1e-12)
+    np.testing.assert_allclose(simulate_quadrant(s * k, p), base, rtol=1e-12)
 
 
 @SOME
@@ -199,10 +209,11 @@ def test_quadrant_simulator_is_linear_in_intensity_and_ignores_sun_norm(a, k):
     lambda v: np.linalg.norm(v) > 1e-6))
 def test_quadrant_simulator_is_total_and_physical(s):
     out = simulate_quadrant(s[None], Q_SIM)
-    assert out.shape == (1, 4) and np.isfinite(out).all() and (out >= 0).all()
+    # Exact overlap areas are differences of segment areas: ~1e-21 V of rounding at most.
+    assert out.shape == (1, 4) and np.isfinite(out).all() and (out >= -1e-15).all()
     assert out.sum() <= Q_SIM.intensity_v * (1 + 1e-12)
-    if s[2] <= 0:
-        assert (out == 0).all()                     # the sun behind the face
+    if s[2] / np.linalg.norm(s) < -math.sin(math.radians(Q_SIM.source_diameter_deg / 2)):
+        assert (out == 0).all()                     # the whole sun disc behind the face
     res = decode_quadrant(out, Q_METHODS['forward'])
     _check_total(res, 1)
 
@@ -235,7 +246,7 @@ def test_array_decoder_is_total_on_any_1bit_readout(codes):
        codes=hnp.arrays(np.uint8, st.tuples(st.integers(1, 4), st.just(2), st.just(P))))
 def test_array_decoder_is_total_on_any_multibit_readout(bits, codes):
     cfg = _array_cfg(**{'readout.bits': bits})
-    codes = codes % (1 << bits)
+    codes = np.bitwise_and(codes, (1 << bits) - 1)
     res = ArrayDecoder(cfg).decode(codes[:, 0], codes[:, 1])
     _check_total(res, codes.shape[0])
 
@@ -291,10 +302,10 @@ def test_array_decoder_mirror_symmetry_default_mask(a, seed, noise):
 
 
 ASYMMETRIC = {
-    'offset': dict(edges=DEFAULT_SLIT_EDGES_MM, offset_mm=0.23),
-    'chirp': dict(edges=tuple(np.asarray(DEFAULT_SLIT_EDGES_MM)
-                              + [-0.12, 0.0, 0.0, 0.05, 0.0, 0.0, 0.0, 0.0, 0.07, 0.1]),
-                  offset_mm=0.0),
+    'offset': {'edges': DEFAULT_SLIT_EDGES_MM, 'offset_mm': 0.23},
+    'chirp': {'edges': tuple(np.asarray(DEFAULT_SLIT_EDGES_MM)
+                             + [-0.12, 0.0, 0.0, 0.05, 0.0, 0.0, 0.0, 0.0, 0.07, 0.1]),
+              'offset_mm': 0.0},
 }
 
 
@@ -304,9 +315,10 @@ def test_array_mirrored_mask_with_reversed_readout_mirrors_the_angle(mask, a, se
     m = ASYMMETRIC[mask]
     edges = np.asarray(m['edges'])
     assert not np.allclose(edges + m['offset_mm'], -(edges[::-1] + m['offset_mm']))
-    cfg = _array_cfg(**{'geometry.slit_edges_mm': list(edges),
+    # Only the X array's mask changes (the Y array keeps the default mask and readout).
+    cfg = _array_cfg(**{'geometry.x.slit_edges_mm': list(edges),
                         'geometry.mask_offset_x_mm': m['offset_mm']})
-    mirrored = _array_cfg(**{'geometry.slit_edges_mm': list(-edges[::-1]),
+    mirrored = _array_cfg(**{'geometry.x.slit_edges_mm': list(-edges[::-1]),
                              'geometry.mask_offset_x_mm': -m['offset_mm']})
     cx, cy = simulate_array(_sun(a), ArraySimParams.from_config(cfg, noise_sigma=0.01),
                             np.random.default_rng(seed))
@@ -350,8 +362,8 @@ def test_array_simulator_is_total_and_in_range(s, bits):
         assert c.shape == (1, P) and c.dtype == np.uint8 and int(c.max()) <= (1 << bits) - 1
     ix, iy = array_irradiance(s[None], A_SIM)
     assert np.isfinite(ix).all() and (ix >= 0).all() and (ix <= 1 + 1e-12).all()
-    if s[2] <= 0:
-        assert (ix == 0).all() and (iy == 0).all()
+    if s[2] / np.linalg.norm(s) < -math.sin(math.radians(0.53 / 2)):
+        assert (ix == 0).all() and (iy == 0).all()  # the whole sun disc behind the face
     cfg = _array_cfg(**{'readout.bits': bits})
     res, _ = decode_array(cx, cy, cfg)
     _check_total(res, 1)

@@ -113,11 +113,13 @@ _TABLE = (
          default='forward', choices=DECODER_METHODS,
          description="'polynomial' (eq. 1-2, 13-14), 'polynomial_gaps' (eq. 3-14), 'forward'"),
     _row('decoder.iterations', 'iterations',
-         default=3, min=1, max=50,
-         description='Gauss-Newton iterations of the forward decoder'),
+         default=4, min=1, max=50,
+         description='Gauss-Newton iterations of the forward decoder (the last two on the '
+                     'full source model)'),
     _row('decoder.source_points', 'source_points',
-         default=3, min=1, max=64,
-         description='quadrature points of the source disc in the forward model (1 = point)'),
+         default=4, min=1, max=64,
+         description='source-disc points in the forward model (1 = point; multiples of 4 '
+                     'keep the mirror symmetry)'),
     _row('thresholds.sun_presence_v', 'sun_presence_v',
          default=0.2, min=0.0, max=100.0,
          description='minimum four-channel sum (V) for the sun to count as present'),
@@ -163,8 +165,8 @@ class QuadrantConfig:
     u_max_v: float = 2.09
     saturation_method: str = 'censored'
     decoder_method: str = 'forward'
-    iterations: int = 3
-    source_points: int = 3
+    iterations: int = 4
+    source_points: int = 4
     sun_presence_v: float = 0.2
     lit_fraction: float = 0.002
     min_lit_quadrants: int = 3

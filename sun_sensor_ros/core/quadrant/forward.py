@@ -32,6 +32,7 @@ from sun_sensor_ros.core.quadrant.config import QuadrantConfig
 from sun_sensor_ros.core.quadrant.geometry import quadrant_areas_jac
 
 __all__ = [
+    'FULL_MODEL_ITERATIONS',
     'ForwardFit',
     'U_MAX_FOV_DEG',
     'fit_forward',
@@ -41,6 +42,7 @@ __all__ = [
 ]
 
 _MAX_STEP_MM = 0.1
+FULL_MODEL_ITERATIONS = 2
 U_MAX_FOV_DEG = 5.0   # U_max is the median unsaturated sum over +-5 deg per axis
 
 
@@ -64,7 +66,9 @@ def source_offsets_mm(cfg: QuadrantConfig) -> Tuple[np.ndarray, np.ndarray]:
     A uniform disc of angular radius ``R`` projects to a disc of radius ``h tan R`` on the
     detector (to first order, ignoring the 1/cos^2 stretch off-axis, < 1 % inside the fine
     FOV). ``decoder.source_points`` points: 1 is the centre, else one ring of that many
-    points at ``rho = R / sqrt(2)``, which reproduces the disc's second moments exactly.
+    points at ``rho = R / sqrt(2)``, which reproduces the disc's second moments exactly
+    (for 3 or more points); the ring starts at half a step, so 4 points sit on the
+    diagonals and the model keeps the detector's mirror symmetries.
     """
     m = int(cfg.source_points)
     rad = cfg.pinhole_height_mm * math.tan(0.5 * math.radians(cfg.source_diameter_deg))
@@ -200,7 +204,8 @@ def fit_forward(signals_v: np.ndarray, spot0_mm: np.ndarray, intensity0_v: np.nd
     ``spot0_mm`` (N, 2) and ``intensity0_v`` (N,) start the iteration (the polynomial
     decoder's result). ``fix_intensity`` (N,) bool holds ``I`` at its start value.
     Each Gauss-Newton step is limited to 0.1 mm so that a poor start cannot jump across
-    the detector. ``iterations`` (>= 1) defaults to ``cfg.iterations``.
+    the detector. ``iterations`` (>= 1) defaults to ``cfg.iterations``; all but the last
+    :data:`FULL_MODEL_ITERATIONS` of them use a point source (cheaper, see the code).
     """
     u = np.asarray(signals_v, dtype=np.float64)
     spot = np.array(spot0_mm, dtype=np.float64)
@@ -209,11 +214,17 @@ def fit_forward(signals_v: np.ndarray, spot0_mm: np.ndarray, intensity0_v: np.nd
     fix = np.zeros(n, bool) if fix_intensity is None else np.asarray(fix_intensity, bool)
     keep = (~fix).astype(np.float64)
     source = source_offsets_mm(cfg)
+    point = (np.zeros((1, 2)), np.ones(1))
     n_iter = max(1, cfg.iterations if iterations is None else int(iterations))
+    # All but the last FULL_MODEL_ITERATIONS steps use the point-source model: it is 4x
+    # cheaper and within ~1e-3 mm of the solution; the last steps then converge on the
+    # full model (quadratically, from that close).
+    n_point = max(0, n_iter - FULL_MODEL_ITERATIONS) if source[0].shape[0] > 1 else 0
     eye = np.zeros((1, 3, 3))
     eye[0, 2, 2] = 1.0
-    for _ in range(n_iter):
-        pred, jac = model_signals(spot, inten, cfg, u_sat_v, True, source)
+    for it in range(n_iter):
+        pred, jac = model_signals(spot, inten, cfg, u_sat_v, True,
+                                  point if it < n_point else source)
         jac[:, :, 2] *= keep[:, None]
         res = u - pred
         jtj = _jtj(jac) + eye * fix[:, None, None]

@@ -64,7 +64,7 @@ def test_shipped_yaml_loads_in_any_namespace_and_is_calibrated():
     assert list(doc) == ['/**/quadrant_sun_sensor']
     assert 'geometry' in doc['/**/quadrant_sun_sensor']['ros__parameters']
     text = YAML.read_text()
-    assert 'python -m sun_sensor_ros.core.quadrant.fit_nominal' in text.split('/**/')[0]
+    assert 'python -m sun_sensor_ros.core.quadrant.fit_nominal' in text.split('\n/**/')[0]
     for ns in ('/', '/sat1/sensors'):
         values, unknown = resolve_params(QUADRANT_PARAMS,
                                          load_params_file(YAML, 'quadrant_sun_sensor', ns))

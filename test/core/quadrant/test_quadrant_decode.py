@@ -11,7 +11,7 @@ from sun_sensor_ros.core.quadrant.config import QuadrantConfig
 from sun_sensor_ros.core.quadrant.decode import decode_quadrant
 from sun_sensor_ros.core.quadrant.polynomial import fit_polynomial_calibration
 from sun_sensor_ros.errors import InputError
-from sun_sensor_ros.sim.quadrant import QuadrantSimParams, quadrant_crb_deg, simulate_quadrant
+from sun_sensor_ros.sim.quadrant import quadrant_crb_deg, QuadrantSimParams, simulate_quadrant
 
 
 def _draws(n, seed, lim=5.0):
@@ -57,13 +57,15 @@ def test_noise_free_round_trip_over_the_fine_fov(fitted, method, rms_max, max_ma
     assert not (res.flags & Flag.NOT_CALIBRATED).any()
 
 
-def test_point_source_forward_is_exact():
-    cfg = QuadrantConfig(source_diameter_deg=0.0, noise_sigma_v=0.0, adc_bits=0)
+@pytest.mark.parametrize('iterations, max_deg', [(4, 1e-4), (8, 1e-9)])
+def test_point_source_forward_converges_to_the_exact_answer(iterations, max_deg):
+    cfg = QuadrantConfig(source_diameter_deg=0.0, noise_sigma_v=0.0, adc_bits=0,
+                         iterations=iterations)
     sun = _draws(2000, 2)
     res = decode_quadrant(simulate_quadrant(sun, QuadrantSimParams.from_config(cfg)), cfg)
     err = angular_error_deg(res.vector, sun)[res.valid]
     assert res.valid.mean() > 0.995
-    assert err.max() < 1e-6
+    assert err.max() < max_deg
 
 
 def test_forward_reaches_the_cramer_rao_bound_with_noise(fitted):
@@ -86,7 +88,7 @@ def test_gains_offsets_and_pinhole_offset_are_taken_into_account():
     cfg = QuadrantConfig(channel_gain=(1.05, 0.97, 1.0, 0.92),
                          dark_offset_v=(0.03, 0.01, 0.02, 0.04), pinhole_offset_x_mm=0.02,
                          pinhole_offset_y_mm=-0.015, noise_sigma_v=0.0, adc_bits=0,
-                         source_diameter_deg=0.0)
+                         source_diameter_deg=0.0, iterations=8)
     sun = _draws(1000, 4, lim=4.5)
     res = decode_quadrant(simulate_quadrant(sun, QuadrantSimParams.from_config(cfg)), cfg)
     assert res.valid.mean() > 0.99
@@ -128,9 +130,12 @@ def test_validity_flags_for_each_bad_case():
         assert res.flags[0] & flag, name
         assert not res.valid[0], name
         assert np.isnan(res.vector[0]).all() and np.isnan(res.sigma_deg[0]), name
-    # Lit on three elements but the spot far off centre: outside the fine FOV.
-    res = _one(cfg.replace(lit_fraction=0.0, min_lit_quadrants=1), [0.01, 1.0, 1.0, 0.01])
+    # Enough lit elements, but the polynomial puts the spot beyond |x| = r - g/2.
+    poly = cfg.replace(decoder_method='polynomial', poly_ratio='plain', lit_fraction=0.0,
+                       calibration_status='fitted')
+    res = _one(poly, [0.01, 1.0, 1.0, 0.01])
     assert res.flags[0] & Flag.OUT_OF_FINE_FOV and not res.valid[0]
+    assert res.extras['spot_x_mm'][0] > 0.45
 
 
 def test_coarse_region_is_flagged_not_decoded():

@@ -1,0 +1,121 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""``sun_sensor_bag process`` throughput (target: at least 20,000 raw messages/s).
+
+Writes simulated telemetry bags (quadrant and array) with rosbags, runs
+:func:`sun_sensor_ros.cli.bag.process_bag` on them and prints raw messages decoded per
+second of wall time and of CPU time (the machine may be shared), the total messages
+handled (read + written) per second, and where the time goes per message: CDR decode of
+the raw Image, the node's message path (``decode_messages``: image conversion and one
+batched decoder call), ``status_fields``, CDR encode of both outputs, and bag I/O.
+
+Run alone: ``.venv/bin/python bench/bag.py [--n N]``.
+"""
+
+import argparse
+from pathlib import Path
+import shutil
+import sys
+import tempfile
+import time
+from typing import Dict, List, Optional
+
+TARGET_MSGS_S = 20000.0
+
+
+def _stages(bag: Path, sensor: str, params: Optional[str], n_max: int = 20000
+            ) -> Dict[str, float]:
+    """CPU microseconds per raw message of each stage of the offline path."""
+    from sun_sensor_ros.io.bag_process import build_pipeline
+    from sun_sensor_ros.io.bags import BagReader
+    from sun_sensor_ros.io.cdr import decode_image, OutputEncoder
+    from sun_sensor_ros.io.status import status_fields
+    from sun_sensor_ros.nodes.base import decode_messages
+    pipe = build_pipeline(sensor, params, f'/{sensor}')
+    clock = time.process_time
+    t0 = clock()
+    with BagReader(bag) as b:
+        datas = [m.data for m in b.messages([f'/{sensor}/raw'])][:n_max]
+    n = len(datas)
+    t1 = clock()
+    msgs = [decode_image(d) for d in datas]
+    t2 = clock()
+    outcomes: List = []
+    for k in range(0, n, 4096):
+        outcomes += decode_messages(msgs[k:k + 4096], pipe.adapter, pipe.state)
+    t3 = clock()
+    fields = [status_fields(r, pipe.status_name, 'hw', e) for r, _, e in outcomes]
+    t4 = clock()
+    enc = OutputEncoder(pipe.frame_id, pipe.status_name, 'hw')
+    for m, (r, _, _), f in zip(msgs, outcomes, fields):
+        x, y, z = r.vector[0].tolist()
+        enc.vector(m.sec, m.nanosec, x, y, z)
+        enc.status(m.sec, m.nanosec, f.level, f.message, f.values)
+    t5 = clock()
+    us = 1e6 / max(n, 1)
+    return {'bag read': (t1 - t0) * us, 'CDR decode Image': (t2 - t1) * us,
+            'node path (convert + decode)': (t3 - t2) * us, 'status_fields': (t4 - t3) * us,
+            'CDR encode outputs': (t5 - t4) * us}
+
+
+def run(n_quadrant: int = 100000, n_array: int = 20000, keep: bool = False) -> List[Dict]:
+    """Write the bags, process them, print the tables; return the measured rows."""
+    from sun_sensor_ros.cli.bag import process_bag
+    from sun_sensor_ros.launching import config_file
+    from sun_sensor_ros.sim.quadrant import QuadrantSimParams
+    from sun_sensor_ros.sim.telemetry_bag import write_telemetry_bag
+    tmp = Path(tempfile.mkdtemp(prefix='bench_bag_'))
+    rows = []
+    try:
+        cases = [('quadrant', n_quadrant, str(config_file('horyu4_quadrant.yaml'))),
+                 ('array', n_array, str(config_file('descent_array.yaml')))]
+        for sensor, n, params in cases:
+            src = tmp / f'{sensor}_in'
+            sim = QuadrantSimParams(noise_sigma_v=0.0066, adc_bits=12,
+                                    source_diameter_deg=0.53) if sensor == 'quadrant' else None
+            t = time.perf_counter()
+            write_telemetry_bag(str(src), sensor, n, rate_hz=1000.0, sim_params=sim)
+            t_write = time.perf_counter() - t
+            wall0, cpu0 = time.perf_counter(), time.process_time()
+            summary = process_bag(str(src), str(tmp / f'{sensor}_out'), params,
+                                  progress=False)
+            wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
+            n_in = summary.counts['inputs']
+            rows.append({'sensor': sensor, 'n': n_in, 'wall_s': wall, 'cpu_s': cpu,
+                         'raw_per_s_wall': n_in / wall, 'raw_per_s_cpu': n_in / cpu,
+                         'total_per_s_wall': (n_in + summary.written) / wall,
+                         'valid': summary.counts['valid'], 'write_s': t_write,
+                         'stages': _stages(src, sensor, params)})
+    finally:
+        if not keep:
+            shutil.rmtree(tmp, ignore_errors=True)
+    print(f'sun_sensor_bag process throughput (target >= {TARGET_MSGS_S:,.0f} raw msgs/s; '
+          'decoders as configured in the shipped YAML)\n')
+    print(f"{'sensor':<9} {'raw msgs':>9} {'wall s':>7} {'cpu s':>7} {'raw/s wall':>11} "
+          f"{'raw/s cpu':>10} {'all msgs/s':>11} {'target':>7}")
+    for r in rows:
+        ok = 'met' if r['raw_per_s_wall'] >= TARGET_MSGS_S else 'MISSED'
+        print(f"{r['sensor']:<9} {r['n']:>9} {r['wall_s']:>7.2f} {r['cpu_s']:>7.2f} "
+              f"{r['raw_per_s_wall']:>11,.0f} {r['raw_per_s_cpu']:>10,.0f} "
+              f"{r['total_per_s_wall']:>11,.0f} {ok:>7}")
+    print('\n"all msgs/s" counts every message read or written (1 raw in, 2 outputs out).')
+    print('\nCPU time per raw message by stage (us):')
+    names = list(rows[0]['stages']) if rows else []
+    print(f"{'stage':<30}" + ''.join(f"{r['sensor']:>10}" for r in rows))
+    for name in names:
+        print(f'{name:<30}' + ''.join(f"{r['stages'][name]:>10.1f}" for r in rows))
+    return rows
+
+
+def main(argv: Optional[List[str]] = None) -> None:
+    """Entry point for bench/run.py (section ``bag``) and for running this file alone."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--n', type=int, default=100000, help='quadrant messages')
+    parser.add_argument('--n-array', type=int, default=20000, help='array messages')
+    args = parser.parse_args(argv if argv is not None else
+                             (sys.argv[1:] if __name__ == '__main__' else []))
+    run(args.n, args.n_array)
+
+
+if __name__ == '__main__':
+    main()
