@@ -23,6 +23,13 @@ from typing import Dict, List, Optional
 TARGET_MSGS_S = 20000.0
 
 
+def _cpu() -> float:
+    """CPU time of this process and its finished children (s)."""
+    import os
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
+
+
 def _stages(bag: Path, sensor: str, params: Optional[str], n_max: int = 20000
             ) -> Dict[str, float]:
     """CPU microseconds per raw message of each stage of the offline path."""
@@ -35,7 +42,10 @@ def _stages(bag: Path, sensor: str, params: Optional[str], n_max: int = 20000
     clock = time.process_time
     t0 = clock()
     with BagReader(bag) as b:
-        datas = [m.data for m in b.messages([f'/{sensor}/raw'])][:n_max]
+        everything = [m.data for m in b.messages([f'/{sensor}/raw'])]
+    t1 = clock()
+    read_us = (t1 - t0) * 1e6 / max(len(everything), 1)
+    datas = everything[:n_max]
     n = len(datas)
     t1 = clock()
     msgs = [decode_image(d) for d in datas]
@@ -53,7 +63,7 @@ def _stages(bag: Path, sensor: str, params: Optional[str], n_max: int = 20000
         enc.status(m.sec, m.nanosec, f.level, f.message, f.values)
     t5 = clock()
     us = 1e6 / max(n, 1)
-    return {'bag read': (t1 - t0) * us, 'CDR decode Image': (t2 - t1) * us,
+    return {'bag read': read_us, 'CDR decode Image': (t2 - t1) * us,
             'node path (convert + decode)': (t3 - t2) * us, 'status_fields': (t4 - t3) * us,
             'CDR encode outputs': (t5 - t4) * us}
 
@@ -76,34 +86,43 @@ def run(n_quadrant: int = 100000, n_array: int = 20000, keep: bool = False) -> L
             t = time.perf_counter()
             write_telemetry_bag(str(src), sensor, n, rate_hz=1000.0, sim_params=sim)
             t_write = time.perf_counter() - t
-            wall0, cpu0 = time.perf_counter(), time.process_time()
-            summary = process_bag(str(src), str(tmp / f'{sensor}_out'), params,
-                                  progress=False)
-            wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
-            n_in = summary.counts['inputs']
-            rows.append({'sensor': sensor, 'n': n_in, 'wall_s': wall, 'cpu_s': cpu,
-                         'raw_per_s_wall': n_in / wall, 'raw_per_s_cpu': n_in / cpu,
-                         'total_per_s_wall': (n_in + summary.written) / wall,
-                         'valid': summary.counts['valid'], 'write_s': t_write,
-                         'stages': _stages(src, sensor, params)})
+            stages = _stages(src, sensor, params)
+            for jobs in ((1, 0) if sensor == 'quadrant' else (1,)):
+                dst = tmp / f'{sensor}_out_{jobs}'
+                wall0, cpu0 = time.perf_counter(), _cpu()
+                summary = process_bag(str(src), str(dst), params, progress=False, jobs=jobs)
+                wall, cpu = time.perf_counter() - wall0, _cpu() - cpu0
+                n_in = summary.counts['inputs']
+                rows.append({'sensor': sensor, 'n': n_in, 'jobs': summary.jobs, 'wall_s': wall,
+                             'cpu_s': cpu, 'raw_per_s_wall': n_in / wall,
+                             'raw_per_s_cpu': n_in / cpu,
+                             'total_per_s_wall': (n_in + summary.written) / wall,
+                             'valid': summary.counts['valid'], 'write_s': t_write,
+                             'stages': stages})
     finally:
         if not keep:
             shutil.rmtree(tmp, ignore_errors=True)
     print(f'sun_sensor_bag process throughput (target >= {TARGET_MSGS_S:,.0f} raw msgs/s; '
           'decoders as configured in the shipped YAML)\n')
-    print(f"{'sensor':<9} {'raw msgs':>9} {'wall s':>7} {'cpu s':>7} {'raw/s wall':>11} "
-          f"{'raw/s cpu':>10} {'all msgs/s':>11} {'target':>7}")
+    print(f"{'sensor':<9} {'raw msgs':>9} {'jobs':>4} {'wall s':>7} {'cpu s':>7} "
+          f"{'raw/s wall':>11} {'raw/s cpu':>10} {'all msgs/s':>11} {'target':>7}")
     for r in rows:
         ok = 'met' if r['raw_per_s_wall'] >= TARGET_MSGS_S else 'MISSED'
-        print(f"{r['sensor']:<9} {r['n']:>9} {r['wall_s']:>7.2f} {r['cpu_s']:>7.2f} "
+        print(f"{r['sensor']:<9} {r['n']:>9} {r['jobs']:>4} {r['wall_s']:>7.2f} "
+              f"{r['cpu_s']:>7.2f} "
               f"{r['raw_per_s_wall']:>11,.0f} {r['raw_per_s_cpu']:>10,.0f} "
               f"{r['total_per_s_wall']:>11,.0f} {ok:>7}")
-    print('\n"all msgs/s" counts every message read or written (1 raw in, 2 outputs out).')
+    print('\n"all msgs/s" counts every message read or written (1 raw in, 2 outputs out);')
+    print('"cpu s" includes the worker processes; jobs > 1: quadrant chunks decoded in')
+    print('parallel (same bytes out). Wall rates depend on how busy the machine is.')
     print('\nCPU time per raw message by stage (us):')
     names = list(rows[0]['stages']) if rows else []
-    print(f"{'stage':<30}" + ''.join(f"{r['sensor']:>10}" for r in rows))
+    per_sensor = {r['sensor']: r['stages'] for r in rows}
+    print(f"{'stage':<30}" + ''.join(f'{s:>10}' for s in per_sensor))
     for name in names:
-        print(f'{name:<30}' + ''.join(f"{r['stages'][name]:>10.1f}" for r in rows))
+        print(f'{name:<30}' + ''.join(f'{st[name]:>10.1f}' for st in per_sensor.values()))
+    totals = ''.join(f'{sum(st.values()):>10.1f}' for st in per_sensor.values())
+    print(f"{'total of these stages':<30}" + totals)
     return rows
 
 

@@ -150,11 +150,12 @@ def measure(sensor: str, rate_hz: float = 1000.0, duration_s: float = 10.0,
         pfiles = [ROOT / yaml_file] if (ROOT / yaml_file).is_file() else []
         extra = [a for k, v in (params or {}).items() for a in ('-p', f'{k}:={v}')]
         if sensor == 'passthrough':
-            launcher.start(sys.executable, name=exe, namespace=ns, params_files=pfiles,
+            proc = launcher.start(sys.executable, name=exe, namespace=ns, params_files=pfiles,
                            ros_args=extra, args=['-P', str(Path(__file__).resolve()),
                                                  '--passthrough-node'])
         else:
-            launcher.start(exe, name=exe, namespace=ns, params_files=pfiles, ros_args=extra)
+            proc = launcher.start(exe, name=exe, namespace=ns, params_files=pfiles,
+                                  ros_args=extra)
         ctx = launcher.context()
         node = rclpy.create_node('latency_receiver', context=ctx)
         arrivals: Dict[str, Dict[int, int]] = {'v': {}, 's': {}}
@@ -171,6 +172,16 @@ def measure(sensor: str, rate_hz: float = 1000.0, duration_s: float = 10.0,
 
         node.create_subscription(Vector3Stamped, f'/{ns}/sun_vector', recorder('v'), qos)
         node.create_subscription(DiagnosticArray, f'/{ns}/status', recorder('s'), qos)
+        seen = {'inputs_total': 0}
+
+        def on_diagnostics(msg) -> None:
+            for st in msg.status:
+                if st.name.startswith(f'/{ns}/'):
+                    for kv in st.values:
+                        if kv.key == 'inputs_total':
+                            seen['inputs_total'] = int(kv.value)
+
+        node.create_subscription(DiagnosticArray, '/diagnostics', on_diagnostics, 10)
         executor = EventsExecutor(context=ctx)  # the receiver must outpace the node
         executor.add_node(node)
         launcher.wait_for_topics(publishers=[f'/{ns}/sun_vector', f'/{ns}/status'],
@@ -179,6 +190,7 @@ def measure(sensor: str, rate_hz: float = 1000.0, duration_s: float = 10.0,
         while (node.count_publishers(f'/{ns}/status') < 1 and time.monotonic() < deadline):
             executor.spin_once(timeout_sec=0.01)
         stamps_file = os.path.join(tmp, 'stamps.npy')
+        cpu0_s = _cpu_time_s(proc.pid)
         pub = launcher.start(sys.executable, name='publisher',
                              args=['-P', str(Path(__file__).resolve()), '--publisher', sensor,
                                    '--topic', f'/{ns}/raw', '--rate', str(rate_hz),
@@ -186,16 +198,31 @@ def measure(sensor: str, rate_hz: float = 1000.0, duration_s: float = 10.0,
         end = time.monotonic() + duration_s + 40.0
         while pub.poll() is None and time.monotonic() < end:
             executor.spin_once(timeout_sec=0.01)
-        grace = time.monotonic() + 1.0
+        grace = time.monotonic() + 2.5  # > one /diagnostics period
         while time.monotonic() < grace:
             executor.spin_once(timeout_sec=0.01)
+        cpu1_s = _cpu_time_s(proc.pid)
         if pub.poll() != 0 or not os.path.exists(stamps_file):
             raise RuntimeError(f'publisher failed:\n{pub.output()[-2000:]}')
         stamps = np.load(stamps_file)
         node.destroy_node()
         codes = launcher.stop()
         node_rc = codes.get(exe)
-    return _summarise(stamps, arrivals, node_rc)
+    out = _summarise(stamps, arrivals, node_rc)
+    out['node_inputs'] = float(seen['inputs_total'])
+    # CPU time is far less sensitive to other load on the machine than latency is.
+    out['cpu_us'] = (cpu1_s - cpu0_s) / max(seen['inputs_total'], 1) * 1e6
+    return out
+
+
+def _cpu_time_s(pid: int) -> float:
+    """Return the user + system CPU time (s) of process ``pid`` (Linux /proc)."""
+    try:
+        with open(f'/proc/{pid}/stat', encoding='ascii') as fh:
+            fields = fh.read().rsplit(')', 1)[1].split()
+    except OSError:
+        return float('nan')
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
 def _summarise(stamps: np.ndarray, arrivals: Dict[str, Dict[int, int]],
@@ -220,13 +247,15 @@ def _table(rows: Dict[str, Dict[str, float]], rate_hz: float, duration_s: float)
             f'{duration_s:.0f} s from another process (target: 0 drops, p99 <= '
             f'{TARGET_P99_MS:.1f} ms)')
     lines = [head, '',
-             '| node | inputs | output pairs | drops | p50 ms | p99 ms | max ms | exit | met |',
-             '|---|---:|---:|---:|---:|---:|---:|---:|---|']
+             '| node | inputs | node received | output pairs | drops | p50 ms | p99 ms | max ms '
+             '| node CPU us/msg | exit | met |',
+             '|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|']
     for name, r in rows.items():
         met = r['drops'] == 0 and r['p99_ms'] <= TARGET_P99_MS
-        lines.append(f"| {name} | {r['inputs']:.0f} | {r['pairs']:.0f} | {r['drops']:.0f} | "
+        lines.append(f"| {name} | {r['inputs']:.0f} | {r['node_inputs']:.0f} | "
+                     f"{r['pairs']:.0f} | {r['drops']:.0f} | "
                      f"{r['p50_ms']:.3f} | {r['p99_ms']:.3f} | {r['max_ms']:.3f} | "
-                     f"{r['node_rc']:.0f} | {'yes' if met else 'NO'} |")
+                     f"{r['cpu_us']:.0f} | {r['node_rc']:.0f} | {'yes' if met else 'NO'} |")
     return '\n'.join(lines)
 
 
@@ -243,6 +272,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                         help='executor of the node (default: its parameter, events)')
     parser.add_argument('--param', action='append', default=[], metavar='NAME:=VALUE',
                         help='extra node parameter (repeatable), e.g. decoder.method:=polynomial')
+    parser.add_argument('--nice', type=int, default=0,
+                        help='niceness increment of all three processes (negative, as root: '
+                        'priority over other load on a shared machine)')
     parser.add_argument('--inner', action='store_true', help=argparse.SUPPRESS)
     parser.add_argument('--publisher', choices=sorted(NODES), help=argparse.SUPPRESS)
     parser.add_argument('--passthrough-node', action='store_true', help=argparse.SUPPRESS)
@@ -255,6 +287,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if args.publisher:
         return _publisher(args.publisher, args.topic, args.rate, args.duration, args.stamps)
     if not args.inner:
+        if args.nice:
+            os.nice(args.nice)  # inherited by the node and publisher processes
         # Measure in a clean interpreter: ``-P`` keeps this folder off sys.path, where
         # bench/array.py would shadow the stdlib ``array`` module that rclpy's messages need.
         # Its output is printed from here, so bench/run.py's tee to the results file sees it.
@@ -274,7 +308,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     # Three Python processes per run share the machine: other load distorts the numbers.
     print(f'\n{os.cpu_count()} CPUs; 1-min load average {load_before:.2f} before, '
           f'{os.getloadavg()[0]:.2f} after; node parameters: {params or "as in the YAML"}; '
-          f'executor: {args.executor or "events"}')
+          f'executor: {args.executor or "events"}; niceness {os.nice(0)}')
     return 0
 
 

@@ -29,7 +29,7 @@ if __package__ in (None, ''):
     sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from sun_sensor_ros.core.frames import angular_error_deg, spot_to_vector  # noqa: E402
-from sun_sensor_ros.core.frames import vector_to_spot  # noqa: E402
+from sun_sensor_ros.core.frames import vector_to_angles, vector_to_spot  # noqa: E402
 from sun_sensor_ros.core.quadrant.config import QuadrantConfig  # noqa: E402
 from sun_sensor_ros.core.quadrant.decode import decode_quadrant  # noqa: E402
 from sun_sensor_ros.core.quadrant.fit_nominal import uniform_fov_draws  # noqa: E402
@@ -138,6 +138,8 @@ def accuracy_table(setup: Setup, checks: List[Tuple[str, bool, str]]) -> Dict[st
         st = _stats(err, valid, s.crb)
         out[cfg.decoder_method] = st
         print(_row(name, st, paper))
+        if cfg.decoder_method == 'forward':
+            _edge_breakdown(err, valid, s)
     gain = 1.0 - out['polynomial_gaps']['mean'] / out['polynomial']['mean']
     print(f'  gap accounting changes the mean error by {-100 * gain:+.1f}% (paper: -15%)')
     fwd = out['forward']
@@ -145,6 +147,22 @@ def accuracy_table(setup: Setup, checks: List[Tuple[str, bool, str]]) -> Dict[st
     checks.append((f'forward within 1.1x CRB at {pct:.2f}% FS', ok,
                    f'{fwd["rms"]:.4f} / {fwd["crb"]:.4f} = {fwd["rms"] / fwd["crb"]:.3f}'))
     return out
+
+
+def _edge_breakdown(err: np.ndarray, valid: np.ndarray, s: Setup) -> None:
+    """Print forward RMS / CRB by the larger per-axis angle: the bound is local."""
+    amax = np.degrees(np.abs(vector_to_angles(s.sun_test))).max(axis=1)
+    parts = []
+    for lo, hi in ((0.0, 4.0), (4.0, 4.8), (4.8, FOV_DEG + 1e-9)):
+        band = (amax >= lo) & (amax < hi)
+        m = band & valid
+        ratio = np.sqrt(np.mean(err[m] ** 2)) / np.sqrt(np.mean(s.crb[m] ** 2))
+        parts.append(f'{lo:g}-{min(hi, FOV_DEG):g} deg: {ratio:.3f} '
+                     f'({100 * valid[band].mean():.1f}% valid)')
+    print('    forward RMS/CRB by max |angle|: ' + ', '.join(parts))
+    print('    (in the outer band the information drops steeply; there the estimate is biased '
+          'inwards\n     and beats the unbiased-estimator bound, and samples are flagged '
+          'TOO_FEW_LIT)')
 
 
 def systematic_table(setup: Setup, checks: List[Tuple[str, bool, str]]) -> None:
@@ -225,11 +243,11 @@ def saturation_table(noise_fraction: float, n_train: int, n_test: int, sat_fract
         print(f'  (no target) censored vs unsaturated: {detail}')
 
 
-def speed_table(setup: Setup, checks: List[Tuple[str, bool, str]], n_poly: int = 400000,
-                n_fwd: int = 100000) -> None:
-    """Print decode throughput (samples/s, best of 3) of the core decoder, one process."""
-    print('\nSpeed of decode_quadrant (core, numpy, single thread; best of 3). Judged on CPU '
-          'time: wall time\n  also counts waiting for a shared core.')
+def speed_table(setup: Setup, checks: List[Tuple[str, bool, str]], n_poly: int = 200000,
+                n_fwd: int = 40000, repeats: int = 7) -> None:
+    """Print decode throughput (samples/s, best of ``repeats``) of the core decoder."""
+    print(f'\nSpeed of decode_quadrant (core, numpy, single thread; best of {repeats}). Judged '
+          'on CPU time:\n  wall time also counts waiting for a shared core.')
     reps_poly = int(math.ceil(n_poly / len(setup.test)))
     reps_fwd = int(math.ceil(n_fwd / len(setup.test)))
     targets = (('polynomial', setup.cfg_plain, reps_poly, 1e6),
@@ -238,7 +256,7 @@ def speed_table(setup: Setup, checks: List[Tuple[str, bool, str]], n_poly: int =
     for name, cfg, reps, target in targets:
         batch = np.tile(setup.test, (reps, 1))
         best_wall = best_cpu = math.inf
-        for _ in range(3):
+        for _ in range(repeats):
             t0, c0 = time.perf_counter(), time.process_time()
             decode_quadrant(batch, cfg)
             best_wall = min(best_wall, time.perf_counter() - t0)

@@ -56,7 +56,7 @@ def find_bad_pixels(codes: np.ndarray, max_code: int, min_cases: int = 10,
 
     Returns ``(dead, stuck, unjudged)`` pixel index lists (see the module docstring). A
     second pass judges the pixels left over (for example two adjacent dead pixels) against
-    their nearest neighbours that are neither flagged nor unjudged, up to 3 pixels away.
+    their nearest judged good neighbours up to 4 pixels away, round after round.
     """
     lit = np.asarray(codes, dtype=np.float64) >= 0.5 * max_code
     n, p = lit.shape
@@ -66,16 +66,14 @@ def find_bad_pixels(codes: np.ndarray, max_code: int, min_cases: int = 10,
     def judge(i: int, nb: List[int]) -> Optional[str]:
         both_lit = lit[:, nb[0]] & lit[:, nb[1]]
         both_dark = ~lit[:, nb[0]] & ~lit[:, nb[1]]
-        verdict = None
-        if both_lit.sum() >= min_cases:
-            verdict = 'ok'
-            if np.mean(~lit[both_lit, i]) > fraction:
-                return 'dead'
-        if both_dark.sum() >= min_cases:
-            verdict = 'ok'
-            if np.mean(lit[both_dark, i]) > fraction:
-                return 'stuck'
-        return verdict
+        if both_lit.sum() >= min_cases and np.mean(~lit[both_lit, i]) > fraction:
+            return 'dead'
+        if both_dark.sum() >= min_cases and np.mean(lit[both_dark, i]) > fraction:
+            return 'stuck'
+        # Cleared only when both tests could run (a dead neighbour hides a dead pixel).
+        if both_lit.sum() >= min_cases and both_dark.sum() >= min_cases:
+            return 'ok'
+        return None
 
     unjudged = []
     for i in range(p):
@@ -89,19 +87,25 @@ def find_bad_pixels(codes: np.ndarray, max_code: int, min_cases: int = 10,
             stuck.append(i)
         elif v is None:
             unjudged.append(i)
-    still = []
-    for i in unjudged:
-        bad = set(dead) | set(stuck) | set(unjudged)
-        left = [j for j in range(i - 1, max(i - 4, -1), -1) if j not in bad][:1]
-        right = [j for j in range(i + 1, min(i + 4, p)) if j not in bad][:1]
-        nb = left + right
-        v = judge(i, nb) if len(nb) == 2 else None
-        if v == 'dead':
-            dead.append(i)
-        elif v == 'stuck':
-            stuck.append(i)
-        elif v is None:
-            still.append(i)
+    pending = list(unjudged)
+    changed = True
+    while pending and changed:  # judged pixels become references for the next round
+        changed = False
+        for i in list(pending):
+            bad = set(dead) | set(stuck) | set(pending)
+            left = [j for j in range(i - 1, max(i - 5, -1), -1) if j not in bad]
+            right = [j for j in range(i + 1, min(i + 5, p)) if j not in bad]
+            nb = left[:1] + right[:1] if left and right else (left or right)[:2]
+            v = judge(i, nb) if len(nb) == 2 else None
+            if v is None:
+                continue
+            pending.remove(i)
+            changed = True
+            if v == 'dead':
+                dead.append(i)
+            elif v == 'stuck':
+                stuck.append(i)
+    still = pending
     return sorted(dead), sorted(stuck), still
 
 

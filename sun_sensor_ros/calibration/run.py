@@ -77,6 +77,10 @@ def calibrate(ms: MeasurementSet, base: Mapping[str, Any], holdout_fraction: flo
 
     """
     from tqdm import tqdm
+    need = 30
+    if len(ms) < need:
+        raise CalibrationError(f'too few samples: {len(ms)} in the set, a {ms.sensor} '
+                               f'calibration needs at least {need}')
     if holdout_set is not None:
         if holdout_set.sensor != ms.sensor:
             raise CalibrationError(f"held-out set is for '{holdout_set.sensor}', the fit set "

@@ -27,6 +27,7 @@ interrupted ``process`` (what was written is kept in ``OUT.partial``).
 import argparse
 import importlib
 import os
+import signal
 import sys
 import time
 from typing import Any, Dict, List, Optional, Sequence, Tuple
@@ -42,6 +43,7 @@ EXIT_DAMAGED = 3
 EXIT_INTERRUPTED = 130
 PROG = 'sun_sensor_bag'
 _BATCH = 4096
+_PARALLEL_MIN = 16384  # raw messages below which worker processes do not pay off
 
 
 class ProcessSummary:
@@ -162,7 +164,7 @@ def process_bag(in_path: str, out_path: str, params: Optional[str],
         if sensor not in STATELESS:
             jobs = 1  # the decoder's history must see every frame in order
         elif jobs <= 0:
-            jobs = min(os.cpu_count() or 1, 4) if total >= 4 * _BATCH else 1
+            jobs = min(os.cpu_count() or 1, 4) if total >= _PARALLEL_MIN else 1
         show = (total >= 20000 and sys.stderr.isatty()) if progress is None else progress
         bar = tqdm(total=total, unit='msg', desc='process', disable=not show,
                    file=sys.stderr, mininterval=0.5)
@@ -286,8 +288,8 @@ class _Runner:
         self._pending.append((times, self._pool.submit(_worker_run, self._previous, datas)))
         self._previous = last_stamp(datas) or self._previous
         done = []
-        while len(self._pending) > 2 * self.jobs or (self._pending and
-                                                      self._pending[0][1].done()):
+        while self._pending and (len(self._pending) > 2 * self.jobs
+                                 or self._pending[0][1].done()):
             done.append(self._collect())
         return done
 
@@ -350,8 +352,16 @@ def cmd_play(args: argparse.Namespace) -> int:
             if args.clock:
                 topics = [t for t in topics if t != '/clock']
             qos = QoSProfile(depth=args.queue, reliability=ReliabilityPolicy.RELIABLE)
-            pubs = {t: node.create_publisher(_msg_class(bag.topics[t].msgtype), t, qos)
-                    for t in topics}
+            pubs = {}
+            for t in list(topics):
+                try:
+                    pubs[t] = node.create_publisher(_msg_class(bag.topics[t].msgtype), t, qos)
+                except BagError as exc:
+                    if args.topics:  # asked for by name: an error
+                        raise BagError(f"topic '{t}': {exc}") from None
+                    print(f"{PROG} play: warning: topic '{t}' skipped: {exc}",
+                          file=sys.stderr)
+                    topics.remove(t)
             clock_pub = node.create_publisher(Clock, '/clock', 10) if args.clock else None
             if args.wait_for_subscribers:
                 if not _wait_matched(node, list(pubs.values()), args.wait_timeout):
@@ -472,9 +482,13 @@ def cmd_record(args: argparse.Namespace) -> int:
             print(f'{PROG} record: recording {", ".join(topics)} to {args.bag}',
                   file=sys.stderr, flush=True)
             deadline = time.monotonic() + args.duration if args.duration else None
+            next_commit = time.monotonic() + 1.0
             try:
                 while rclpy.ok():
                     rclpy.spin_once(node, timeout_sec=0.05)
+                    if time.monotonic() >= next_commit:  # a kill -9 loses at most ~1 s
+                        out.checkpoint()
+                        next_commit = time.monotonic() + 1.0
                     if deadline is not None and time.monotonic() >= deadline:
                         break
                     if args.count and state['n'] >= args.count:
@@ -592,6 +606,10 @@ def cmd_info(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _raise_interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     """Entry point of ``sun_sensor_bag``; returns the exit code."""
     argv = list(sys.argv[1:] if argv is None else argv)
@@ -605,6 +623,21 @@ def main(argv: Optional[List[str]] = None) -> int:
             import rclpy
             rclpy.try_shutdown()
         return EXIT_USAGE if exc.code else EXIT_OK
+    previous = None
+    if not live:
+        # SIGTERM ends a long process like Ctrl-C: the output is finished as OUT.partial.
+        try:
+            previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+        except ValueError:  # not the main thread: leave signals alone
+            previous = None
+    try:
+        return _run(args)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _run(args: argparse.Namespace) -> int:
     try:
         if args.command == 'info':
             return cmd_info(args)
@@ -625,7 +658,9 @@ def main(argv: Optional[List[str]] = None) -> int:
         print(f'{PROG} {args.command}: error: {exc}', file=sys.stderr)
         return EXIT_BAG
     except KeyboardInterrupt:
-        print(f'{PROG} {args.command}: interrupted', file=sys.stderr)
+        kept = f"; what was written is in '{args.out}.partial'" if args.command == 'process' \
+            else ''
+        print(f'{PROG} {args.command}: interrupted{kept}', file=sys.stderr)
         return EXIT_INTERRUPTED
 
 

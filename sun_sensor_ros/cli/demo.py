@@ -163,6 +163,9 @@ def run_demo(duration_s: float = 20.0, rate_hz: float = 50.0, seed: int = 0,
             procs.append(launcher.start('sun_sensor_sim', name='sim', params={
                 'rate_hz': float(rate_hz), 'seed': int(seed), 'wait_for_subscribers': True,
                 'duration_s': float(duration_s),
+                # Stamps from the simulation clock: the table's time is the motion's time,
+                # however busy the machine (the nodes copy stamps, they need no sim time).
+                'publish_clock': True,
                 'quadrant.params_file': str(yaml['quadrant']),
                 'array.params_file': str(yaml['array'])}))
             _wait_matched(executor, list(subs), launcher, 60.0)

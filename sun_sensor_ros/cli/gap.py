@@ -136,10 +136,9 @@ def _run_diagnose(argv: Sequence[str]) -> int:
 
 def _run_validate(argv: Sequence[str]) -> int:
     args = _validate_parser().parse_args(argv)
-    from sun_sensor_ros.calibration.common import load_sensor_params
     from sun_sensor_ros.errors import CalibrationError
     from sun_sensor_ros.gap.report import to_jsonable
-    from sun_sensor_ros.gap.validate import format_summary, run_validation
+    from sun_sensor_ros.gap.validate import default_values, format_summary, run_validation
     from sun_sensor_ros.io.atomic import atomic_write_text
     if args.runs < 1:
         raise CalibrationError(f'--runs: {args.runs} must be at least 1')
@@ -150,7 +149,7 @@ def _run_validate(argv: Sequence[str]) -> int:
     ok = True
     for sensor in sensors:
         path = args.params_quadrant if sensor == 'quadrant' else args.params_array
-        values = load_values_for(path, sensor) if path else load_sensor_params(None, sensor)[0]
+        values = load_values_for(path, sensor) if path else default_values(sensor)
         s = run_validation(sensor, args.runs, args.seed, args.samples, args.pairs, values,
                            progress=not args.quiet)
         print(format_summary(s))

@@ -75,6 +75,22 @@ def edge_distances(lit_meas: np.ndarray, lit_sim: np.ndarray, cap: float = EDGE_
     return np.concatenate(out), np.concatenate(frames)
 
 
+def _log_ndtr_pair(z: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """``(log Phi(z), log Phi(-z))`` floored at LOG_FLOOR, exact only where it matters.
+
+    Beyond ``|z| > 6.5`` one side is below the floor and the other is 0 to 1e-10, so only
+    the few pixels near the threshold (the edges) need the exact, costly ``log_ndtr``.
+    """
+    l_on = np.where(z > 0, 0.0, LOG_FLOOR)
+    l_off = np.where(z > 0, LOG_FLOOR, 0.0)
+    mid = np.abs(z) < 6.5
+    if mid.any():
+        zm = z[mid]
+        l_on[mid] = log_ndtr(zm)
+        l_off[mid] = log_ndtr(-zm)
+    return l_on, l_off
+
+
 def model_source_order(params: Any) -> Tuple[int, int]:
     """Disc quadrature of the fitting model: 12 points up to 1 deg, 40 beyond, 1 for 0.
 
@@ -204,7 +220,7 @@ class ArrayGapModel:
             if len(dead):
                 z[:, np.asarray(dead, int)] = -np.inf
             lit = codes > 0
-            l_on, l_off = log_ndtr(z), log_ndtr(-z)
+            l_on, l_off = _log_ndtr_pair(z)
             lp = np.where(lit, l_on, l_off)
             lf = np.where(lit, l_off, l_on)
             q = np.exp(l_on)

@@ -46,7 +46,9 @@ Z_GOF = 5.0
 #: Extra held-out t a greedy addition must reach to join the selected combination.
 T_GREEDY = 4.0
 #: Training samples used by the least squares (the held-out scores use every sample).
-FIT_SUBSAMPLE = {'quadrant': 1500, 'array': 300}
+FIT_SUBSAMPLE = {'quadrant': 1500, 'array': 200}
+#: Candidates (by rank) tried at each greedy step.
+GREEDY_POOL = 3
 
 
 def make_model(ms: MeasurementSet, values: Mapping[str, Any]) -> Any:
@@ -184,8 +186,7 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
         else train
     n_total = len(ms)
 
-    bar = _progress(len(effects) + 1 + sum(max(len(effects) - k, 0)
-                                           for k in range(1, max_combination)), progress)
+    bar = _progress(len(effects) + 1 + GREEDY_POOL * max(max_combination - 1, 0), progress)
     nominal_ev = evaluate(model, model.base, np.zeros(len(model.nuisance_names)), test)
     base_fit = fit_combination(model, [], fit_idx)
     base_ev = evaluate(model, base_fit.params, base_fit.nuisance, test)
@@ -225,7 +226,7 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
         sel_entry = first
         steps.append({'added': first['name'], 'loss_t': first['heldout']['loss_t'],
                       'score': first['score']})
-        pool = [e['name'] for e in entries[1:6]]
+        pool = [e['name'] for e in entries[1:1 + GREEDY_POOL]]
         while len(selected) < max_combination and pool:
             best = None
             for name in pool:

@@ -272,9 +272,9 @@ def fit_combination(model: GapModel, effects: Sequence[Effect], train_idx: np.nd
 def _grid(prm: Any, lo: float, hi: float, warm: Optional[float]) -> np.ndarray:
     """Coarse scan values of one expensive parameter (over its sampling range)."""
     if prm.signed:
-        g = prm.null + np.linspace(-1.2 * prm.sample_high, 1.2 * prm.sample_high, 9)
+        g = prm.null + np.linspace(-1.2 * prm.sample_high, 1.2 * prm.sample_high, 7)
     else:
-        g = prm.null + np.linspace(0.0, 1.2 * prm.sample_high, 7)
+        g = prm.null + np.linspace(0.0, 1.2 * prm.sample_high, 5)
     g = list(np.clip(g, lo, hi))
     if warm is not None:
         g.append(float(warm))
@@ -331,18 +331,18 @@ def _profiled(fun: Any, x0s: List[np.ndarray], lo: np.ndarray, hi: np.ndarray,
                     continue
                 y = x.copy()
                 y[j] = v
-                y, c = _inner(fun, y, lo, hi, scale, free, max_nfev=8)
+                y, c = _inner(fun, y, lo, hi, scale, free, max_nfev=5)
                 if c < cost:
                     x, cost = y, c
             step = float(np.median(np.diff(g))) / 2.0 if len(g) > 1 else scale[j]
             if sweep:
                 step /= 4.0
-            for _ in range(4):
+            for _ in range(3):
                 for v in (x[j] - step, x[j] + step):
                     v = float(np.clip(v, lo[j], hi[j]))
                     y = x.copy()
                     y[j] = v
-                    y, c = _inner(fun, y, lo, hi, scale, free, max_nfev=8)
+                    y, c = _inner(fun, y, lo, hi, scale, free, max_nfev=5)
                     if c < cost:
                         x, cost = y, c
                 step /= 2.0

@@ -24,6 +24,7 @@ from sun_sensor_ros.sim.effects import apply_effects, Effect, effects_for
 
 __all__ = [
     'BARS',
+    'default_values',
     'format_summary',
     'raster_directions',
     'run_case',
@@ -36,6 +37,8 @@ BARS = {'top1': 0.9, 'shrink_vs_oracle': 0.8, 'no_gap_on_clean': 0.9}
 #: Half-width of the simulated FOV per sensor (deg per axis).
 FOV_DEG = {'quadrant': 5.0, 'array': 45.0}
 NONE = 'none'
+#: Held-out quantity whose reduction is compared with the oracle's.
+SHRINK_METRIC = {'quadrant': 'raw_rms', 'array': 'loss_mean'}
 
 
 def raster_directions(n: int, half_fov_deg: float, rng: np.random.Generator) -> np.ndarray:
@@ -119,6 +122,23 @@ def simulate_case(sensor: str, values: Mapping[str, Any], true_effects: Sequence
     return ms, oracle, pairs
 
 
+CONFIG_FILES = {'quadrant': 'horyu4_quadrant.yaml', 'array': 'descent_array.yaml'}
+
+
+def default_values(sensor: str) -> Dict[str, Any]:
+    """Resolved parameters of the shipped YAML (config/ of the source tree or of the
+    installed share folder), or the built-in defaults when neither is found."""
+    import sys
+    from pathlib import Path
+    from sun_sensor_ros.calibration.common import load_sensor_params
+    here = Path(__file__).resolve().parents[2] / 'config' / CONFIG_FILES[sensor]
+    share = Path(sys.prefix) / 'share' / 'sun_sensor_ros' / 'config' / CONFIG_FILES[sensor]
+    for path in (here, share):
+        if path.is_file():
+            return load_sensor_params(path, sensor)[0]
+    return load_sensor_params(None, sensor)[0]
+
+
 def run_case(sensor: str, values: Mapping[str, Any], true_effects: Sequence[str], n: int,
              seed: int, split: str = 'random') -> Dict[str, Any]:
     """Simulate and diagnose one case; returns truth, prediction and shrinks."""
@@ -127,16 +147,22 @@ def run_case(sensor: str, values: Mapping[str, Any], true_effects: Sequence[str]
     rep = diagnose(ms, values, split=split, seed=seed, localise_gap=False)
     fits = rep['_fits']
     model, test = fits['model'], fits['test']
-    base_rms = rep['baseline']['raw_rms']
+    # Shrink metric: the held-out raw RMS for the quadrant (volts); for the array the
+    # held-out loss (the deviance of the codes), since random readout errors cannot show in
+    # the edge RMS of any noise-free model.
+    key = SHRINK_METRIC[sensor]
     ev = evaluate(model, oracle, model.oracle_nuisance(oracle), test)
-    oracle_shrink = 100.0 * (base_rms - ev['raw_rms']) / base_rms if base_rms > 0 else 0.0
+    oracle_val = ev['raw_rms'] if key == 'raw_rms' else float(np.mean(ev['loss']))
+    before = rep['baseline'][key]
+    after = rep['selected']['heldout'][key]
+    oracle_shrink = 100.0 * (before - oracle_val) / before if before > 0 else 0.0
+    shrink = 100.0 * (before - after) / before if before > 0 else 0.0
     top = rep['effects'][0]['name'] if rep['significant_gap'] and rep['effects'] else NONE
     if rep['significant_gap'] and not rep['selected']['effects']:
         top = 'unexplained'
     return {'true': list(true_effects), 'predicted': top,
             'selected': rep['selected']['effects'], 'verdict': rep['verdict'],
-            'shrink_pct': float(rep['selected']['raw_reduction_pct'])
-            if rep['selected']['effects'] else 0.0,
+            'shrink_pct': float(shrink) if rep['selected']['effects'] else 0.0,
             'oracle_shrink_pct': float(oracle_shrink),
             'true_params': {e.name: e.describe(t) for e, t in pairs},
             'fitted_params': rep['selected']['params'], 'seed': int(seed)}
@@ -148,10 +174,9 @@ def run_validation(sensor: str, runs: int, seed: int = 0, n_samples: int = 1500,
                    progress: bool = True) -> Dict[str, Any]:
     """Run ``runs`` cases per catalogue effect, ``runs`` effect-free cases and ``pairs``
     two-effect cases; return the confusion matrix, rates and the per-case records."""
-    from sun_sensor_ros.calibration.common import load_sensor_params
     from tqdm import tqdm
     if values is None:
-        values, _ = load_sensor_params(None, sensor)
+        values = default_values(sensor)
     names = list(effects_for(sensor)) if effect_names is None else list(effect_names)
     cases: List[Tuple[List[str], int]] = []
     k = 0

@@ -317,6 +317,17 @@ class BagWriter:
             w.max_timestamp = int(log_time_ns)
         self.counts[topic] += 1
 
+    def checkpoint(self) -> None:
+        """Commit what was written so far to disk (sqlite3), so a killed process loses little.
+
+        The rosbags sqlite3 storage commits only when the bag is closed. After a checkpoint
+        the rows are in the storage file inside the temporary folder (``.<name>.*``), which
+        :class:`BagReader` can read even without ``metadata.yaml``. MCAP: no-op.
+        """
+        conn = getattr(self._writer.storage, 'conn', None) if self._writer else None
+        if conn is not None and self.storage == 'sqlite3':
+            conn.commit()
+
     def write_many(self, topic: str, items: Sequence[Tuple[int, bytes]]) -> None:
         """Append several ``(log_time_ns, data)`` messages to ``topic`` at once."""
         if not items:

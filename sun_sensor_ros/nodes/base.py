@@ -269,14 +269,18 @@ def fill_status(out: DiagnosticArray, stamp: Any, frame_id: str, fields: StatusF
     out.header.frame_id = frame_id
     st = out.status[0]
     st.level = _LEVEL_BYTES[fields.level]
-    st.name = fields.name
     st.message = fields.message
-    st.hardware_id = fields.hardware_id
+    # Name, hardware id and keys rarely change: compare first, the setters type-check.
+    if st.name != fields.name:
+        st.name = fields.name
+    if st.hardware_id != fields.hardware_id:
+        st.hardware_id = fields.hardware_id
     kvs = st.values
     for i, (key, value) in enumerate(fields.values):
         if i < len(kvs):
             kv = kvs[i]
-            kv.key = key
+            if kv.key != key:
+                kv.key = key
             kv.value = value
         else:
             kvs.append(KeyValue(key=key, value=value))

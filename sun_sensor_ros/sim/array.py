@@ -16,7 +16,9 @@ Optics (per array, exact ray geometry, no paraxial approximation):
 * The source is a uniform disc (sun 0.53 deg, lamp 3.3 deg) integrated by the quadrature
   of :mod:`sun_sensor_ros.sim.source`; a pixel's signal is the lit fraction of its active
   width (47 um of the 50 um pitch), averaged over the disc, times ``intensity``
-  (times ``cos`` of the incidence when ``cosine_factor``).
+  (times ``cos`` of the incidence when ``cosine_factor``; off by default, modelling the
+  sensor's exposure control that keeps lit pixels at full scale, so that the 1-bit 0.5
+  threshold sits at half the lit level at every angle).
 * Stray light adds a uniform level; a reflection adds a weak ghost of the pattern
   displaced by ``reflection_shift_mm``.
 

@@ -105,6 +105,24 @@ def test_chunking_does_not_change_the_output(quadrant_bag, tmp_path, monkeypatch
             assert [m.data for m in a.messages([topic])] == [m.data for m in b.messages([topic])]
 
 
+def test_parallel_jobs_give_the_same_bytes(quadrant_bag, tmp_path, monkeypatch):
+    # Put a chunk boundary between a message and its repeated-stamp copy: the stamp check
+    # must carry over from one worker's chunk to the next.
+    raw = _read(quadrant_bag, '/quadrant/raw')
+    stamps = [stamp_ns(m.header.stamp) for _, m in raw]
+    dup = next(i for i in range(1, len(stamps)) if stamps[i] == stamps[i - 1])
+    monkeypatch.setattr(bag_cli, '_BATCH', dup)
+    one = process_bag(str(quadrant_bag), str(tmp_path / 'one'), str(QUADRANT_YAML),
+                      progress=False, jobs=1)
+    two = process_bag(str(quadrant_bag), str(tmp_path / 'two'), str(QUADRANT_YAML),
+                      progress=False, jobs=2)
+    assert two.jobs == 2 and one.counts == two.counts and two.counts['stamp_anomaly'] == 1
+    for topic in ('/quadrant/sun_vector', '/quadrant/status'):
+        with BagReader(tmp_path / 'one') as a, BagReader(tmp_path / 'two') as b:
+            assert [(m.log_time_ns, m.data) for m in a.messages([topic])] == \
+                [(m.log_time_ns, m.data) for m in b.messages([topic])]
+
+
 def test_copy_inputs_and_mcap_output(quadrant_bag, tmp_path):
     out = tmp_path / 'out'
     summary = process_bag(str(quadrant_bag), str(out), str(QUADRANT_YAML), copy_inputs=True,

@@ -235,3 +235,21 @@ def test_salvage_copy_is_independent(tmp_path):
         with pytest.raises(BagError):
             list(bag.messages())
     assert store.read_bytes() == before
+
+
+def test_checkpoint_keeps_committed_messages_of_a_killed_writer(tmp_path):
+    target = tmp_path / 'rec'
+    writer = BagWriter(target)
+    writer.__enter__()
+    writer.add_topic('/q/raw', IMAGE)
+    for i in range(10):
+        writer.write('/q/raw', i + 1, _image(i))
+    writer.checkpoint()
+    for i in range(5):
+        writer.write('/q/raw', 100 + i, _image(i))  # never committed: the process "dies"
+    folder = next(tmp_path.glob('.rec.*')) / 'rec'
+    assert not (folder / 'metadata.yaml').exists()
+    with BagReader(folder) as bag:
+        assert 'metadata.yaml missing' in bag.errors[0]
+        assert [m.log_time_ns for m in bag.messages()] == list(range(1, 11))
+    writer._writer.abort()

@@ -155,7 +155,8 @@ def find_edges(lit: np.ndarray, geom: AxisGeometry, max_edges: int,
 
     ``max_edges`` bounds E (frames with more edges keep their first ``max_edges``; the
     caller flags them from ``count``). ``values`` (N, P), if given, are the multi-bit mean
-    values used for the sub-pixel estimate.
+    values used for the sub-pixel estimate; edges with a dead pixel within their four-pixel
+    window keep the 1-bit interval midpoint instead.
     """
     n, p = lit.shape
     x = geom.pixel_centres_mm()
@@ -175,6 +176,7 @@ def find_edges(lit: np.ndarray, geom: AxisGeometry, max_edges: int,
     lo_i = col.copy()
     hi_i = col + 1
     near_dead = np.zeros((n, e), bool)
+    in_window = np.zeros((n, e), bool)
     if len(dead):
         # the true edge lies anywhere between the live pixels around a run of dead ones
         is_dead = np.zeros(p, bool)
@@ -188,13 +190,16 @@ def find_edges(lit: np.ndarray, geom: AxisGeometry, max_edges: int,
         lo_i = live_left[col]
         hi_i = live_right[np.minimum(col + 1, p - 1)]
         near_dead = used & ((lo_i != col) | (hi_i != col + 1))
+        # a dead pixel inside the sub-pixel window (col - 1 .. col + 2) spoils the area
+        for q in (-1, 0, 1, 2):
+            in_window |= is_dead[np.clip(col + q, 0, p - 1)]
     lo_mm = x[lo_i]
     hi_mm = x[hi_i]
     est = 0.5 * (lo_mm + hi_mm)
     subpix = np.zeros((n, e), bool)
     if values is not None:
         sp, ok = subpixel_positions(values, kind, col, count, geom)
-        ok &= used & ~near_dead
+        ok &= used & ~near_dead & ~in_window
         est = np.where(ok, sp, est)
         subpix = ok
     return EdgeSet(count=count, kind=kind, col=col, lo_mm=lo_mm, hi_mm=hi_mm, est_mm=est,

@@ -37,7 +37,7 @@ import numpy as np
 from sun_sensor_ros.core.flags import Flag, INVALID
 from sun_sensor_ros.core.quadrant.config import QuadrantConfig
 from sun_sensor_ros.core.quadrant.forward import (fit_forward, intensity_from_u_max,
-                                                  model_signals)
+                                                  model_signals, SCALAR_MAX_ROWS)
 from sun_sensor_ros.core.quadrant.geometry import fine_fov_half_width_mm
 from sun_sensor_ros.core.quadrant.polynomial import (eval_odd_polynomial,
                                                      eval_odd_polynomial_derivative,
@@ -45,6 +45,7 @@ from sun_sensor_ros.core.quadrant.polynomial import (eval_odd_polynomial,
 from sun_sensor_ros.core.quadrant.ratios import ratios
 from sun_sensor_ros.core.quadrant.saturation import (detect_saturation, paper_compensation,
                                                      saturated_channel_code)
+from sun_sensor_ros.core.quadrant.scalar import unit_sum_row
 from sun_sensor_ros.core.result import DecodeResult
 from sun_sensor_ros.errors import InputError
 
@@ -118,8 +119,7 @@ def _poly_decode(u: np.ndarray, cfg: QuadrantConfig) -> Tuple[np.ndarray, np.nda
         spot[:, 1] = eval_odd_polynomial(y0, cfg.poly_y)
     # var(x0) = sigma^2 sum_i (a_i - x0)^2 / S^2 with a = (-1, 1, 1, -1): 4 (1 + x0^2) / S^2
     # (ratio_sigma gives the same for any signals), propagated through the polynomial slope.
-    with np.errstate(invalid='ignore', divide='ignore'):
-        k = 2.0 * cfg.effective_sigma_v / _sum4(u)
+    k = 2.0 * cfg.effective_sigma_v / _sum4(u)     # sum > sun_presence_v >= 0 here
     sx = eval_odd_polynomial_derivative(x0, cfg.poly_x) * k * np.sqrt(1.0 + x0 * x0)
     sy = eval_odd_polynomial_derivative(y0, cfg.poly_y) * k * np.sqrt(1.0 + y0 * y0)
     cov = np.zeros((u.shape[0], 2, 2))
@@ -146,10 +146,16 @@ def _forward(u: np.ndarray, cfg: QuadrantConfig, fixed: np.ndarray, u_sat_v: flo
     # Start intensity from the unsaturated model at the start spot: a start a few per cent
     # off would make the clipped model wrongly predict clipping near U_sat (measured worse).
     # (A point source suffices here: the source disc changes the sum only at second order.)
-    unit, _ = model_signals(spot0, np.ones(u.shape[0]), cfg, math.inf, False,
-                            (np.zeros((1, 2)), np.ones(1)))
-    with np.errstate(invalid='ignore', divide='ignore'):
-        i0 = _sum4(u) / _sum4(unit)
+    total = None
+    if u.shape[0] <= SCALAR_MAX_ROWS:
+        sums = [unit_sum_row(float(x), float(y), cfg) for x, y in spot0]
+        if all(v is not None for v in sums):
+            total = np.array(sums, dtype=np.float64)
+    if total is None:
+        unit, _ = model_signals(spot0, np.ones(u.shape[0]), cfg, math.inf, False,
+                                (np.zeros((1, 2)), np.ones(1)))
+        total = _sum4(unit)
+    i0 = np.divide(_sum4(u), total, out=np.ones_like(total), where=total > 0.0)
     i0 = np.where(fixed, intensity_from_u_max(cfg), i0)
     # Clipped samples start further off (the polynomial sees truncated signals): two more
     # iterations bring their noise-free error from ~4e-3 to ~1.5e-3 deg RMS (measured).
@@ -174,10 +180,12 @@ def decode_quadrant(signals_v: np.ndarray, cfg: QuadrantConfig) -> DecodeResult:
     n = raw.shape[0]
     if not shape_ok:
         return _empty(n, np.full(n, np.uint32(Flag.BAD_INPUT), np.uint32))
-    if n <= _CHUNK:
-        return _decode_chunk(raw, cfg)
-    # Large batches run in cache-sized chunks: ~2x faster than whole-array temporaries.
-    parts = [_decode_chunk(raw[i:i + _CHUNK], cfg) for i in range(0, n, _CHUNK)]
+    # NaN/inf rows are flagged, never used: silence their floating-point warnings once here.
+    with np.errstate(all='ignore'):
+        if n <= _CHUNK:
+            return _decode_chunk(raw, cfg)
+        # Large batches run in cache-sized chunks: ~2x faster than whole-array temporaries.
+        parts = [_decode_chunk(raw[i:i + _CHUNK], cfg) for i in range(0, n, _CHUNK)]
     return DecodeResult(np.concatenate([p.vector for p in parts]),
                         np.concatenate([p.flags for p in parts]),
                         np.concatenate([p.sigma_deg for p in parts]),
@@ -197,14 +205,12 @@ def _decode_chunk(raw: np.ndarray, cfg: QuadrantConfig) -> DecodeResult:
         u = raw
     sig = cfg.effective_sigma_v
     neg_limit = -(5.0 * sig + 2.0 * cfg.lsb_v + 1e-6)
-    with np.errstate(invalid='ignore', over='ignore'):
-        bad = ~np.isfinite(_sum4(raw))      # any NaN or inf makes the sum non-finite
-        low = np.minimum(np.minimum(u[:, 0], u[:, 1]), np.minimum(u[:, 2], u[:, 3]))
-        bad |= low < neg_limit
-        if cfg.adc_bits > 0:
-            high = np.maximum(np.maximum(raw[:, 0], raw[:, 1]),
-                              np.maximum(raw[:, 2], raw[:, 3]))
-            bad |= high > cfg.full_scale_v + 2.0 * cfg.lsb_v + 1e-6
+    bad = ~np.isfinite(_sum4(raw))      # any NaN or inf makes the sum non-finite
+    low = np.minimum(np.minimum(u[:, 0], u[:, 1]), np.minimum(u[:, 2], u[:, 3]))
+    bad |= low < neg_limit
+    if cfg.adc_bits > 0:
+        high = np.maximum(np.maximum(raw[:, 0], raw[:, 1]), np.maximum(raw[:, 2], raw[:, 3]))
+        bad |= high > cfg.full_scale_v + 2.0 * cfg.lsb_v + 1e-6
     if bad.any():
         u = np.where(bad[:, None], 0.0, u)
     flags[bad] |= np.uint32(Flag.BAD_INPUT)
@@ -255,8 +261,7 @@ def _decode_chunk(raw: np.ndarray, cfg: QuadrantConfig) -> DecodeResult:
                                                    np.ones(censored.sum(), bool), cfg.u_sat_v)
 
     half = fine_fov_half_width_mm(cfg.radius_mm, cfg.gap_mm)
-    with np.errstate(invalid='ignore'):
-        inside = (np.abs(spot[:, 0]) <= half) & (np.abs(spot[:, 1]) <= half)
+    inside = (np.abs(spot[:, 0]) <= half) & (np.abs(spot[:, 1]) <= half)
     flags[todo & ~inside] |= np.uint32(Flag.OUT_OF_FINE_FOV)
     valid = (flags & np.uint32(int(INVALID))) == 0
     vec = _spot_vectors(spot, cfg)

@@ -30,10 +30,12 @@ import numpy as np
 
 from sun_sensor_ros.core.quadrant.config import QuadrantConfig
 from sun_sensor_ros.core.quadrant.geometry import quadrant_areas_jac
+from sun_sensor_ros.core.quadrant.scalar import fit_row
 
 __all__ = [
     'FULL_MODEL_ITERATIONS',
     'ForwardFit',
+    'SCALAR_MAX_ROWS',
     'U_MAX_FOV_DEG',
     'fit_forward',
     'intensity_from_u_max',
@@ -42,7 +44,13 @@ __all__ = [
 ]
 
 _MAX_STEP_MM = 0.1
+# Neighbours of channel i (A, B, C, D order): i - 1 and i + 1 modulo 4.
+_PREV = [3, 0, 1, 2]
+_NEXT = [1, 2, 3, 0]
 FULL_MODEL_ITERATIONS = 2
+# Batches up to this size go through the scalar twin (sun_sensor_ros.core.quadrant.scalar):
+# for one sample it is ~10x faster than the array code, whose cost is per numpy call.
+SCALAR_MAX_ROWS = 4
 U_MAX_FOV_DEG = 5.0   # U_max is the median unsaturated sum over +-5 deg per axis
 
 
@@ -61,7 +69,18 @@ class ForwardFit(NamedTuple):
 
 
 def source_offsets_mm(cfg: QuadrantConfig) -> Tuple[np.ndarray, np.ndarray]:
-    """Spot-plane offsets (M, 2) mm and weights (M,) of the modelled source disc.
+    """Return spot-plane offsets (M, 2) mm and weights (M,) of the modelled source disc.
+
+    See :func:`_source_offsets` (cached per configuration; treat the arrays as read-only).
+    """
+    return _source_offsets(int(cfg.source_points), cfg.pinhole_height_mm,
+                           cfg.source_diameter_deg)
+
+
+@lru_cache(maxsize=64)
+def _source_offsets(m: int, height_mm: float, diameter_deg: float
+                    ) -> Tuple[np.ndarray, np.ndarray]:
+    """Spot-plane offsets (M, 2) mm and weights (M,) of a source disc.
 
     A uniform disc of angular radius ``R`` projects to a disc of radius ``h tan R`` on the
     detector (to first order, ignoring the 1/cos^2 stretch off-axis, < 1 % inside the fine
@@ -70,8 +89,7 @@ def source_offsets_mm(cfg: QuadrantConfig) -> Tuple[np.ndarray, np.ndarray]:
     (for 3 or more points); the ring starts at half a step, so 4 points sit on the
     diagonals and the model keeps the detector's mirror symmetries.
     """
-    m = int(cfg.source_points)
-    rad = cfg.pinhole_height_mm * math.tan(0.5 * math.radians(cfg.source_diameter_deg))
+    rad = height_mm * math.tan(0.5 * math.radians(diameter_deg))
     if m <= 1 or rad <= 0.0:
         return np.zeros((1, 2)), np.ones(1)
     phi = 2.0 * np.pi * (np.arange(m) + 0.5) / m
@@ -120,15 +138,17 @@ def model_signals(spot_mm: np.ndarray, intensity_v: np.ndarray, cfg: QuadrantCon
     u_sat = cfg.u_sat_v if u_sat_v is None else u_sat_v
     if not math.isfinite(u_sat):
         return raw, jac
-    k = cfg.crosstalk_k
     over = raw > u_sat
+    if not over.any():          # nothing clipped anywhere in the batch: the linear model
+        return raw, jac
+    k = cfg.crosstalk_k
     excess = np.where(over, raw - u_sat, 0.0)
-    leak = 0.5 * k * (np.roll(excess, 1, axis=1) + np.roll(excess, -1, axis=1))
+    leak = 0.5 * k * (excess[:, _PREV] + excess[:, _NEXT])
     pre = np.where(over, u_sat, raw) + leak
     out = np.minimum(pre, u_sat)
     if with_jac:
         dex = jac * over[:, :, None]
-        dleak = 0.5 * k * (np.roll(dex, 1, axis=1) + np.roll(dex, -1, axis=1))
+        dleak = 0.5 * k * (dex[:, _PREV] + dex[:, _NEXT])
         jac = (jac * (~over)[:, :, None] + dleak) * (pre < u_sat)[:, :, None]
     return out, jac
 
@@ -181,8 +201,7 @@ def _solve3(a: np.ndarray, b: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
     c12 = a01 * a02 - a00 * a12
     c22 = a00 * a11 - a01 * a01
     det = a00 * c00 + a01 * c01 + a02 * c02
-    with np.errstate(invalid='ignore', divide='ignore'):
-        inv_det = 1.0 / det
+    inv_det = np.divide(1.0, det, out=np.full_like(det, np.nan), where=det != 0.0)
     inv = np.empty_like(a)
     inv[:, 0, 0] = c00
     inv[:, 0, 1] = inv[:, 1, 0] = c01
@@ -220,10 +239,15 @@ def fit_forward(signals_v: np.ndarray, spot0_mm: np.ndarray, intensity0_v: np.nd
     # cheaper and within ~1e-3 mm of the solution; the last steps then converge on the
     # full model (quadratically, from that close).
     n_point = max(0, n_iter - FULL_MODEL_ITERATIONS) if source[0].shape[0] > 1 else 0
+    u_sat = cfg.u_sat_v if u_sat_v is None else u_sat_v
+    if n <= SCALAR_MAX_ROWS:
+        small = _fit_small(u, spot, inten, cfg, fix, n_iter, n_point, source, u_sat)
+        if small is not None:
+            return small
     eye = np.zeros((1, 3, 3))
     eye[0, 2, 2] = 1.0
     for it in range(n_iter):
-        pred, jac = model_signals(spot, inten, cfg, u_sat_v, True,
+        pred, jac = model_signals(spot, inten, cfg, u_sat, True,
                                   point if it < n_point else source)
         jac[:, :, 2] *= keep[:, None]
         res = u - pred
@@ -233,8 +257,7 @@ def fit_forward(signals_v: np.ndarray, spot0_mm: np.ndarray, intensity0_v: np.nd
         step, inv = _solve3(jtj, np.einsum('nki,nk->ni', jac, res))
         ds = step[:, :2]
         norm = np.hypot(ds[:, 0], ds[:, 1])
-        with np.errstate(invalid='ignore', divide='ignore'):
-            shrink = np.where(norm > _MAX_STEP_MM, _MAX_STEP_MM / norm, 1.0)
+        shrink = np.minimum(1.0, _MAX_STEP_MM / np.maximum(norm, 1e-300))
         spot = spot + ds * shrink[:, None]
         inten = inten + step[:, 2] * shrink
     # The covariance and residual are those of the last linearisation, one (converged)
@@ -243,3 +266,24 @@ def fit_forward(signals_v: np.ndarray, spot0_mm: np.ndarray, intensity0_v: np.nd
     inv[:, :, 2] *= keep[:, None]
     rms = np.sqrt(np.mean(res * res, axis=1))
     return ForwardFit(spot, inten, inv, rms)
+
+
+def _fit_small(u: np.ndarray, spot: np.ndarray, inten: np.ndarray, cfg: QuadrantConfig,
+               fix: np.ndarray, n_iter: int, n_point: int,
+               source: Tuple[np.ndarray, np.ndarray], u_sat: float) -> Optional[ForwardFit]:
+    """Fit a few rows with the scalar twin (no numpy overhead), or None to go batched."""
+    n = u.shape[0]
+    out_spot = np.empty((n, 2))
+    out_i = np.empty(n)
+    out_cov = np.empty((n, 3, 3))
+    out_rms = np.empty(n)
+    for i in range(n):
+        row = fit_row(u[i], float(spot[i, 0]), float(spot[i, 1]), float(inten[i]), cfg,
+                      bool(fix[i]), n_iter, n_point, source, u_sat, _MAX_STEP_MM)
+        if row is None:
+            return None
+        out_spot[i] = row[0], row[1]
+        out_i[i] = row[2]
+        out_cov[i] = row[3]
+        out_rms[i] = row[4]
+    return ForwardFit(out_spot, out_i, out_cov, out_rms)

@@ -136,7 +136,7 @@ def _combine(grid: np.ndarray, idx: Tuple[Tuple[int, int, int, int], ...]) -> np
     return out
 
 
-def _inner_areas(spot: np.ndarray, r: float, gap_mm: float, with_grad: bool):
+def _inner_areas(spot: np.ndarray, r: float, gap_mm: float, with_grad):
     """Element areas (and gradients) when no spot reaches an outer element edge.
 
     Then each element is a quarter plane beyond the gap lines, e.g. B = disc inside
@@ -145,6 +145,7 @@ def _inner_areas(spot: np.ndarray, r: float, gap_mm: float, with_grad: bool):
     :func:`corner_area`), where ``f(U, r) = sign(U) S(|U|)`` with the strip integral ``S``
     and the unsigned corner term is ``|U| |V|`` when the corner lies inside the disc, else
     ``S(|U|) + S(|V|) - pi r^2 / 4``. Only four arcsines per sample (one per gap line).
+    ``with_grad``: True for the gradients, 'gaps' for (areas, gap areas (N, 5), None).
     """
     h = 0.5 * gap_mm
     rr = r * r
@@ -168,6 +169,18 @@ def _inner_areas(spot: np.ndarray, r: float, gap_mm: float, with_grad: bool):
     quarter = 0.25 * np.pi * rr
     corner = np.where(a <= qb, a * b, su + sv - quarter)
     areas = quarter - sgu * su - sgv * sv + sgu * sgv * corner
+    if with_grad == 'gaps':
+        # Beyond a line at signed distance U the disc area is pi r^2 / 2 - 2 T(U) with
+        # T(U) = sign(U) S(|U|); a gap arm is that minus its two elements.
+        tx, ty = gx * sx, gy * sy
+        half = 2.0 * quarter
+        gaps = np.empty((spot.shape[0], 5))
+        gaps[:, 0] = half - 2.0 * ty[:, 0] - areas[:, 0] - areas[:, 1]     # AB (y >= g/2)
+        gaps[:, 1] = half - 2.0 * tx[:, 1] - areas[:, 1] - areas[:, 2]     # BC (x >= g/2)
+        gaps[:, 2] = half - 2.0 * ty[:, 1] - areas[:, 2] - areas[:, 3]     # CD (y <= -g/2)
+        gaps[:, 3] = half - 2.0 * tx[:, 0] - areas[:, 0] - areas[:, 3]     # AD (x <= -g/2)
+        gaps[:, 4] = 2.0 * half - areas.sum(axis=1)                          # whole cross
+        return areas, gaps, None
     if not with_grad:
         return areas, None, None
     dq_du = -qa + sgv * np.minimum(b, qa)
@@ -226,13 +239,23 @@ def quadrant_areas_jac(spot_mm: np.ndarray, radius_mm: float, element_size_mm: f
 
 def element_and_gap_areas(spot_mm: np.ndarray, radius_mm: float, element_size_mm: float,
                           gap_mm: float) -> Tuple[np.ndarray, np.ndarray]:
-    """Element areas (N, 4) and gap areas (N, 5) in mm^2 from one corner grid."""
-    grid, _, _ = _corner_grid(spot_mm, radius_mm, element_size_mm, gap_mm, False)
-    elements = _combine(grid, _ELEMENT_EDGES)
-    gaps = np.empty(grid.shape[:1] + (5,))
-    gaps[:, :4] = _combine(grid, _GAP_EDGES)
+    """Element areas (N, 4) and gap areas (N, 5) in mm^2 (fast path inside, else one grid)."""
+    spot = np.asarray(spot_mm, dtype=np.float64).reshape(-1, 2)
+    inside = _inside_rows(spot, radius_mm, element_size_mm, gap_mm)
+    if inside.all():
+        areas, gaps, _ = _inner_areas(spot, radius_mm, gap_mm, 'gaps')
+        return areas, gaps
+    elements = np.empty((spot.shape[0], 4))
+    gaps = np.empty((spot.shape[0], 5))
+    if inside.any():
+        elements[inside], gaps[inside], _ = _inner_areas(spot[inside], radius_mm, gap_mm,
+                                                         'gaps')
+    out = ~inside
+    grid, _, _ = _corner_grid(spot[out], radius_mm, element_size_mm, gap_mm, False)
+    elements[out] = _combine(grid, _ELEMENT_EDGES)
+    gaps[out, :4] = _combine(grid, _GAP_EDGES)
     total = _combine(grid, ((0, 3, 0, 3),))[:, 0]
-    gaps[:, 4] = total - elements.sum(axis=1)
+    gaps[out, 4] = total - elements[out].sum(axis=1)
     return elements, gaps
 
 

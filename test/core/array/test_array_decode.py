@@ -157,3 +157,25 @@ def test_hot_pixel_in_the_dark_is_ignored():
     r1, _ = decode_array(hot, cy, cfg)
     assert r1.valid.all()
     assert r1.extras['angle_x_deg'] == pytest.approx(r0.extras['angle_x_deg'])
+
+
+def test_fast_identification_path_equals_the_full_search():
+    from sun_sensor_ros.core.array import identify as dec
+    from sun_sensor_ros.core.array.edges import codes_to_values, find_edges, threshold_lit
+    rng = np.random.default_rng(9)
+    ang = rng.uniform(-60.0, 60.0, (3000, 2))
+    sun = angles_to_vector(np.radians(ang[:, 0]), np.radians(ang[:, 1]))
+    cfg = ArrayConfig()
+    p = ArraySimParams.from_config(cfg, readout_error_rate=0.5, readout_error_burst=6)
+    cx, _ = simulate_array(sun, p, rng)
+    lit = threshold_lit(codes_to_values(cx, 144, 1)[0], 0.5)
+    es = find_edges(lit, cfg.x, 14)
+    fast, _, _ = dec._fast_labels(cfg.x, es.kind, es.est_mm, es.count, 0.125)
+    assert 0.3 < fast.mean() < 1.0                 # both paths are exercised
+    lab, cost, amb = dec.identify_edges(cfg.x, es.kind, es.est_mm, es.count, 0.125)
+    lab_f, cost_f, amb_f, d_f = dec._identify_full(cfg.x, es.kind, es.est_mm, es.count, 0.125)
+    dup = ((lab_f[:, :, None] == lab_f[:, None, :]) & (lab_f[:, :, None] >= 0)
+           & (d_f[:, None, :] < d_f[:, :, None]))
+    lab_f = np.where(dup.any(axis=-1), -1, lab_f)
+    assert np.array_equal(lab, lab_f) and np.array_equal(cost, cost_f)
+    assert np.array_equal(amb, amb_f)

@@ -192,3 +192,14 @@ def test_empty_batch_and_list_input():
     cx, cy = _codes(0.0, 0.0)
     res, _ = decode_array(cx.tolist(), cy.tolist(), CFG)
     assert res.valid[0]
+
+
+def test_dead_pixel_near_an_edge_in_8bit_mode():
+    # 8 bit: a configured dead pixel two pixels inside the lit side of an edge must not
+    # corrupt that edge's sub-pixel area
+    cfg = replace(CFG, readout_bits=8, dead_pixels_x=(62,))
+    cx, cy = _codes(0.0, 0.0, cfg, noise_sigma=0.0)
+    assert cx[0, 62] == 0 and cx[0, 61] == 255 and cx[0, 60] < 128
+    res, _ = decode_array(cx, cy, cfg)
+    assert res.valid[0] and res.flags[0] == 0      # no edge had to be rejected
+    assert abs(res.extras['angle_x_deg'][0]) < 0.05

@@ -180,3 +180,30 @@ def test_calibration_mismatch_is_flagged_not_calibrated():
                          calibration_status='fitted')
     res = _one(cfg, [0.5, 0.5, 0.5, 0.5])
     assert res.valid[0] and res.flags[0] & Flag.NOT_CALIBRATED
+
+
+@pytest.mark.parametrize('u_sat, k, fixed', [(3.3, 0.0, False), (0.9, 0.2, False),
+                                             (0.9, 0.2, True)])
+def test_scalar_single_row_path_matches_the_batched_solver(u_sat, k, fixed):
+    from sun_sensor_ros.core.quadrant import forward
+    cfg = QuadrantConfig(u_sat_v=u_sat, crosstalk_k=k)
+    sun = _draws(12, 8)
+    v = simulate_quadrant(sun, QuadrantSimParams.from_config(cfg), np.random.default_rng(2))
+    spot0 = np.clip(vector_to_spot(sun, 5.0) + 0.02, -0.44, 0.44)
+    i0 = np.full(12, 2.6)
+    fix = np.full(12, fixed)
+    batched = forward.fit_forward(v, spot0, i0, cfg, fix)       # 12 rows: array code
+    # Clipped rows with a free intensity are near-singular (cov ~1e10): rounding differences
+    # are amplified there, so only well-conditioned rows are compared.
+    rows = [i for i in range(12) if np.abs(batched.cov[i]).max() < 1e4]
+    assert len(rows) >= 6
+    for i in rows:
+        one = forward.fit_forward(v[i:i + 1], spot0[i:i + 1], i0[i:i + 1], cfg, fix[i:i + 1])
+        assert np.allclose(one.spot_mm, batched.spot_mm[i], atol=1e-12, rtol=0)
+        assert np.allclose(one.intensity_v, batched.intensity_v[i], atol=1e-12, rtol=0)
+        assert np.allclose(one.cov, batched.cov[i], rtol=1e-9, atol=1e-12)
+        assert np.allclose(one.rms_v, batched.rms_v[i], atol=1e-12)
+    # Single-sample decode equals the same sample decoded inside a batch.
+    res = decode_quadrant(v, cfg)
+    assert np.allclose(decode_quadrant(v[3], cfg).vector, res.vector[3], atol=1e-12,
+                       equal_nan=True)

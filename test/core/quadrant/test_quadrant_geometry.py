@@ -121,3 +121,15 @@ def test_mirror_symmetry_of_the_areas():
 
 def test_fine_fov_half_width():
     assert fine_fov_half_width_mm(R, G) == pytest.approx(0.45)
+
+
+def test_fast_gap_areas_equal_the_general_inclusion_exclusion():
+    from sun_sensor_ros.core.quadrant import geometry
+    rng = np.random.default_rng(4)
+    spot = rng.uniform(-0.5, 0.5, (500, 2))            # all on the fast path
+    _, gaps = element_and_gap_areas(spot, R, L, G)
+    grid, _, _ = geometry._corner_grid(spot, R, L, G, False)
+    assert np.allclose(gaps[:, :4], geometry._combine(grid, geometry._GAP_EDGES), atol=1e-13)
+    total = geometry._combine(grid, ((0, 3, 0, 3),))[:, 0]
+    assert np.allclose(gaps[:, 4], total - quadrant_areas(spot, R, L, G).sum(axis=1),
+                       atol=1e-13)

@@ -1,0 +1,26 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""``sun_sensor_demo`` end to end (short run): table, summary, exit codes, non-tty output."""
+
+import re
+import subprocess
+import sys
+
+
+def test_short_demo_prints_table_and_summary():
+    r = subprocess.run([sys.executable, '-m', 'sun_sensor_ros.cli.demo', '--duration', '3'],
+                       capture_output=True, text=True, timeout=180)
+    out = r.stdout
+    assert r.returncode == 0, out + r.stderr
+    assert 'quadrant (HORYU-IV)' in out and 'array (DESCENT)' in out
+    assert '\x1b[' not in out  # plain text in a non-tty
+    rows = [line for line in out.splitlines() if re.match(r'^\s*\d+\.\d\d \|', line)]
+    assert 2 <= len(rows) <= 8  # about one row per second of a 3 s run, not one per message
+    summary = {m.group(1): m for m in re.finditer(
+        r'^\s+(quadrant|array)\s+(\d+)\s+(\d+)\s+([\d.]+)%\s+([\d.]+) deg', out, re.M)}
+    assert set(summary) == {'quadrant', 'array'}
+    for name, m in summary.items():
+        truth, outputs, valid = int(m.group(2)), int(m.group(3)), float(m.group(4))
+        assert truth == 150 and outputs >= 140, name  # 3 s at 50 Hz
+        assert valid > 90.0 and float(m.group(5)) < 0.3, name  # near boresight: accurate
+    assert 'exit codes: quadrant 0, array 0, sim 0' in out
