@@ -212,8 +212,6 @@ def _rss_mb(pid: int) -> float:
 def soak(sensor: str, minutes: float, rate_hz: float = 1000.0, bad_fraction: float = 0.1,
          sample_s: float = 5.0) -> Dict[str, float]:
     """Run one node for ``minutes`` at ``rate_hz``; return the counts and memory figures."""
-    import threading
-
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import Vector3Stamped
     import rclpy
@@ -255,9 +253,9 @@ def soak(sensor: str, minutes: float, rate_hz: float = 1000.0, bad_fraction: flo
         executor.add_node(node)
         launcher.wait_for_topics(publishers=[f'/{ns}/sun_vector', f'/{ns}/status'],
                                  subscribers=[f'/{ns}/raw'])
-        spinner = threading.Thread(target=executor.spin, daemon=True)
-        spinner.start()
-        time.sleep(0.5)  # let the output readers match the node's writers
+        settle = time.monotonic() + 0.5   # let the output readers match the node's writers
+        while time.monotonic() < settle:
+            executor.spin_once(timeout_sec=0.01)
         out_file = os.path.join(tmp, 'sent.npz')
         pub = launcher.start(sys.executable, name='publisher',
                              args=[str(Path(__file__).resolve()), '--publisher', sensor,
@@ -270,17 +268,17 @@ def soak(sensor: str, minutes: float, rate_hz: float = 1000.0, bad_fraction: flo
         alive = True
         end = t0 + duration_s + 60.0
         while pub.poll() is None and time.monotonic() < end:
-            time.sleep(0.05)
+            executor.spin_once(timeout_sec=0.01)
             now = time.monotonic()
             if now >= next_sample:
                 samples.append((now - t0, _rss_mb(proc.pid)))
                 next_sample = now + sample_s
                 alive &= proc.poll() is None
-        time.sleep(3.0)
+        grace = time.monotonic() + 3.0
+        while time.monotonic() < grace:
+            executor.spin_once(timeout_sec=0.01)
         samples.append((time.monotonic() - t0, _rss_mb(proc.pid)))
         alive &= proc.poll() is None
-        executor.shutdown()
-        spinner.join(timeout=5.0)
         if pub.poll() != 0 or not os.path.exists(out_file):
             raise RuntimeError(f'publisher failed:\n{pub.output()[-2000:]}')
         sent = np.load(out_file)

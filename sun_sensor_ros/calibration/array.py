@@ -25,7 +25,7 @@ negative or positive angles of an axis) with fewer than 10 samples keeps its bas
 """
 
 import math
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Callable, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -169,7 +169,7 @@ def fit_array(ms: MeasurementSet, base: Mapping[str, Any],
         if not wanted(name):
             continue
         dead, stuck, unjudged = find_bad_pixels(codes, cfg0.max_code)
-        merged = sorted(set(int(i) for i in values[name]) | set(dead) | set(stuck))
+        merged = sorted({int(i) for i in values[name]} | set(dead) | set(stuck))
         values[name] = merged
         found = ', '.join([f'{i} dead' for i in dead] + [f'{i} stuck' for i in stuck])
         notes.append(f'{name}: {found or "no dead or stuck pixel found"}'
@@ -211,7 +211,8 @@ def fit_array(ms: MeasurementSet, base: Mapping[str, Any],
     for k, axis in enumerate(('x', 'y')):
         axis_names = [f'geometry.mask_offset_{axis}_mm']
         for side, sel in (('neg', ang[use, k] < 0), ('pos', ang[use, k] >= 0)):
-            side_names = [f'calibration.{axis}.alpha_{side}', f'calibration.{axis}.beta_{side}_deg']
+            side_names = [f'calibration.{axis}.alpha_{side}',
+                          f'calibration.{axis}.beta_{side}_deg']
             if span[k] < MIN_AXIS_SPAN_DEG:
                 kept += [(n, f'axis {axis} spans {span[k]:.3g} deg only') for n in side_names]
             elif sel.sum() < _MIN_SIDE_SAMPLES:

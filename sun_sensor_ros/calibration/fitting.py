@@ -75,7 +75,7 @@ class LsqResult:
 
     @property
     def n_rejected(self) -> int:
-        """Number of samples removed as outliers."""
+        """Return the number of samples removed as outliers."""
         return int((~self.kept).sum())
 
 

@@ -32,7 +32,7 @@ import numpy as np
 
 from sun_sensor_ros.calibration.common import make_config
 from sun_sensor_ros.calibration.fitting import (
-    find_unconstrained, FitParam, LsqResult, robust_least_squares)
+    find_unconstrained, FitParam, robust_least_squares)
 from sun_sensor_ros.core.frames import vector_to_angles
 from sun_sensor_ros.errors import CalibrationError, ParameterError
 from sun_sensor_ros.io.measurements import MeasurementSet
@@ -112,7 +112,7 @@ def _frac(values: Mapping[str, Any]) -> float:
 
 def _sim_params(values: Mapping[str, Any], names: Sequence[str], theta: np.ndarray,
                 sat_on: bool, sim0: Any = None) -> Any:
-    """Simulator parameters for ``theta`` over ``values``: noise off, analog.
+    """Return the simulator parameters for ``theta`` over ``values``: noise off, analog.
 
     ``sim0`` is ``QuadrantSimParams.from_config`` of the base values (built once by the
     caller: it is the slow part); only the fitted fields are replaced here.
@@ -396,6 +396,7 @@ def fit_polynomial_stage(ms: MeasurementSet, values_in: Mapping[str, Any],
     idx_use = np.flatnonzero(use)
     raw_u = ms.raw[idx_use]
     ang_u = ang[idx_use]
+
     def resid(theta: np.ndarray, idx: np.ndarray) -> np.ndarray:
         v = dict(dec_vals)
         for n, x in zip(names, theta):

@@ -74,7 +74,7 @@ class CalibrationResult:
             'reject_reason': self.reject_reason,
             'stages': self.stages,
             'notes': self.notes,
-            'values': {k: v for k, v in self.values.items()},
+            'values': dict(self.values),
         }
 
 

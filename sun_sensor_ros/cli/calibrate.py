@@ -1,6 +1,6 @@
 # Copyright 2026 sun_sensor_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""``sun_sensor_calibrate``: fit a sensor from a measurement set, or evaluate a calibration.
+r"""``sun_sensor_calibrate``: fit a sensor from a measurement set, or evaluate a calibration.
 
 ::
 

@@ -1,6 +1,6 @@
 # Copyright 2026 sun_sensor_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""``sun_sensor_simulate``: write a simulated measurement set of either sensor.
+r"""``sun_sensor_simulate``: write a simulated measurement set of either sensor.
 
 ::
 

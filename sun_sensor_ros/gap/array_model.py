@@ -86,8 +86,8 @@ def _log_ndtr_pair(z: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
     mid = np.abs(z) < 6.5
     if mid.any():
         zm = z[mid]
-        l_on[mid] = log_ndtr(zm)
-        l_off[mid] = log_ndtr(-zm)
+        l_on[mid] = np.maximum(log_ndtr(zm), LOG_FLOOR)
+        l_off[mid] = np.maximum(log_ndtr(-zm), LOG_FLOOR)
     return l_on, l_off
 
 

@@ -210,6 +210,7 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
     for r, e in enumerate(entries):
         e['rank'] = r + 1
         e['score_gain'] = base_score - e['score']
+    _mark_equivalents(entries, base_ev['loss'])
 
     # Greedy combination: add the effect that lowers the held-out score most, while the
     # addition is itself significant on the held-out samples.
@@ -295,6 +296,28 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
     report['_fits'] = {'baseline': base_fit, 'selected': sel_fit, 'single': fits,
                        'model': model, 'train': train, 'test': test}
     return report
+
+
+def _mark_equivalents(entries: List[Dict[str, Any]], base_loss: np.ndarray) -> None:
+    """List, for each significant effect, the others the held-out data cannot tell apart.
+
+    Two effects are observationally equivalent here when their held-out losses differ by
+    less than 2 % of the improvement they bring and the per-sample difference is not
+    significant (|t| < 3). Example: in 1-bit array data a uniform stray light and a lower
+    comparator threshold move every edge identically.
+    """
+    total0 = float(np.sum(base_loss))
+    for e in entries:
+        e['equivalent_to'] = []
+        if not e['significant']:
+            continue
+        gain = total0 - float(np.sum(e['_loss']))
+        for o in entries:
+            if o is e or not o['significant']:
+                continue
+            diff = abs(float(np.sum(o['_loss'])) - float(np.sum(e['_loss'])))
+            if diff < 0.02 * max(gain, 1e-12) and abs(paired_t(e['_loss'], o['_loss'])) < 3.0:
+                e['equivalent_to'].append(o['name'])
 
 
 def _metrics(ev: Mapping[str, Any]) -> Dict[str, Any]:

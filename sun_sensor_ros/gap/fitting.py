@@ -249,8 +249,10 @@ def fit_combination(model: GapModel, effects: Sequence[Effect], train_idx: np.nd
             for j, prm in enumerate(e.params):
                 col = slices[i].start + j
                 expensive[col] = True
-                grids[col] = _grid(prm, lo[col], hi[col],
-                                   warm[e.name][j] if e.name in warm else None)
+                # A warm (previously fitted) parameter is only refined, not rescanned.
+                grids[col] = (np.array([float(warm[e.name][j]) - prm.sample_high / 4,
+                                        float(warm[e.name][j]) + prm.sample_high / 4])
+                              if e.name in warm else _grid(prm, lo[col], hi[col], None))
     if expensive.any():
         def run(x0s: List[np.ndarray]) -> Tuple[np.ndarray, float, bool, str]:
             return _profiled(fun, x0s, lo, hi, scale, expensive, grids)
@@ -325,7 +327,7 @@ def _profiled(fun: Any, x0s: List[np.ndarray], lo: np.ndarray, hi: np.ndarray,
     for sweep in range(2 if len(cols) > 1 else 1):
         for j in cols:
             g = grids[j]
-            cands = g if sweep == 0 else np.array([])
+            cands = g if (sweep == 0 and len(g) > 2) else np.array([])
             for v in cands:
                 if abs(v - x[j]) < 1e-12:
                     continue

@@ -29,36 +29,50 @@ __all__ = ['QuadrantGapModel', 'nn_noise_sigma', 'nn_pairs']
 _CHI2_1_MEDIAN = 0.454936423119572  # median of a chi-square variable with 1 dof
 
 
-def nn_pairs(sun: np.ndarray) -> np.ndarray:
-    """Index (N,) of each sample's nearest neighbour in truth direction (never itself)."""
-    tree = cKDTree(np.asarray(sun, dtype=np.float64))
-    _, j = tree.query(sun, k=2)
-    return j[:, 1]
+def nn_pairs(points: np.ndarray, k: int = 8) -> np.ndarray:
+    """Indices (N, k) of each sample's k nearest neighbours (never itself)."""
+    pts = np.asarray(points, dtype=np.float64)
+    k = int(min(k, len(pts) - 1))
+    tree = cKDTree(pts)
+    _, j = tree.query(pts, k=k + 1)
+    return j[:, 1:]
 
 
-def nn_noise_sigma(raw: np.ndarray, pred: np.ndarray, pairs: np.ndarray) -> float:
-    """Noise 1-sigma estimated from the data itself, robust to the gap.
+def nn_noise_sigma(raw: np.ndarray, pred: np.ndarray, points: np.ndarray, k: int = 8
+                   ) -> float:
+    """Noise 1-sigma estimated from the data itself, robust to a smooth gap.
 
-    The residual ``raw - pred`` of a sample and of its nearest neighbour in truth direction
-    differ by the noise (twice its variance) plus the change of the (smooth) gap between
-    two very close directions. The median of the squared differences, divided by twice the
-    median of a 1-dof chi-square, estimates the noise variance; the median keeps sharp
-    features (a saturation kink) from inflating it. Channels clipped flat (exactly equal
-    raw values at the column maximum) carry no noise and are left out.
+    For every sample, a plane is fitted (least squares) to the residuals ``raw - pred`` of
+    its ``k`` nearest neighbours in ``points`` (the two truth angles, deg) and evaluated at
+    the sample: a smooth gap cancels to first order, the noise stays with variance
+    ``sigma^2 (1 + h)`` (``h`` the sum of the squared prediction weights). The median of the
+    normalised squares over a 1-dof chi-square median estimates ``sigma^2``; the median
+    keeps sharp features (a saturation kink) out. Channels clipped flat (equal values at the
+    column maximum) carry no noise and are left out. Rank-deficient neighbourhoods (a
+    single-axis sweep) fall back to a line through the pseudo-inverse.
     """
     raw = np.asarray(raw, dtype=np.float64)
     r = raw - pred
-    d = r - r[pairs]
-    keep = np.ones_like(d, dtype=bool)
+    pts = np.asarray(points, dtype=np.float64)
+    if len(pts) < 4:
+        return float('nan')
+    nb = nn_pairs(pts, k)
+    dx = pts[nb] - pts[:, None, :]
+    design = np.concatenate([np.ones(dx.shape[:2] + (1,)), dx], axis=2)      # (N, k, 3)
+    gram = np.einsum('nki,nkj->nij', design, design)
+    w = np.einsum('nj,nkj->nk', np.linalg.pinv(gram)[:, 0, :], design)      # (N, k)
+    h = np.sum(w * w, axis=1)
+    e = r - np.einsum('nk,nkc->nc', w, r[nb])
+    keep = np.ones_like(e, dtype=bool)
     for c in range(raw.shape[1]):
         top = raw[:, c].max()
         at_top = raw[:, c] >= top - 1e-12
         if at_top.sum() > 5:
-            keep[:, c] &= ~(at_top | at_top[pairs])
-    dd = d[keep]
-    if dd.size < 10:
+            keep[:, c] &= ~(at_top | at_top[nb].any(axis=1))
+    ee = (e * e / (1.0 + h)[:, None])[keep]
+    if ee.size < 10:
         return float('nan')
-    return float(np.sqrt(np.median(dd ** 2) / (2.0 * _CHI2_1_MEDIAN)))
+    return float(np.sqrt(np.median(ee) / _CHI2_1_MEDIAN))
 
 
 class QuadrantGapModel:
@@ -83,9 +97,8 @@ class QuadrantGapModel:
         self.raw = np.asarray(ms.raw, dtype=np.float64)
         self.n_samples = len(ms)
         self.angles_deg = np.degrees(vector_to_angles(self.sun))
-        self._pairs = nn_pairs(self.sun)
         pred0 = self.predict(self.base)
-        s = nn_noise_sigma(self.raw, pred0, self._pairs)
+        s = nn_noise_sigma(self.raw, pred0, self.angles_deg)
         self.sigma_nn_v = s
         self.sigma_param_v = float(self.cfg.noise_sigma_v)
         if sigma_v is not None:
@@ -202,7 +215,7 @@ class QuadrantGapModel:
         """Noise figures: estimated from the data, from the params file, and the one used."""
         return {'estimated_from_data': float(self.sigma_nn_v),
                 'params_file': self.sigma_param_v, 'used': float(self.sigma_v),
-                'unit': 'V', 'method': 'nearest-neighbour differences of the residual'}
+                'unit': 'V', 'method': 'local-plane residuals over the 8 nearest neighbours'}
 
     def oracle_nuisance(self, true_params: Any) -> np.ndarray:
         """Nuisance vector matching a true sim-params set (validation oracle)."""
@@ -216,7 +229,7 @@ class QuadrantGapModel:
 
     @property
     def noise_rel_var(self) -> float:
-        """Relative variance of the noise-variance estimate (median of NN differences)."""
+        """Relative variance of the noise-variance estimate (median of local residuals)."""
         if self.sigma_v == self.sigma_nn_v:
-            return 2.8 / (4.0 * self.n_samples)
+            return 4.0 / (4.0 * self.n_samples)
         return 0.0

@@ -158,9 +158,10 @@ def run_case(sensor: str, values: Mapping[str, Any], true_effects: Sequence[str]
     oracle_shrink = 100.0 * (before - oracle_val) / before if before > 0 else 0.0
     shrink = 100.0 * (before - after) / before if before > 0 else 0.0
     top = rep['effects'][0]['name'] if rep['significant_gap'] and rep['effects'] else NONE
+    equivalent = list(rep['effects'][0].get('equivalent_to', [])) if top != NONE else []
     if rep['significant_gap'] and not rep['selected']['effects']:
         top = 'unexplained'
-    return {'true': list(true_effects), 'predicted': top,
+    return {'true': list(true_effects), 'predicted': top, 'equivalent': equivalent,
             'selected': rep['selected']['effects'], 'verdict': rep['verdict'],
             'shrink_pct': float(shrink) if rep['selected']['effects'] else 0.0,
             'oracle_shrink_pct': float(oracle_shrink),
@@ -210,6 +211,10 @@ def summarise(sensor: str, names: Sequence[str], records: Sequence[Mapping[str, 
         conf[t][p] += 1
     top1 = float(np.mean([r['predicted'] == r['true'][0] for r in singles])) if singles \
         else float('nan')
+    # Counting a top-1 whose observationally equivalent effects include the truth.
+    top1_eq = float(np.mean([r['predicted'] == r['true'][0]
+                             or r['true'][0] in r.get('equivalent', []) for r in singles])) \
+        if singles else float('nan')
     per_effect = {n: float(np.mean([r['predicted'] == n for r in singles if r['true'][0] == n]))
                   for n in names if any(r['true'][0] == n for r in singles)}
     no_gap = float(np.mean([r['predicted'] == NONE for r in clean])) if clean else float('nan')
@@ -223,7 +228,8 @@ def summarise(sensor: str, names: Sequence[str], records: Sequence[Mapping[str, 
         if double else float('nan')
     return {
         'sensor': sensor, 'labels': labels, 'confusion': conf,
-        'top1_rate': top1, 'per_effect_top1': per_effect, 'no_gap_rate': no_gap,
+        'top1_rate': top1, 'top1_rate_with_equivalents': top1_eq,
+        'per_effect_top1': per_effect, 'no_gap_rate': no_gap,
         'shrink_mean_pct': float(np.mean(shr)) if shr.size else float('nan'),
         'oracle_shrink_mean_pct': float(np.mean(orc)) if orc.size else float('nan'),
         'shrink_vs_oracle': ratio,
@@ -254,7 +260,10 @@ def format_summary(s: Mapping[str, Any]) -> str:
     out += [
         f"top-1 identification: {100 * s['top1_rate']:.1f}% over {s['n_single']} single-effect "
         f"runs (bar {100 * BARS['top1']:.0f}%)",
-        'per effect: ' + ', '.join(f'{k} {100 * v:.0f}%' for k, v in s['per_effect_top1'].items()),
+        f"top-1 counting observationally equivalent effects as one: "
+        f"{100 * s['top1_rate_with_equivalents']:.1f}%",
+        'per effect: ' + ', '.join(f'{k} {100 * v:.0f}%'
+                                   for k, v in s['per_effect_top1'].items()),
         f"effect-free data, 'no significant gap': {100 * s['no_gap_rate']:.1f}% of "
         f"{s['n_clean']} runs (bar {100 * BARS['no_gap_on_clean']:.0f}%)",
         f"held-out raw RMS reduction: {s['shrink_mean_pct']:.1f}% (diagnosis) vs "

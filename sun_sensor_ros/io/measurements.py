@@ -87,7 +87,7 @@ class MeasurementSet:
         return 0 if self.codes_x is None else int(self.codes_x.shape[1])
 
     def angles_deg(self) -> np.ndarray:
-        """Reference per-axis angles (N, 2) in deg: ``atan2(sx, sz)``, ``atan2(sy, sz)``."""
+        """Return the truth angles (N, 2) in deg: ``atan2(sx, sz)``, ``atan2(sy, sz)``."""
         return np.degrees(np.stack([np.arctan2(self.sun[:, 0], self.sun[:, 2]),
                                     np.arctan2(self.sun[:, 1], self.sun[:, 2])], axis=1))
 
@@ -376,8 +376,8 @@ def read_measurements(path: PathLike, sensor: Optional[str] = None, min_samples:
     :mod:`sun_sensor_ros.io.bags`. Raises :class:`MeasurementSetError` on malformed data.
     """
     p = Path(path)
-    if p.suffix.lower() == '.csv' or (p.is_file() and p.suffix.lower() not in ('.db3',
-                                                                                  '.mcap')):
+    suffix = p.suffix.lower()
+    if suffix == '.csv' or (p.is_file() and suffix not in ('.db3', '.mcap')):
         return read_measurements_csv(p, sensor, min_samples)
     if not p.exists():
         raise MeasurementSetError(f"no such measurement set: '{p}'")

@@ -17,7 +17,7 @@ from sun_sensor_ros.calibration.run import calibrate
 from sun_sensor_ros.calibration.simdata import make_directions, simulate_set
 from sun_sensor_ros.errors import CalibrationError
 
-EFFECTS = dict(mask_offset_mm=(0.01, -0.015), mask_height_error_mm=0.02)
+EFFECTS = {'mask_offset_mm': (0.01, -0.015), 'mask_height_error_mm': 0.02}
 TRUTH = {'geometry.mask_offset_x_mm': 0.01, 'geometry.mask_offset_y_mm': -0.015,
          'geometry.mask_height_mm': 2.09}
 
@@ -57,7 +57,7 @@ def test_coverage_over_seeds(base):
 
 def test_dead_and_stuck_pixels_found(base):
     ang = make_directions('grid', 48.0, 4.0, seed=1, jitter=True)
-    ms = simulate_set('array', ang, base, dict(dead_pixels_x=(40, 41), hot_pixels_y=(70,)),
+    ms = simulate_set('array', ang, base, {'dead_pixels_x': (40, 41), 'hot_pixels_y': (70,)},
                       seed=1)
     fit = ca.fit_array(ms, base)
     assert fit.values['dead_pixels.x'] == [40, 41]

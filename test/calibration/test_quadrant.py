@@ -19,9 +19,9 @@ from sun_sensor_ros.calibration.simdata import make_directions, simulate_set
 from sun_sensor_ros.errors import CalibrationError
 
 NOISE_V = 0.0066  # 0.2 % of the 3.3 V full scale
-EFFECTS = dict(noise_sigma_v=NOISE_V, adc_bits=12, channel_gain=(1.0, 1.02, 0.98, 1.01),
-               dark_offset_v=(0.01, 0.0, 0.02, 0.005), pinhole_offset_mm=(0.02, -0.03),
-               height_error_mm=0.05)
+EFFECTS = {'noise_sigma_v': NOISE_V, 'adc_bits': 12, 'channel_gain': (1.0, 1.02, 0.98, 1.01),
+           'dark_offset_v': (0.01, 0.0, 0.02, 0.005), 'pinhole_offset_mm': (0.02, -0.03),
+           'height_error_mm': 0.05}
 
 
 @pytest.fixture(scope='module')
@@ -120,7 +120,7 @@ def test_held_out_accuracy_matches_oracle(base):
 
 def test_single_axis_sweep_keeps_poly_y(base):
     ang = make_directions('sweep_x', 4.5, 0.05, seed=0, jitter=True)
-    ms = simulate_set('quadrant', ang, base, dict(noise_sigma_v=NOISE_V), seed=0)
+    ms = simulate_set('quadrant', ang, base, {'noise_sigma_v': NOISE_V}, seed=0)
     fit = cq.fit_quadrant(ms, base)
     assert fit.values['calibration.poly_y'] == base['calibration.poly_y']
     assert any('calibration.poly_y is not constrained' in n for n in fit.notes)
@@ -131,7 +131,7 @@ def test_single_axis_sweep_keeps_poly_y(base):
 
 def test_all_samples_at_one_angle_raises(base):
     ang = np.tile([[1.0, -2.0]], (200, 1))
-    ms = simulate_set('quadrant', ang, base, dict(noise_sigma_v=NOISE_V), seed=0)
+    ms = simulate_set('quadrant', ang, base, {'noise_sigma_v': NOISE_V}, seed=0)
     with pytest.raises(CalibrationError, match=r'calibration\.poly_x.*one angle'):
         cq.fit_quadrant(ms, base)
 

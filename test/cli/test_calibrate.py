@@ -143,7 +143,7 @@ def test_nan_row_and_non_unit_truth(work, tmp_path, capsys):
     p = tmp_path / 'nan.csv'
     p.write_text('\n'.join(nan_lines) + '\n')
     assert _fit(work, p, tmp_path / 'a.yaml') == 2
-    assert "row 3" in capsys.readouterr().err
+    assert 'row 3' in capsys.readouterr().err
     unit_lines = list(lines)
     cells = unit_lines[hdr + 2].split(',')
     cells[3] = str(float(cells[3]) * 1.01)

@@ -3,6 +3,7 @@
 """sun_sensor_simulate: grids, sweeps, effects, seeds, bag output, bad input."""
 
 import numpy as np
+import pytest
 
 from sun_sensor_ros.cli import simulate as sim_cli
 from sun_sensor_ros.io.measurements import read_measurements
@@ -32,7 +33,7 @@ def test_sweep_is_single_axis_and_seeded(tmp_path):
         outs.append(read_measurements(out))
     assert np.all(outs[0].angles_deg()[:, 0] == 0.0)
     np.testing.assert_array_equal(outs[0].raw, outs[1].raw)
-    assert np.ptp(outs[0].angles_deg()[:, 1]) == 10.0
+    assert np.ptp(outs[0].angles_deg()[:, 1]) == pytest.approx(10.0)
 
 
 def test_array_bag_output(tmp_path):

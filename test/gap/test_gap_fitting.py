@@ -67,8 +67,11 @@ def test_nn_noise_estimate_recovers_sigma():
     smooth = np.stack([np.sin(3 * sun[:, 0]), np.cos(2 * sun[:, 1]), sun[:, 2],
                        sun[:, 0] * sun[:, 1]], axis=1)
     raw = smooth + 0.3 * sun[:, :1] + rng.normal(0, 0.01, smooth.shape)  # smooth gap + noise
-    s = nn_noise_sigma(raw, smooth, nn_pairs(sun))
+    ang = np.degrees(np.stack([np.arctan2(sun[:, 0], sun[:, 2]),
+                               np.arctan2(sun[:, 1], sun[:, 2])], axis=1))
+    s = nn_noise_sigma(raw, smooth, ang)
     assert s == pytest.approx(0.01, rel=0.06)
+    assert nn_pairs(ang, 4).shape == (3000, 4)
 
 
 def _quadrant_set(params, n=600, seed=0):

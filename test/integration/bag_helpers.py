@@ -27,23 +27,14 @@ def vector_key(msg: Any) -> Tuple:
             tuple('nan' if math.isnan(c) else c for c in (v.x, v.y, v.z)))
 
 
-def _ulps(a: float, b: float) -> int:
-    """Distance between two doubles in units in the last place (0 when equal)."""
-    ia = np.array([a]).view(np.int64)[0]
-    ib = np.array([b]).view(np.int64)[0]
-    if (ia < 0) != (ib < 0):
-        return abs(int(ia & 0x7FFFFFFFFFFFFFFF)) + abs(int(ib & 0x7FFFFFFFFFFFFFFF))
-    return abs(int(ia) - int(ib))
-
-
-def vectors_match(x: Tuple, y: Tuple, max_ulps: int) -> bool:
-    """Stamps and frame equal, components equal or within ``max_ulps``."""
+def vectors_match(x: Tuple, y: Tuple, atol: float) -> bool:
+    """Stamps and frame equal; components equal, or both finite and within ``atol``."""
     if x[:2] != y[:2]:
         return False
     for a, b in zip(x[2], y[2]):
         if a == b:
             continue
-        if 'nan' in (a, b) or _ulps(a, b) > max_ulps:
+        if 'nan' in (a, b) or abs(a - b) > atol:
             return False
     return True
 
@@ -56,12 +47,14 @@ def status_key(msg: Any) -> Tuple:
 
 
 def assert_same_outputs(live: Dict[str, List], offline: Dict[str, List],
-                        topics: Sequence[str], max_ulps: int = 4) -> int:
+                        topics: Sequence[str], atol: float = 1e-12) -> int:
     """Assert equal outputs, message for message, in order (stamps included).
 
-    Status messages must be identical. Vector components must be identical or differ in
-    the last bits only (at most ``max_ulps``): the vectorised core may round a sample
-    differently inside a batch. Returns the number of vectors that were not bit-identical.
+    Status messages must be identical (every key and value string). Vector components must
+    be identical or differ by rounding only (``atol`` on unit-vector components): the
+    quadrant decoder's result for a sample depends in the last bits on the batch it is
+    decoded in (the node decodes one message at a time, or its backlog; ``process`` decodes
+    chunks of 4096). Returns the number of vectors that were not bit-identical.
     """
     inexact = 0
     for topic in topics:
@@ -73,7 +66,7 @@ def assert_same_outputs(live: Dict[str, List], offline: Dict[str, List],
         for i, (x, y) in enumerate(zip(a, b)):
             if x == y:
                 continue
-            assert is_vec and vectors_match(x, y, max_ulps), \
+            assert is_vec and vectors_match(x, y, atol), \
                 f'{topic} message {i}:\nlive    {x}\noffline {y}'
             inexact += 1
     return inexact
