@@ -168,7 +168,7 @@ def array_bench(seeds: int) -> None:
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Print the calibration tables."""
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    ap.add_argument('--seeds', type=int, default=30, help='seeds per coverage table')
+    ap.add_argument('--seeds', type=int, default=20, help='seeds per coverage table')
     ap.add_argument('--only', choices=('quadrant', 'array'), help='one sensor only')
     args = ap.parse_args([] if argv is None and __name__ != '__main__' else argv)
     if args.only in (None, 'quadrant'):

@@ -150,9 +150,9 @@ def measure(sensor: str, rate_hz: float = 1000.0, duration_s: float = 10.0,
         pfiles = [ROOT / yaml_file] if (ROOT / yaml_file).is_file() else []
         extra = [a for k, v in (params or {}).items() for a in ('-p', f'{k}:={v}')]
         if sensor == 'passthrough':
+            script = ['-P', str(Path(__file__).resolve()), '--passthrough-node']
             proc = launcher.start(sys.executable, name=exe, namespace=ns, params_files=pfiles,
-                           ros_args=extra, args=['-P', str(Path(__file__).resolve()),
-                                                 '--passthrough-node'])
+                                  ros_args=extra, args=script)
         else:
             proc = launcher.start(exe, name=exe, namespace=ns, params_files=pfiles,
                                   ros_args=extra)

@@ -324,7 +324,7 @@ def _memory(samples: List[Tuple[float, float]], duration_s: float) -> Dict[str, 
 
 def _summarise(sensor: str, stamps: np.ndarray, kinds: np.ndarray, vec, stat, diag,
                samples, alive: bool, rc: Optional[int], log: str, duration_s: float
-               ) -> Dict[str, float]:
+               ) -> Dict[str, object]:
     sent = Counter(stamps.tolist())
     got_v = Counter(s for s, _ in vec)
     got_s = Counter(s for s, _ in stat)
@@ -359,11 +359,13 @@ def _summarise(sensor: str, stamps: np.ndarray, kinds: np.ndarray, vec, stat, di
         'good_invalid': float(wrong['good']),
         'bad_wrong_flag': float(sum(v for k, v in wrong.items() if k != 'good')),
         'checked': float(sum(checked.values())),
+        'wrong_kinds': ', '.join(f'{k} {v}' for k, v in sorted(wrong.items())) or 'none',
         'warn_lines': float(sum(1 for line in log.splitlines() if '[WARN]' in line)),
         'tracebacks': float(log.count('Traceback')),
         'alive': float(alive), 'rc': float(-1 if rc is None else rc),
         'minutes': duration_s / 60.0,
         **_memory(samples, duration_s),
+        'rss_trace': ' '.join(f'{t:.0f}s:{m:.1f}' for t, m in samples),
     }
 
 

@@ -139,6 +139,8 @@ def fit_array(ms: MeasurementSet, base: Mapping[str, Any],
 
     ``fit`` lists parameter names to fit (default: all the data constrains); a listed
     parameter the data cannot constrain raises :class:`CalibrationError` naming it.
+    ``uncertainty`` is 'sandwich' (linearised) or 'jackknife' (delete-a-group, about 10x
+    slower; the larger of the two is reported).
     """
     from sun_sensor_ros.core.array import ArrayDecoder
     if ms.sensor != 'array':

@@ -59,7 +59,7 @@ def calibrate(ms: MeasurementSet, base: Mapping[str, Any], holdout_fraction: flo
               holdout_mode: str = 'random', seed: int = 0,
               holdout_set: Optional[MeasurementSet] = None,
               fit: Optional[Sequence[str]] = None, clip_sigma: float = 4.0,
-              progress: bool = False) -> CalibrationResult:
+              progress: bool = False, uncertainty: str = 'sandwich') -> CalibrationResult:
     """Fit ``ms.sensor`` on the training part of ``ms`` and score it.
 
     Args:
@@ -71,6 +71,8 @@ def calibrate(ms: MeasurementSet, base: Mapping[str, Any], holdout_fraction: flo
         fit: parameter names to fit (default: everything the data constrains).
         clip_sigma: outlier threshold of the sigma clipping (0 disables it).
         progress: show a tqdm progress bar (stderr).
+        uncertainty: array only: 'sandwich' (default) or 'jackknife' (slower, see
+            :func:`sun_sensor_ros.calibration.fitting.jackknife_sigma`).
 
     Returns:
         :class:`CalibrationResult` with validated values ready to write.
@@ -97,7 +99,7 @@ def calibrate(ms: MeasurementSet, base: Mapping[str, Any], holdout_fraction: flo
             out = fit_quadrant(train, base, fit, clip_sigma, bar.update)
         else:
             from sun_sensor_ros.calibration.array import fit_array
-            out = fit_array(train, base, fit, clip_sigma, bar.update)
+            out = fit_array(train, base, fit, clip_sigma, bar.update, uncertainty)
     finally:
         bar.close()
     values = check_values(ms.sensor, out.values)

@@ -53,6 +53,9 @@ def _parser() -> argparse.ArgumentParser:
     f.add_argument('--clip-sigma', type=float, default=4.0,
                    help='outlier rejection threshold in robust sigmas (0 = off)')
     f.add_argument('--report', help='folder for report.json, report.md and PNG plots')
+    f.add_argument('--uncertainty', choices=('sandwich', 'jackknife'), default='sandwich',
+                   help='array: linearised sandwich (default) or delete-a-group jackknife '
+                   '(about 10x slower, less optimistic for 1-bit readout)')
     f.add_argument('--raw-topic', help='bag input: raw telemetry topic')
     f.add_argument('--truth-topic', help='bag input: truth Vector3Stamped topic')
     f.add_argument('--no-progress', action='store_true', help='no progress bar')
@@ -104,7 +107,8 @@ def _fit(args: argparse.Namespace) -> int:
                                  raw_topic=args.raw_topic, truth_topic=args.truth_topic)
     fit = [s.strip() for s in args.fit.split(',') if s.strip()] if args.fit else None
     res = calibrate(ms, base, args.holdout, args.holdout_mode, args.seed, hold, fit,
-                    args.clip_sigma, progress=not args.no_progress)
+                    args.clip_sigma, progress=not args.no_progress,
+                    uncertainty=args.uncertainty)
     text = format_report(res)
     print(text, end='')
     if args.report:

@@ -20,6 +20,7 @@ from typing import Any, Dict, Mapping, Optional, Tuple
 
 import numpy as np
 from scipy.spatial import cKDTree
+from scipy.special import ndtr
 
 from sun_sensor_ros.core.frames import angular_error_deg, vector_to_angles
 from sun_sensor_ros.io.measurements import MeasurementSet
@@ -141,7 +142,13 @@ class QuadrantGapModel:
         sun = self.sun if idx is None else self.sun[idx]
         v = np.asarray(simulate_quadrant(sun, params, None), dtype=np.float64)
         if self._adc_range is not None:
-            # The ADC clips to its range; its steps are left out (they are noise-like).
+            # The ADC clips to its range; its steps are left out (they are noise-like). Near
+            # zero the mean of the clipped noisy signal is above the clipped mean:
+            # E[max(x, 0)] = mu Phi(mu / s) + s phi(mu / s) for x ~ N(mu, s^2).
+            s = getattr(self, 'sigma_v', 0.0)
+            if s > 0:
+                z = v / s
+                v = v * ndtr(z) + s * np.exp(-0.5 * z * z) / np.sqrt(2.0 * np.pi)
             v = np.clip(v, 0.0, self._adc_range)
         return v
 
