@@ -277,7 +277,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap = argparse.ArgumentParser(description='HORYU-IV quadrant benchmark')
     ap.add_argument('--quick', action='store_true', help='fewer draws (about 4x faster)')
     ap.add_argument('--strict', action='store_true', help='exit 1 when a target is missed')
-    args = ap.parse_args(argv)
+    # parse_known_args: bench/run.py calls main() with its own options still in sys.argv.
+    args, _ = ap.parse_known_args(argv)
     n_train, n_test = (5000, 5000) if args.quick else (20000, 20000)
     checks: List[Tuple[str, bool, str]] = []
     print('=' * 99)
