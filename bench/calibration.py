@@ -50,6 +50,7 @@ def _q_truth(base: Dict) -> Dict:
 def _flat(tv: Dict) -> Dict[str, float]:
     out = {k: tv[k] for k in ('saturation.u_max_v', 'geometry.pinhole_offset_x_mm',
                               'geometry.pinhole_offset_y_mm', 'geometry.pinhole_height_mm')}
+    out['signal.noise_sigma_v'] = 0.002 * FS_V
     for i in range(4):
         out[f'signal.channel_gain[{i}]'] = tv['signal.channel_gain'][i]
         out[f'signal.dark_offset_v[{i}]'] = tv['signal.dark_offset_v'][i]

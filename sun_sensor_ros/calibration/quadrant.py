@@ -314,7 +314,20 @@ def fit_signal_stage(ms: MeasurementSet, base: Mapping[str, Any], fit_names: Opt
             params.append(FitParam(n, float(lsq.theta[i]), float(lsq.sigma[i]), _get(base, n),
                                    True, '', 'signal'))
     params += fixed_params
-    res_rms = float(np.sqrt(np.mean(lsq.residuals[lsq.kept] ** 2)) * sigma_v)
+    used = (wts > 0) & lsq.kept[:, None]
+    n_used = int(used.sum())
+    res_rms = float(np.sqrt(np.sum(lsq.residuals[used] ** 2) / max(n_used - len(names), 1))
+                    * sigma_v)
+    # The residual spread is the per-channel noise (the ADC rounding is added separately by
+    # the decoder): it sets the node's sigma estimates and validity margins.
+    lsb = float(make_config('quadrant', values).lsb_v)
+    noise = math.sqrt(max(res_rms ** 2 - lsb ** 2 / 12.0, 0.0))
+    if noise > 0.0:
+        values['signal.noise_sigma_v'] = noise
+        params.append(FitParam('signal.noise_sigma_v', noise, noise / math.sqrt(2 * n_used),
+                               float(base['signal.noise_sigma_v']), True,
+                               'residual spread of the signal fit, ADC rounding removed',
+                               'signal'))
     if has_sat and values['saturation.method'] == 'none':
         notes.append("saturated samples present but saturation.method is 'none': the "
                      'node flags them invalid')

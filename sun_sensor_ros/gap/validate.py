@@ -140,11 +140,16 @@ def default_values(sensor: str) -> Dict[str, Any]:
 
 
 def run_case(sensor: str, values: Mapping[str, Any], true_effects: Sequence[str], n: int,
-             seed: int, split: str = 'random') -> Dict[str, Any]:
-    """Simulate and diagnose one case; returns truth, prediction and shrinks."""
+             seed: int, split: str = 'random',
+             effect_names: Optional[Sequence[str]] = None) -> Dict[str, Any]:
+    """Simulate and diagnose one case; returns truth, prediction and shrinks.
+
+    ``effect_names`` restricts the candidates of the diagnosis (default: the catalogue).
+    """
     rng = np.random.default_rng(seed)
     ms, oracle, pairs = simulate_case(sensor, values, true_effects, n, rng)
-    rep = diagnose(ms, values, split=split, seed=seed, localise_gap=False)
+    rep = diagnose(ms, values, split=split, seed=seed, localise_gap=False,
+                   effect_names=effect_names)
     fits = rep['_fits']
     model, test = fits['model'], fits['test']
     # Shrink metric: the held-out raw RMS for the quadrant (volts); for the array the
@@ -192,7 +197,8 @@ def run_validation(sensor: str, runs: int, seed: int = 0, n_samples: int = 1500,
         k += 1
     records = []
     for true, s in tqdm(cases, desc=f'validate {sensor}', disable=not progress, leave=False):
-        records.append(run_case(sensor, values, true, n_samples, s))
+        records.append(run_case(sensor, values, true, n_samples, s,
+                                effect_names=effect_names))
     return summarise(sensor, names, records)
 
 

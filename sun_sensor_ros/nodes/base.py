@@ -232,7 +232,11 @@ def decode_messages(msgs: Sequence[Any], adapter: SensorAdapter, state: NodeStat
 
 
 class StampChecker:
-    """Detect zero, repeated and backwards stamps (each compared with the previous one)."""
+    """Detect zero, repeated and backwards stamps (each compared with the previous one).
+
+    A zero stamp (unset) is not a time: it does not replace the previous stamp, so a stamp
+    going backwards right after a zero one is still caught.
+    """
 
     def __init__(self) -> None:
         """Start with no previous stamp."""
@@ -241,9 +245,9 @@ class StampChecker:
     def check(self, sec: int, nanosec: int) -> str:
         """Return '' for a normal stamp, else the anomaly ('zero', 'repeated', 'backwards')."""
         ns = sec * 1_000_000_000 + nanosec
-        last, self._last_ns = self._last_ns, ns
         if ns == 0:
             return 'zero'
+        last, self._last_ns = self._last_ns, ns
         if ns == last:
             return 'repeated'
         if ns < last:

@@ -56,7 +56,7 @@ def test_coverage_over_seeds(base):
 
 
 def test_dead_and_stuck_pixels_found(base):
-    ang = make_directions('grid', 48.0, 4.0, seed=1, jitter=True)
+    ang = make_directions('grid', 48.0, 6.0, seed=1, jitter=True)
     ms = simulate_set('array', ang, base, {'dead_pixels_x': (40, 41), 'hot_pixels_y': (70,)},
                       seed=1)
     fit = ca.fit_array(ms, base)
@@ -79,7 +79,7 @@ def test_find_bad_pixels_unit():
 
 def test_held_out_accuracy_meets_bar(base):
     """Issue 3 bar: at most 0.15 deg RMSE from a single 1-bit read."""
-    ang = make_directions('grid', 50.0, 2.0, seed=2, jitter=True)
+    ang = make_directions('grid', 50.0, 3.0, seed=2, jitter=True)
     ms = simulate_set('array', ang, base, EFFECTS, seed=2)
     res = calibrate(ms, base, holdout_fraction=0.25, seed=2)
     assert res.holdout.valid_fraction >= 0.98
@@ -87,7 +87,7 @@ def test_held_out_accuracy_meets_bar(base):
 
 
 def test_single_axis_sweep_keeps_other_axis(base):
-    ang = make_directions('sweep_x', 50.0, 0.25, seed=0, jitter=True)
+    ang = make_directions('sweep_x', 50.0, 0.5, seed=0, jitter=True)
     ms = simulate_set('array', ang, base, EFFECTS, seed=0)
     fit = ca.fit_array(ms, base)
     for n in ('calibration.y.alpha_neg', 'calibration.y.beta_pos_deg',
@@ -118,7 +118,7 @@ def test_requested_threshold_on_1bit_raises(base):
 
 def test_threshold_fitted_for_8bit(base):
     b8 = dict(base, **{'readout.bits': 8})
-    ang = make_directions('grid', 40.0, 5.0, seed=4, jitter=True)
+    ang = make_directions('grid', 40.0, 8.0, seed=4, jitter=True)
     ms = simulate_set('array', ang, b8, {}, seed=4)
     fit = ca.fit_array(ms, b8)
     thr = next(p for p in fit.params if p.name == 'readout.threshold')

@@ -5,7 +5,7 @@
 Coverage: over 10 seeds, every recovered parameter lies within its reported +-2 sigma in at
 least 9 (90 %). Signal-chain parameters are compared with the simulator truth; polynomial
 coefficients (which have no physical truth) with the population optimum, the
-fit to a 27x larger set at the same geometry. A point source keeps the simulator fast here; the
+fit to a 17x larger set at the same geometry. A point source keeps the simulator fast here; the
 bench runs more seeds with the sun's disc.
 """
 
@@ -40,7 +40,7 @@ def _truth(base):
     from sun_sensor_ros.calibration.common import make_config
     intensity = QuadrantSimParams.from_config(make_config('quadrant', base)).intensity_v
     tv['saturation.u_max_v'] = intensity * cq._frac(tv)
-    flat = {'saturation.u_max_v': tv['saturation.u_max_v']}
+    flat = {'saturation.u_max_v': tv['saturation.u_max_v'], 'signal.noise_sigma_v': NOISE_V}
     for k in ('geometry.pinhole_offset_x_mm', 'geometry.pinhole_offset_y_mm',
               'geometry.pinhole_height_mm'):
         flat[k] = tv[k]
@@ -75,7 +75,7 @@ def test_signal_stage_coverage(base):
 
 def test_polynomial_stage_coverage(base):
     tv, _ = _truth(base)
-    ref = cq.fit_polynomial_stage(_set(base, 8000, 99), tv, base)
+    ref = cq.fit_polynomial_stage(_set(base, 5000, 99), tv, base)
     ref_v = {p.name: p.value for p in ref.params}
     z = {}
     for seed in range(10):

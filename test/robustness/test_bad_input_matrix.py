@@ -254,7 +254,10 @@ def stamps_backwards(s: Sensor):
     sec, ns = s.next_stamp()
     return [(s.good_msg(stamp=(sec, ns)), None),
             (s.good_msg(stamp=(sec, ns - 1000)), _stamp('backwards')),
-            (s.good_msg(stamp=(sec - 5, 0)), _stamp('backwards'))]
+            (s.good_msg(stamp=(sec - 5, 0)), _stamp('backwards')),
+            # a zero (unset) stamp between must not hide the next step backwards
+            (s.good_msg(stamp=(0, 0)), _stamp('zero')),
+            (s.good_msg(stamp=(sec - 6, 0)), _stamp('backwards'))]
 
 
 def duplicated_message(s: Sensor):

@@ -1,0 +1,50 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""A small, seeded version of the withheld-effect validation (the full matrix: bench/gap.py)."""
+
+import pytest
+
+from sun_sensor_ros.gap.validate import (default_values, format_summary, NONE, run_case,
+                                         summarise)
+
+
+@pytest.fixture(scope='module')
+def qvalues():
+    return default_values('quadrant')
+
+
+@pytest.fixture(scope='module')
+def avalues():
+    return default_values('array')
+
+
+def test_quadrant_effect_free_data_has_no_gap(qvalues):
+    r = run_case('quadrant', qvalues, [], 500, seed=21)
+    assert r['predicted'] == NONE
+    assert r['verdict'] == 'no significant gap'
+
+
+@pytest.mark.parametrize('effect', ['saturation_crosstalk', 'dark_offset'])
+def test_quadrant_obvious_effects_are_identified(qvalues, effect):
+    r = run_case('quadrant', qvalues, [effect], 500, seed=22)
+    assert r['predicted'] == effect
+    assert r['selected'][0] == effect
+    # The fitted model shrinks the gap nearly as much as the true model.
+    assert r['shrink_pct'] >= 0.9 * r['oracle_shrink_pct']
+    assert r['oracle_shrink_pct'] > 30
+
+
+ARRAY_SUBSET = ['mask_offset', 'threshold_offset', 'readout_errors', 'dead_pixels']
+
+
+def test_array_effect_free_and_mask_offset(avalues):
+    clean = run_case('array', avalues, [], 300, seed=23, effect_names=ARRAY_SUBSET)
+    assert clean['predicted'] == NONE
+    r = run_case('array', avalues, ['mask_offset'], 300, seed=24, effect_names=ARRAY_SUBSET)
+    assert r['predicted'] == 'mask_offset'
+    assert r['shrink_pct'] >= 0.9 * r['oracle_shrink_pct']
+    s = summarise('array', ARRAY_SUBSET, [clean, r])
+    assert s['no_gap_rate'] == 1.0 and s['top1_rate'] == 1.0
+    assert s['confusion']['mask_offset']['mask_offset'] == 1
+    text = format_summary(s)
+    assert 'confusion matrix' in text and 'top-1 identification: 100.0%' in text
