@@ -2,7 +2,9 @@
 # SPDX-License-Identifier: Apache-2.0
 """Run the benchmark tables (``make bench``): accuracy and speed beside the papers' figures.
 
-Each section is a module in this folder with a ``main()`` that prints its tables. The output
+Each section ``<name>`` is the module ``bench_<name>.py`` in this folder (the prefix keeps
+them from shadowing stdlib modules such as ``array`` on ``sys.path``) with a ``main()`` that
+prints its tables. The output
 is also written to ``bench_out/latest.txt`` so the README can quote it. The soak test runs only
 when asked (``--only soak`` or ``make soak``): it takes over 20 minutes.
 """
@@ -52,7 +54,7 @@ def main() -> int:
             print(f'\n## {name}\n')
             t0 = time.perf_counter()
             try:
-                importlib.import_module(name).main()
+                importlib.import_module(f'bench_{name}').main()
             except Exception:  # a failing section must not hide the others
                 failed.append(name)
                 traceback.print_exc(file=sys.stdout)

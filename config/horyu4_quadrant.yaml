@@ -47,3 +47,7 @@
       sun_presence_v: 0.2
       lit_fraction: 0.002
       min_lit_quadrants: 3
+      dark_side_sigma: 5.0
+      max_chi2: 30.0
+      intensity_tolerance: 0.3
+      max_sigma_deg: 0.5

@@ -179,8 +179,8 @@ def robust_least_squares(residual_fn: ResidualFn, theta0: Sequence[float], n_sam
             r0 = fun(theta, idx)
             f_scale = max(1.4826 * float(np.median(np.abs(r0))), 1e-12) * 2.0
             sol = least_squares(fun, theta, jac=jac, x_scale=scale, method='trf',
-                                loss='soft_l1', f_scale=f_scale, xtol=1e-10, ftol=1e-10,
-                                gtol=1e-10, max_nfev=100)
+                                loss='soft_l1', f_scale=f_scale, xtol=1e-6, ftol=1e-6,
+                                gtol=1e-8, max_nfev=30)
             theta = sol.x
         sol = least_squares(fun, theta, jac=jac, x_scale=scale,
                             method='lm' if idx.size * 1 >= p else 'trf', xtol=1e-12,

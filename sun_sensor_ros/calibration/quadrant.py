@@ -363,8 +363,6 @@ def fit_polynomial_stage(ms: MeasurementSet, values_in: Mapping[str, Any],
         notes.append(f"polynomials and k_G fitted for decoder.method '{method}' (the YAML keeps "
                      f"'{values['decoder.method']}', which does not use them)")
     values['calibration.poly_ratio'] = 'gap_corrected' if method == 'polynomial_gaps' else 'plain'
-    dec_vals = dict(values, **{'decoder.method': method, 'saturation.method': 'none',
-                               'calibration.status': 'fitted'})
     ang = ms.angles_deg()
     span = ang.max(axis=0) - ang.min(axis=0)
     names: List[str] = []
@@ -373,16 +371,18 @@ def fit_polynomial_stage(ms: MeasurementSet, values_in: Mapping[str, Any],
     sig = (ms.raw - np.asarray(values['signal.dark_offset_v'])[None, :]) / gain[None, :]
     x0, y0 = ratios(sig)
     h = values['geometry.pinhole_height_mm']
-    spot = np.stack([values['geometry.pinhole_offset_x_mm'] - h * np.tan(np.radians(ang[:, 0])),
-                     values['geometry.pinhole_offset_y_mm'] - h * np.tan(np.radians(ang[:, 1]))
-                     ], axis=1)
-    first = decode_quadrant(ms.raw, make_config('quadrant', dec_vals))
-    use = first.valid & np.isfinite(x0) & np.isfinite(y0)
-    if use.sum() < min_samples_quadrant():
-        raise CalibrationError(f'too few unsaturated samples decoded as valid for the '
-                               f'polynomial fit: {int(use.sum())}, at least '
-                               f'{min_samples_quadrant()} needed (check the coverage and '
-                               'thresholds)')
+    off = np.array([values['geometry.pinhole_offset_x_mm'],
+                    values['geometry.pinhole_offset_y_mm']])
+    spot = off[None, :] - h * np.tan(np.radians(ang))
+    # Start values from the samples whose true spot lies in the fine FOV (the decoder's own
+    # limit, |spot - offset| <= r - g/2), so a poor base polynomial cannot shrink the set.
+    half = 0.5 * values['geometry.pinhole_diameter_mm'] - 0.5 * values['geometry.gap_mm']
+    start = (np.abs(spot - off[None, :]) <= half).all(axis=1) & np.isfinite(x0) & \
+        np.isfinite(y0) & (sig.sum(axis=1) > float(values['thresholds.sun_presence_v']))
+    if start.sum() < min_samples_quadrant():
+        raise CalibrationError(f'too few unsaturated samples in the fine field of view for the '
+                               f'polynomial fit: {int(start.sum())}, at least '
+                               f'{min_samples_quadrant()} needed (check the coverage)')
     for axis, (lab, ratio) in enumerate((('x', x0), ('y', y0))):
         pname = f'calibration.poly_{lab}'
         if span[axis] < MIN_AXIS_SPAN_DEG:
@@ -397,13 +397,22 @@ def fit_polynomial_stage(ms: MeasurementSet, values_in: Mapping[str, Any],
                                             float(base[pname][i]), False,
                                             'axis not swept', 'polynomial'))
             continue
-        coef = fit_odd_polynomial(ratio[use], spot[use, axis], order=7)
+        coef = fit_odd_polynomial(ratio[start], spot[start, axis], order=7)
         values[pname] = [float(c) for c in coef]
         names += [f'{pname}[{i}]' for i in range(4)]
     if not names:
         raise CalibrationError('calibration.poly_x and calibration.poly_y are not constrained: '
                                f'the truth angles span only {span[0]:.3g} x {span[1]:.3g} deg '
                                '(all samples at one angle?)')
+    dec_vals = dict(values, **{'decoder.method': method, 'saturation.method': 'none',
+                               'calibration.status': 'fitted'})
+    first = decode_quadrant(ms.raw, make_config('quadrant', dec_vals))
+    use = first.valid & np.isfinite(x0) & np.isfinite(y0)
+    if use.sum() < min_samples_quadrant():
+        raise CalibrationError(f'too few unsaturated samples decoded as valid for the '
+                               f'polynomial fit: {int(use.sum())}, at least '
+                               f'{min_samples_quadrant()} needed (check the coverage and '
+                               'thresholds)')
     if method == 'polynomial_gaps':
         names.append('calibration.k_g')
     idx_use = np.flatnonzero(use)

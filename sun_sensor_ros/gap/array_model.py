@@ -28,7 +28,7 @@ pixels, matched to the nearest simulated edge of the same polarity (capped at
 """
 
 from dataclasses import replace
-from typing import Any, Dict, Mapping, Optional, Tuple
+from typing import Any, Dict, Mapping, Tuple
 
 import numpy as np
 from scipy.special import log_ndtr
@@ -176,12 +176,12 @@ class ArrayGapModel:
         return []
 
     def is_expensive(self, effect: Any) -> bool:
-        """True for effects that change the ray-traced pattern (geometry, source size)."""
+        """Return True for effects that change the ray-traced pattern (geometry, source)."""
         return effect.name in _GEOMETRY_EFFECTS
 
     # ------------------------------------------------------------ likelihood
     def analog(self, params: Any, idx: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-        """Simulated analog irradiance (n, P) of both arrays for samples ``idx``.
+        """Return the simulated analog irradiance (n, P) of both arrays for samples ``idx``.
 
         The simulator's pattern is linear in ``intensity`` and ``stray_light`` adds a uniform
         level (sim/array.py), so the pattern is computed by
@@ -275,7 +275,7 @@ class ArrayGapModel:
 
     def expected_loss_stats(self, params: Any, nu: np.ndarray, idx: np.ndarray
                             ) -> Tuple[np.ndarray, np.ndarray]:
-        """Expectation and variance (n,) of the per-frame loss if the model were true.
+        """Return the expectation and variance (n,) of the per-frame loss under the model.
 
         Bernoulli pixels (1 bit): E = 2 H(q), Var = 4 q (1 - q) logit(q)^2 per pixel, summed.
         For multi-bit codes a Gaussian approximation (1 dof per pixel) is used.

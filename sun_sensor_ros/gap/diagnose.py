@@ -18,7 +18,7 @@
 The result is a JSON-friendly dict (see :mod:`sun_sensor_ros.gap.report`).
 """
 
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -41,10 +41,10 @@ __all__ = [
 MIN_SAMPLES = 50
 #: Paired t (held-out loss, baseline minus candidate) above which an effect is significant.
 T_SIGNIFICANT = 4.0
+#: Total held-out loss gain that, with t > 2, also makes an effect significant.
+GAIN_SIGNIFICANT = 25.0
 #: Goodness-of-fit z of the baseline above which the residual exceeds the noise level.
 Z_GOF = 5.0
-#: Extra held-out t a greedy addition must reach to join the selected combination.
-T_GREEDY = 4.0
 #: Training samples used by the least squares (the held-out scores use every sample).
 FIT_SUBSAMPLE = {'quadrant': 1500, 'array': 200}
 #: Candidates (by rank) tried at each greedy step.
@@ -111,9 +111,22 @@ def _score(loss_test: np.ndarray, n_total: int, n_free: int) -> float:
                  + n_free * np.log(max(n_total, 2)))
 
 
+def _significant(loss_before: np.ndarray, loss_after: np.ndarray) -> Tuple[float, float, bool]:
+    """Held-out evidence that the second model is better: (t, total gain, significant).
+
+    Significant when the paired t of the per-sample losses exceeds T_SIGNIFICANT, or when
+    the total held-out gain (twice a log-likelihood ratio on unseen data) exceeds
+    GAIN_SIGNIFICANT with t > 2: sparse effects (a few corrupted readouts) give a large
+    gain on few samples, which a t statistic under-rates.
+    """
+    t = paired_t(loss_before, loss_after)
+    gain = float(np.sum(loss_before) - np.sum(loss_after))
+    return t, gain, bool(t > T_SIGNIFICANT or (gain > GAIN_SIGNIFICANT and t > 2.0))
+
+
 def _entry(fit: FitResult, ev: Dict[str, Any], base_ev: Dict[str, Any], n_total: int,
            model: Any) -> Dict[str, Any]:
-    t = paired_t(base_ev['loss'], ev['loss'])
+    t, gain, sig = _significant(base_ev['loss'], ev['loss'])
     return {
         'name': '+'.join(fit.names),
         'effects': fit.names,
@@ -130,14 +143,15 @@ def _entry(fit: FitResult, ev: Dict[str, Any], base_ev: Dict[str, Any], n_total:
             'loss_before': float(np.mean(base_ev['loss'])),
             'loss_after': float(np.mean(ev['loss'])),
             'loss_t': t,
+            'loss_gain': gain,
         },
-        'significant': bool(t > T_SIGNIFICANT),
+        'significant': sig,
         'score': _score(ev['loss'], n_total, fit.n_free),
     }
 
 
 def _gof(model: Any, fit: FitResult, idx: np.ndarray, loss: np.ndarray) -> Dict[str, float]:
-    """Goodness of fit on held-out samples: is the residual at the noise level?
+    """Test the goodness of fit on held-out samples: is the residual at the noise level.
 
     ``z = (sum loss - sum E) / sqrt(sum Var + (sum E)^2 r)`` with E, Var the per-sample
     expectation and variance of the loss if the model were true, and r the relative
@@ -223,7 +237,7 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
         first = entries[0]
         selected = [catalogue[first['effects'][0]]]
         sel_fit = fits[first['name']]
-        sel_ev = {'loss': first['_loss'], **{k: v for k, v in first['heldout'].items()}}
+        sel_ev = {'loss': first['_loss'], **dict(first['heldout'])}
         sel_entry = first
         steps.append({'added': first['name'], 'loss_t': first['heldout']['loss_t'],
                       'score': first['score']})
@@ -236,12 +250,12 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
                 fit = fit_combination(model, combo, fit_idx, warm=warm)
                 ev = evaluate(model, fit.params, fit.nuisance, test)
                 ent = _entry(fit, ev, base_ev, n_total, model)
-                t_add = paired_t(sel_ev['loss'], ev['loss'])
+                t_add, _, sig_add = _significant(sel_ev['loss'], ev['loss'])
                 bar.update(1)
                 if best is None or ent['score'] < best[2]['score']:
-                    best = (name, fit, ent, ev, t_add)
-            name, fit, ent, ev, t_add = best
-            if t_add <= T_GREEDY or ent['score'] >= sel_entry['score']:
+                    best = (name, fit, ent, ev, t_add, sig_add)
+            name, fit, ent, ev, t_add, sig_add = best
+            if not sig_add or ent['score'] >= sel_entry['score']:
                 break
             selected.append(catalogue[name])
             sel_fit, sel_ev, sel_entry = fit, ev, ent
@@ -289,7 +303,8 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
         'unexplained_fraction': float(unexplained),
         'significant_gap': significant,
         'verdict': verdict,
-        'thresholds': {'t_significant': T_SIGNIFICANT, 'z_gof': Z_GOF, 't_greedy': T_GREEDY},
+        'thresholds': {'t_significant': T_SIGNIFICANT, 'gain_significant': GAIN_SIGNIFICANT,
+                       'z_gof': Z_GOF},
     }
     if localise_gap:
         report['where'] = _where(model, base_fit, sel_fit)

@@ -217,7 +217,7 @@ def fit_combination(model: GapModel, effects: Sequence[Effect], train_idx: np.nd
             break
     starts = [np.clip(s, lo, hi) for s in starts]
 
-    def run(x0s: List[np.ndarray]) -> Tuple[np.ndarray, float, bool, str]:
+    def run_lsq(x0s: List[np.ndarray]) -> Tuple[np.ndarray, float, bool, str]:
         costs = []
         for s in x0s:
             r = fun(s)
@@ -253,9 +253,11 @@ def fit_combination(model: GapModel, effects: Sequence[Effect], train_idx: np.nd
                 grids[col] = (np.array([float(warm[e.name][j]) - prm.sample_high / 4,
                                         float(warm[e.name][j]) + prm.sample_high / 4])
                               if e.name in warm else _grid(prm, lo[col], hi[col], None))
-    if expensive.any():
-        def run(x0s: List[np.ndarray]) -> Tuple[np.ndarray, float, bool, str]:
+
+    def run(x0s: List[np.ndarray]) -> Tuple[np.ndarray, float, bool, str]:
+        if expensive.any():
             return _profiled(fun, x0s, lo, hi, scale, expensive, grids)
+        return run_lsq(x0s)
 
     x, cost, ok, msg = run(starts)
     if discrete:
@@ -272,7 +274,7 @@ def fit_combination(model: GapModel, effects: Sequence[Effect], train_idx: np.nd
 
 
 def _grid(prm: Any, lo: float, hi: float, warm: Optional[float]) -> np.ndarray:
-    """Coarse scan values of one expensive parameter (over its sampling range)."""
+    """Return coarse scan values of one expensive parameter (over its sampling range)."""
     if prm.signed:
         g = prm.null + np.linspace(-1.2 * prm.sample_high, 1.2 * prm.sample_high, 7)
     else:

@@ -46,6 +46,10 @@ def _f(v: Any, nd: int = 4) -> str:
     return str(v)
 
 
+def _kv(name: str, v: Any) -> str:
+    return f'{name}={v}' if isinstance(v, list) else f'{name}={_f(v)}'
+
+
 def render_markdown(rep: Mapping[str, Any]) -> str:
     """Human-readable report (Markdown) of a JSON-ready report dict."""
     u = rep.get('raw_unit', '')
@@ -69,7 +73,7 @@ def render_markdown(rep: Mapping[str, Any]) -> str:
         'Nuisance parameters (never reported as effects): ' + ', '.join(
             f'{k} = {_f(v)}' for k, v in b['nuisance'].items()) + '.',
         'Noise: ' + ', '.join(f'{k} = {_f(v)}' for k, v in rep['noise'].items()) + '.',
-        f"Goodness of fit of the baseline: " + ', '.join(
+        'Goodness of fit of the baseline: ' + ', '.join(
             f'{k} = {_f(v)}' for k, v in b['goodness_of_fit'].items())
         + f" (residual above the noise level when z > {rep['thresholds']['z_gof']}).", '',
     ]
@@ -93,7 +97,7 @@ def render_markdown(rep: Mapping[str, Any]) -> str:
         for name, pr in where.get('columns', {}).items():
             if pr['share']:
                 k = int(np.argmax(pr['share']))
-                lines.append(f"- over column `{name}`: largest share "
+                lines.append(f'- over column `{name}`: largest share '
                              f"{100 * pr['share'][k]:.0f}% in [{_f(pr['edges'][k])}, "
                              f"{_f(pr['edges'][k + 1])}]"
                              + (' (concentrated)' if pr['concentrated'] else ''))
@@ -107,8 +111,7 @@ def render_markdown(rep: Mapping[str, Any]) -> str:
               'significant |', '|---|---|---|---|---|---|---|---|---|']
     for e in rep['effects']:
         h = e['heldout']
-        prm = '; '.join(f'{k}: ' + ', '.join(f'{n}={_f(v)}' if not isinstance(v, list)
-                                            else f'{n}={v}' for n, v in d.items())
+        prm = '; '.join(f'{k}: ' + ', '.join(_kv(n, v) for n, v in d.items())
                         for k, d in e['params'].items())
         lines.append(f"| {e['rank']} | {e['name']} | {prm} | {_f(h['raw_rms_before'])} -> "
                      f"{_f(h['raw_rms_after'])} | {_f(h['raw_reduction_pct'], 3)}% | "
@@ -124,8 +127,7 @@ def render_markdown(rep: Mapping[str, Any]) -> str:
                      f"{_f(s['heldout']['angle_rms_deg'])} deg "
                      f"({_f(s['angle_reduction_pct'], 3)}%).")
         for name, d in s['params'].items():
-            lines.append(f'- {name}: ' + ', '.join(f'{k} = {_f(v) if not isinstance(v, list) else v}'
-                                                   for k, v in d.items()))
+            lines.append(f'- {name}: ' + ', '.join(_kv(k, v) for k, v in d.items()))
     else:
         lines.append('none: no catalogue effect lowers the held-out loss significantly.')
     lines += ['', 'Plots: ' + ', '.join(f'`{p}`' for p in rep.get('plots', [])), '']

@@ -126,8 +126,11 @@ CONFIG_FILES = {'quadrant': 'horyu4_quadrant.yaml', 'array': 'descent_array.yaml
 
 
 def default_values(sensor: str) -> Dict[str, Any]:
-    """Resolved parameters of the shipped YAML (config/ of the source tree or of the
-    installed share folder), or the built-in defaults when neither is found."""
+    """Return the resolved parameters of the shipped YAML.
+
+    The YAML is looked up in config/ of the source tree, then of the installed share
+    folder; the built-in defaults are used when neither is found.
+    """
     import sys
     from pathlib import Path
     from sun_sensor_ros.calibration.common import load_sensor_params
@@ -178,8 +181,11 @@ def run_validation(sensor: str, runs: int, seed: int = 0, n_samples: int = 1500,
                    pairs: int = 0, values: Optional[Mapping[str, Any]] = None,
                    effect_names: Optional[Sequence[str]] = None,
                    progress: bool = True) -> Dict[str, Any]:
-    """Run ``runs`` cases per catalogue effect, ``runs`` effect-free cases and ``pairs``
-    two-effect cases; return the confusion matrix, rates and the per-case records."""
+    """Run the withheld-effect validation of one sensor family.
+
+    ``runs`` cases per catalogue effect, ``runs`` effect-free cases and ``pairs`` two-effect
+    cases; returns the confusion matrix, the rates and the per-case records.
+    """
     from tqdm import tqdm
     if values is None:
         values = default_values(sensor)
@@ -207,7 +213,7 @@ def summarise(sensor: str, names: Sequence[str], records: Sequence[Mapping[str, 
     """Confusion matrix (true single effect or 'none' -> predicted top-1) and the rates."""
     labels = [NONE] + list(names)
     cols = labels + ['unexplained']
-    conf = {t: {p: 0 for p in cols} for t in labels}
+    conf = {t: dict.fromkeys(cols, 0) for t in labels}
     singles = [r for r in records if len(r['true']) == 1]
     clean = [r for r in records if not r['true']]
     double = [r for r in records if len(r['true']) == 2]
@@ -266,7 +272,7 @@ def format_summary(s: Mapping[str, Any]) -> str:
     out += [
         f"top-1 identification: {100 * s['top1_rate']:.1f}% over {s['n_single']} single-effect "
         f"runs (bar {100 * BARS['top1']:.0f}%)",
-        f"top-1 counting observationally equivalent effects as one: "
+        'top-1 counting observationally equivalent effects as one: '
         f"{100 * s['top1_rate_with_equivalents']:.1f}%",
         'per effect: ' + ', '.join(f'{k} {100 * v:.0f}%'
                                    for k, v in s['per_effect_top1'].items()),
@@ -279,7 +285,8 @@ def format_summary(s: Mapping[str, Any]) -> str:
         f"{BARS['shrink_vs_oracle']:.2f})",
     ]
     if s['n_pairs']:
-        out.append(f"two-effect runs: top-1 is one of the two in {100 * s['pair_top1_in_truth']:.0f}%, "
+        out.append('two-effect runs: top-1 is one of the two in '
+                   f"{100 * s['pair_top1_in_truth']:.0f}%, "
                    f"both selected in {100 * s['pair_both_selected']:.0f}% of {s['n_pairs']}")
     out.append('bars met: ' + ', '.join(f'{k}: {"yes" if v else "NO"}'
                                         for k, v in s['bars_met'].items()))

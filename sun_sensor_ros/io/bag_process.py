@@ -7,24 +7,23 @@ for it: a ``sun_vector`` (geometry_msgs/Vector3Stamped, NaN components when inva
 ``status`` (diagnostic_msgs/DiagnosticArray with one DiagnosticStatus), both with the
 input's header stamp and the configured frame_id, written at the input's log time.
 
-It does not re-implement the node: it runs the node's own message path from
-:mod:`sun_sensor_ros.nodes.base` on deserialized messages, without creating a node:
+It does not re-implement the node: it runs the nodes' own ROS-free message path
+(:mod:`sun_sensor_ros.pipeline`) on deserialized messages:
 
 1. the parameter YAML through :func:`~sun_sensor_ros.io.params.load_params_file` for the
-   node's name and namespace, validated by the node's ``resolve_node_params`` against the
-   sensor's ``*_PARAMS`` plus the node-level ``NODE_PARAMS``, and the node's configuration
-   / decoder construction (``build_state``);
-2. ``decode_messages`` with the sensor's ``SensorAdapter``: ``image_to_array``, the
-   per-sensor conversion, one batched decoder call per chunk of messages (the array
-   decoder's jump-rejection history runs in message order across the whole bag), BAD_INPUT
-   results with the error text for rejected messages;
-3. the node's ``StampChecker`` (zero, repeated, backwards -> STAMP_ANOMALY), in order;
-4. :func:`~sun_sensor_ros.io.status.status_fields` with the node's fully qualified name
+   node's name and namespace, validated by ``resolve_node_params`` against the sensor's
+   ``*_PARAMS`` plus the node-level ``NODE_PARAMS``, and the configuration / decoder
+   construction (``build_state``);
+2. ``decode_batch`` with the sensor's ``SensorAdapter``: one batched image conversion and
+   one batched decoder call per chunk of messages (the array decoder's jump-rejection
+   history runs in message order across the whole bag), BAD_INPUT results with the error
+   text for rejected messages;
+3. ``output_rows``: the ``StampChecker`` (zero, repeated, backwards -> STAMP_ANOMALY), in
+   order, and the status contents with the node's fully qualified name
    (``<namespace>/<node_name>``) and hardware id.
 
 Only the transport differs: messages are (de)serialized by :mod:`sun_sensor_ros.io.cdr`
-instead of rclpy. Importing this module imports rclpy (through ``nodes.base``), which the
-sensor nodes need anyway; no ROS graph, context or node is created.
+instead of rclpy. This module does not import rclpy.
 """
 
 from dataclasses import dataclass, field
@@ -34,10 +33,10 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from sun_sensor_ros.core.flags import DEGRADED, Flag, INVALID
-from sun_sensor_ros.errors import ParameterError
 from sun_sensor_ros.io.cdr import decode_image, OutputEncoder
 from sun_sensor_ros.io.params import load_params_file
-from sun_sensor_ros.io.status import status_fields
+from sun_sensor_ros.pipeline import (adapter_for, build_state, decode_batch, NODE_PARAMS,
+                                     output_rows, resolve_node_params, SENSORS, StampChecker)
 
 __all__ = [
     'SENSORS',
@@ -49,7 +48,6 @@ __all__ = [
     'output_topics',
 ]
 
-SENSORS = ('quadrant', 'array')
 # Sensors whose decoder keeps no state between messages: chunks may be decoded in parallel.
 # (The array decoder's jump rejection compares each frame with the previous ones.)
 STATELESS = ('quadrant',)
@@ -58,20 +56,11 @@ _INVALID = int(INVALID)
 _DEGRADED = int(DEGRADED)
 _STAMP_ANOMALY = int(Flag.STAMP_ANOMALY)
 _BAD_INPUT = int(Flag.BAD_INPUT)
-_NAN = float('nan')
-
-
-def _adapter(sensor: str) -> Any:
-    if sensor == 'quadrant':
-        from sun_sensor_ros.nodes.quadrant_node import quadrant_adapter
-        return quadrant_adapter()
-    from sun_sensor_ros.nodes.array_node import array_adapter
-    return array_adapter()
 
 
 def node_name_of(sensor: str) -> str:
     """Return the default node name of a sensor family."""
-    return _adapter(sensor).node_name
+    return adapter_for(sensor).node_name
 
 
 @dataclass
@@ -114,7 +103,6 @@ class SensorPipeline:
         Lets chunks of one bag be processed independently (in worker processes) with the
         same STAMP_ANOMALY flags as one sequential pass; None starts afresh.
         """
-        from sun_sensor_ros.nodes.base import StampChecker
         self._stamps = StampChecker()
         if previous is not None:
             self._stamps.check(*previous)
@@ -127,7 +115,6 @@ class SensorPipeline:
         or None when the bytes are not a sensor_msgs/Image at all (no stamp to answer
         with; counted as unreadable and described in ``problems``).
         """
-        from sun_sensor_ros.nodes.base import decode_messages, StampChecker
         if self._stamps is None:
             self._stamps = StampChecker()
         if self._encoder is None:
@@ -141,31 +128,22 @@ class SensorPipeline:
             except (ValueError, IndexError, UnicodeDecodeError, TypeError, struct_error):
                 msgs.append(_slow_image(data, problems))
         readable = [m for m in msgs if m is not None]
-        outcomes = iter(decode_messages(readable, self.adapter, self.state)
-                        if readable else [])
+        decoded = decode_batch(readable, self.adapter, self.state)
+        stamps = [(int(m.header.stamp.sec), int(m.header.stamp.nanosec)) for m in readable]
+        rows = iter(output_rows(decoded, stamps, self._stamps))
+        it_stamps = iter(stamps)
         outputs: List[Optional[Tuple[bytes, bytes]]] = []
         all_flags: List[int] = []
-        check = self._stamps.check
-        name, hw = self.status_name, str(self.state.hardware_id)
         vector, status = self._encoder.vector, self._encoder.status
         for msg in msgs:
             if msg is None:
                 outputs.append(None)
                 continue
-            result, _, error = next(outcomes)
-            st = msg.header.stamp
-            sec, nanosec = int(st.sec), int(st.nanosec)
-            if check(sec, nanosec):
-                result.flags[0] |= _STAMP_ANOMALY
-            flags = int(result.flags[0])
-            all_flags.append(flags)
-            if flags & _INVALID:
-                x = y = z = _NAN
-            else:
-                x, y, z = result.vector[0].tolist()
-            f = status_fields(result, name, hw, error)
-            outputs.append((vector(sec, nanosec, x, y, z),
-                            status(sec, nanosec, f.level, f.message, f.values)))
+            r = next(rows)
+            sec, nanosec = next(it_stamps)
+            all_flags.append(r.flags)
+            outputs.append((vector(sec, nanosec, r.x, r.y, r.z),
+                            status(sec, nanosec, r.level, r.message, r.values)))
         self._count(all_flags, len(msgs) - len(all_flags))
         return outputs, problems
 
@@ -212,11 +190,7 @@ def build_pipeline(sensor: str, params_path: Optional[str], namespace: str = '/'
     ``overrides`` (flat dotted names) are applied over the YAML, like ``-p`` arguments.
     Raises ParameterError naming a bad parameter, or the YAML file.
     """
-    from sun_sensor_ros.nodes.base import build_state
-    from sun_sensor_ros.nodes.parameters import NODE_PARAMS, resolve_node_params
-    if sensor not in SENSORS:
-        raise ParameterError('sensor', f"'{sensor}' is not one of {', '.join(SENSORS)}")
-    adapter = _adapter(sensor)
+    adapter = adapter_for(sensor)  # ParameterError for an unknown sensor
     node_name = node_name or adapter.node_name
     given: Dict[str, Any] = {}
     if params_path:

@@ -121,32 +121,38 @@ class OutputEncoder:
                values: Sequence[Tuple[str, str]]) -> bytes:
         """Return a CDR diagnostic_msgs/DiagnosticArray with one status."""
         name, hw = self._name_hw
-        get = _PAIRS.get
-        pairs = [get(kv) or _pair(kv) for kv in values]
-        out = b''.join([_ENCAPSULATION_LE, _STAMP.pack(sec, nanosec), self._diag_mid,
-                        _LEVELS[level], name, _MESSAGES.get(message) or _message(message),
-                        hw, _U32.pack(len(values))] + pairs)
-        if not pairs:
+        keys, vals = _KEYS, _VALUES
+        parts = [_ENCAPSULATION_LE, _STAMP.pack(sec, nanosec), self._diag_mid, _LEVELS[level],
+                 name, vals.get(message) or _value(message), hw, _U32.pack(len(values))]
+        append = parts.append
+        for k, v in values:
+            append(keys.get(k) or _key(k))
+            append(vals.get(v) or _value(v))
+        out = b''.join(parts)
+        if not values:
             return out  # the sequence count ends the message: no string padding to cut
         cut = -(len(values[-1][1].encode('utf-8')) + 1) & 3  # padding after the last string
         return out[:len(out) - cut] if cut else out
 
 
-_PAIRS: dict = {}
-_MESSAGES: dict = {}
+# Encoded strings (with their alignment padding) of keys and of values that repeat (flag
+# names, small integers, messages); unique values (decoded floats) are encoded each time.
+_KEYS: dict = {}
+_VALUES: dict = {}
+_PADS = tuple(b'\x00' * (1 + (-n & 3)) for n in range(4))
 
 
-def _pair(kv: Tuple[str, str]) -> bytes:
-    if len(_PAIRS) > 65536:
-        _PAIRS.clear()
-    b = _PAIRS[kv] = _enc_string(kv[0]) + _enc_string(kv[1])
+def _key(key: str) -> bytes:
+    b = _KEYS[key] = _enc_string(key)
     return b
 
 
-def _message(text: str) -> bytes:
-    if len(_MESSAGES) > 4096:
-        _MESSAGES.clear()
-    b = _MESSAGES[text] = _enc_string(text)
+def _value(text: str) -> bytes:
+    raw = text.encode('utf-8')
+    n = len(raw) + 1
+    b = _U32.pack(n) + raw + _PADS[n & 3]
+    if len(_VALUES) < 8192 and (len(raw) < 4 or not text[-1].isdigit()):
+        _VALUES[text] = b  # keep the repeating kinds only: short values, names, messages
     return b
 
 

@@ -13,11 +13,17 @@ deserialised by rosbags: ``height``, ``width``, ``encoding``, ``is_bigendian``, 
 * :func:`array_codes_from_image` -> ``(codes_x, codes_y)`` uint8 readout codes from the
   ``2`` or ``2R`` rows (row ``2r`` the X array, row ``2r + 1`` the Y array, read ``r``).
 
+Batched twins for many messages of one layout (``sun_sensor_bag process``, a node's
+backlog): :func:`images_to_array` -> ``(n, H, W)``, :func:`quadrant_signals_from_images`,
+:func:`array_codes_from_images`; each equals stacking the single-image results (same
+element-wise operations) and raises on any problem, so the caller converts that batch one
+image at a time to name the message.
+
 Every problem raises :class:`sun_sensor_ros.errors.InputError` naming the field
 (``encoding``, ``height``, ``width``, ``step`` or ``data``) and the reason.
 """
 
-from typing import Any, Dict, Tuple
+from typing import Any, Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -29,8 +35,12 @@ __all__ = [
     'QUADRANT_COUNT_ENCODINGS',
     'QUADRANT_ENCODINGS',
     'array_codes_from_image',
+    'array_codes_from_images',
     'image_to_array',
+    'images_to_array',
+    'payload_to_array',
     'quadrant_signals_from_image',
+    'quadrant_signals_from_images',
 ]
 
 # encoding -> (numpy kind and size, bytes per value); single channel only.
@@ -109,6 +119,59 @@ def image_to_array(msg: Any) -> np.ndarray:
         return values.reshape(height, width).astype(np.float64)
     # Padded rows: a strided view over the raw bytes skips the padding without a copy.
     values = np.ndarray((height, width), dtype=dtype, buffer=buf, strides=(step, nbytes))
+    return values.astype(np.float64)
+
+
+def images_to_array(msgs: Sequence[Any]) -> Optional[np.ndarray]:
+    """Convert n Image-like objects of one layout to ``(n, H, W)`` float64, or None.
+
+    None when the messages differ in encoding, size, step or byte order, or the first one
+    is malformed, or a payload has the wrong length (convert those one by one with
+    :func:`image_to_array` for the error). Otherwise equal to stacking
+    :func:`image_to_array` of each.
+    """
+    first = msgs[0]
+    layout = (first.encoding, first.height, first.width, first.step, first.is_bigendian)
+    datas = []
+    for m in msgs:
+        if (m.encoding, m.height, m.width, m.step, m.is_bigendian) != layout:
+            return None
+        d = m.data
+        if not isinstance(d, (bytes, bytearray, memoryview)):
+            if not isinstance(d, np.ndarray) or d.dtype != np.uint8:
+                try:
+                    d = memoryview(d).cast('B')
+                except (TypeError, ValueError):
+                    return None
+        datas.append(d)
+    payload = np.frombuffer(b''.join(datas), dtype=np.uint8)
+    if payload.size != len(datas) * len(datas[0]):
+        return None  # payloads of different lengths
+    return payload_to_array(first, payload.reshape(len(datas), -1))
+
+
+def payload_to_array(first: Any, payload: np.ndarray) -> Optional[np.ndarray]:
+    """Convert n images laid out like ``first`` to ``(n, H, W)`` float64, or None.
+
+    ``payload`` (n, nbytes) uint8 holds each image's ``data``; None when ``first`` is
+    malformed or ``nbytes`` is not ``height * step``.
+    """
+    try:
+        image_to_array(first)
+    except InputError:
+        return None
+    encoding, height, width, step = first.encoding, first.height, first.width, first.step
+    if payload.ndim != 2 or payload.shape[1] != height * step:
+        return None
+    size = ENCODINGS[encoding][1]
+    dtype = _DTYPES[(encoding, bool(first.is_bigendian))]
+    n = payload.shape[0]
+    if step == width * size:
+        flat = np.ascontiguousarray(payload)
+        return flat.view(dtype).reshape(n, height, width).astype(np.float64)
+    buf = np.ascontiguousarray(payload)
+    values = np.ndarray((n, height, width), dtype=dtype, buffer=buf,
+                        strides=(height * step, step, size))
     return values.astype(np.float64)
 
 
@@ -195,3 +258,42 @@ def array_codes_from_image(arr: np.ndarray, encoding: str, cfg: Any
     if height == 2:
         return codes[0:1], codes[1:2]
     return codes[0::2][None], codes[1::2][None]
+
+
+def quadrant_signals_from_images(arr: np.ndarray, encoding: str, cfg: Any) -> np.ndarray:
+    """Return ``(n, 4)`` volts ``[A, B, C, D]`` of n 2x2 images ``(n, 2, 2)`` of one encoding.
+
+    The batched :func:`quadrant_signals_from_image` (same values); raises InputError when
+    any image is unusable (the caller then converts them one by one to name the problem).
+    """
+    if encoding not in QUADRANT_ENCODINGS:
+        raise InputError('encoding', f"'{encoding}' is not a quadrant telemetry encoding")
+    if arr.ndim != 3 or arr.shape[1:] != (2, 2):
+        raise InputError('height', f'quadrant telemetry is 2x2, got {arr.shape[1:]}')
+    if not np.isfinite(arr).all():
+        raise InputError('data', 'non-finite value')
+    signals_v = arr.reshape(-1, 4)[:, [0, 1, 3, 2]]
+    if encoding in QUADRANT_COUNT_ENCODINGS:
+        signals_v = signals_v * float(cfg.counts_to_v)
+    return signals_v
+
+
+def array_codes_from_images(arr: np.ndarray, encoding: str, cfg: Any
+                            ) -> Tuple[np.ndarray, np.ndarray]:
+    """Return ``(codes_x, codes_y)`` ``(n, P)`` or ``(n, R, P)`` of n images ``(n, 2R, P)``.
+
+    The batched :func:`array_codes_from_image` (same codes); raises InputError when any
+    image is unusable (the caller then converts them one by one to name the problem).
+    """
+    if encoding not in ARRAY_ENCODINGS:
+        raise InputError('encoding', f"'{encoding}' is not an array telemetry encoding")
+    n, height, width = arr.shape
+    if height % 2 or width != int(cfg.pixel_count):
+        raise InputError('height', f'unexpected array telemetry size {height} x {width}')
+    top = (1 << int(cfg.readout_bits)) - 1
+    if top < 255 and arr.max() > top:
+        raise InputError('data', f'a code exceeds {top}')
+    codes = arr.astype(np.uint8)
+    if height == 2:
+        return codes[:, 0], codes[:, 1]
+    return codes[:, 0::2], codes[:, 1::2]

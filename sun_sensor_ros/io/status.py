@@ -20,7 +20,7 @@ validity rate and counts since the previous report.
 from dataclasses import dataclass
 from functools import lru_cache
 import math
-from typing import List, Optional, Tuple
+from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -34,6 +34,7 @@ __all__ = [
     'StatusFields',
     'diagnostics_fields',
     'status_fields',
+    'status_rows',
 ]
 
 
@@ -84,11 +85,67 @@ def _format_value(value: object) -> str:
     if isinstance(value, (int, np.integer)):
         return str(int(value))
     if isinstance(value, (float, np.floating)):
-        f = float(value)
-        if f.is_integer() and math.isfinite(f) and abs(f) < 1e15:
-            return str(int(f))
-        return f'{f:.6g}'
+        return _format_float(float(value))
     return str(value)
+
+
+def _format_float(f: float) -> str:
+    """Integral values as integers ('3', also for -0.0), others with 6 significant digits."""
+    if f.is_integer() and abs(f) < 1e15:
+        return str(int(f))
+    return f'{f:.6g}'
+
+
+_SMALL_INTS = [str(i) for i in range(-16, 257)]
+
+
+def _format_column(column: np.ndarray) -> List[str]:
+    """Format an extras column (n,) exactly as :func:`_format_value` formats each element."""
+    kind = column.dtype.kind
+    if kind == 'b':
+        return ['true' if v else 'false' for v in column.tolist()]
+    if kind in 'iu':
+        small = _SMALL_INTS
+        return [small[v + 16] if -16 <= v <= 256 else str(v) for v in column.tolist()]
+    if kind == 'f':
+        fmt = _format_float
+        return [fmt(v) for v in column.astype(np.float64, copy=False).tolist()]
+    return [_format_value(v) for v in column]
+
+
+def _format_sigma(column: np.ndarray) -> List[str]:
+    return [f'{s:.6g}' if math.isfinite(s) else 'nan'
+            for s in column.astype(np.float64, copy=False).tolist()]
+
+
+def status_rows(result: DecodeResult, errors: Optional[Sequence[str]] = None,
+                flags: Optional[Sequence[int]] = None
+                ) -> List[Tuple[int, str, List[Tuple[str, str]]]]:
+    """Return ``(level, message, values)`` of every sample of a batch (see the module doc).
+
+    ``errors`` holds per sample '' or why the input was rejected (appended as the ``error``
+    value and to the message); ``flags`` the bitmasks as Python ints if already at hand
+    (else read from ``result.flags``). The same text as :func:`status_fields` per row, with
+    each column formatted once for the whole batch.
+    """
+    flag_list = result.flags.tolist() if flags is None else flags
+    n = len(flag_list)
+    errs = errors if errors is not None else [''] * n
+    keys = ['flags', 'flag_names', *result.extras, 'sigma_deg']
+    columns = [_format_column(np.asarray(c)) for c in result.extras.values()]
+    columns.append(_format_sigma(np.asarray(result.sigma_deg)))
+    text = _flag_text
+    out = []
+    for i, f in enumerate(flag_list):
+        level, message, names = text(f)
+        values = [('flags', str(f)), ('flag_names', names)]
+        values += [(k, c[i]) for k, c in zip(keys[2:], columns)]
+        e = errs[i]
+        if e:
+            values.append(('error', e))
+            message = f'{message}: {e}'
+        out.append((level, message, values))
+    return out
 
 
 def status_fields(result_row: DecodeResult, name: str, hardware_id: str,
@@ -108,16 +165,9 @@ def status_fields(result_row: DecodeResult, name: str, hardware_id: str,
         docstring, in that order.
 
     """
-    flags = int(result_row.flags[0])
-    level, message, names = _flag_text(flags)
-    values = [('flags', str(flags)), ('flag_names', names)]
-    for key, column in result_row.extras.items():
-        values.append((key, _format_value(column[0])))
-    sigma = float(result_row.sigma_deg[0])
-    values.append(('sigma_deg', f'{sigma:.6g}' if math.isfinite(sigma) else 'nan'))
-    if error:
-        values.append(('error', error))
-        message = f'{message}: {error}'
+    row = DecodeResult(result_row.vector[:1], result_row.flags[:1], result_row.sigma_deg[:1],
+                       {k: np.asarray(v)[:1] for k, v in result_row.extras.items()})
+    level, message, values = status_rows(row, [error])[0]
     return StatusFields(level, message, values, name, hardware_id)
 
 

@@ -26,7 +26,9 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from sun_sensor_ros.errors import ParameterError
-from sun_sensor_ros.io.params import coerce_value, ParamSpec, resolve_params
+from sun_sensor_ros.io.params import coerce_value, ParamSpec
+# The ROS-free part (node-level specs, start-up validation) lives in the shared pipeline.
+from sun_sensor_ros.pipeline import IGNORED_PARAMETERS, NODE_PARAMS, resolve_node_params
 
 __all__ = [
     'IGNORED_PARAMETERS',
@@ -37,38 +39,6 @@ __all__ = [
     'read_overrides',
     'resolve_node_params',
 ]
-
-# Node-level parameters shared by both sensor nodes (QoS and diagnostics are read once).
-NODE_PARAMS: Tuple[ParamSpec, ...] = (
-    ParamSpec('hardware_id', '', 'hardware identifier in status and /diagnostics '
-              '(empty: the frame_id)'),
-    ParamSpec('qos.raw.reliability', 'best_effort',
-              'reliability of the raw subscription (best_effort = sensor-data QoS, REP 2003)',
-              choices=('best_effort', 'reliable'), read_only=True),
-    ParamSpec('qos.raw.depth', 5, 'queue depth of the raw subscription', min=1, max=100000,
-              read_only=True),
-    ParamSpec('qos.raw.history', 'keep_last', 'history policy of the raw subscription',
-              choices=('keep_last', 'keep_all'), read_only=True),
-    ParamSpec('qos.output.reliability', 'reliable',
-              'reliability of the sun_vector and status publishers',
-              choices=('best_effort', 'reliable'), read_only=True),
-    ParamSpec('qos.output.depth', 10, 'queue depth of the sun_vector and status publishers',
-              min=1, max=100000, read_only=True),
-    ParamSpec('qos.output.history', 'keep_last', 'history policy of the output publishers',
-              choices=('keep_last', 'keep_all'), read_only=True),
-    ParamSpec('diagnostics.period_s', 1.0, 'period of the /diagnostics report (s)',
-              min=0.01, max=3600.0, read_only=True),
-    ParamSpec('batch.max_messages', 32, 'most queued raw messages decoded in one call when '
-              'the node falls behind (1 = always one at a time)', min=1, max=10000,
-              read_only=True),
-    ParamSpec('executor', 'events', 'executor: events (rclpy EventsExecutor, fastest) or '
-              'single_threaded (env SUN_SENSOR_EXECUTOR overrides)',
-              choices=('events', 'single_threaded'), read_only=True),
-)
-
-# Names rclpy declares or uses itself: neither ours to validate nor unknown.
-IGNORED_PARAMETERS = ('use_sim_time', 'start_type_description_service')
-_IGNORED_PREFIXES = ('qos_overrides.',)
 
 _TYPES = {
     'bool': Parameter.Type.BOOL,
@@ -131,29 +101,6 @@ def read_overrides(node: Node) -> Dict[str, Any]:
     """
     overrides = getattr(node, '_parameter_overrides', {}) or {}
     return {name: _plain(param.value) for name, param in overrides.items()}
-
-
-def _is_ignored(name: str) -> bool:
-    return name in IGNORED_PARAMETERS or name.startswith(_IGNORED_PREFIXES)
-
-
-def resolve_node_params(specs: Sequence[ParamSpec], overrides: Mapping[str, Any]
-                        ) -> Tuple[Dict[str, Any], List[str]]:
-    """Validate start-up overrides against ``specs``; return ``(values, unknown names)``.
-
-    Raises:
-        ParameterError: naming the first invalid parameter (wrong type, out of range, not
-            one of the choices, given twice under its name and an alias).
-
-    """
-    arrays = {n for s in specs if s.is_array for n in (s.name, *s.aliases)}
-    mine = {}
-    for key, value in overrides.items():
-        if _is_ignored(key):
-            continue
-        # rcl reads an empty YAML list ``[]`` as an unset parameter (None).
-        mine[key] = [] if value is None and key in arrays else value
-    return resolve_params(specs, mine)
 
 
 def declare_specs(node: Node, specs: Sequence[ParamSpec], values: Mapping[str, Any]) -> None:

@@ -12,35 +12,14 @@ Run: ``ros2 run sun_sensor_ros quadrant_sun_sensor --ros-args --params-file
 config/horyu4_quadrant.yaml``.
 """
 
-from functools import partial
-import math
 from typing import Any, List, Optional
 
-import numpy as np
-
-from sun_sensor_ros.io.image import quadrant_signals_from_image
-from sun_sensor_ros.nodes.base import run_node, SensorAdapter, SensorNode
+from sun_sensor_ros.nodes.base import run_node, SensorNode
+from sun_sensor_ros.pipeline import quadrant_adapter
 
 __all__ = ['NODE_NAME', 'QuadrantSunSensorNode', 'main', 'quadrant_adapter']
 
 NODE_NAME = 'quadrant_sun_sensor'
-
-
-def quadrant_adapter() -> SensorAdapter:
-    """Return the adapter that plugs the quadrant core into :class:`SensorNode`."""
-    from sun_sensor_ros.core.quadrant import decode_quadrant, QUADRANT_PARAMS, QuadrantConfig
-    return SensorAdapter(
-        sensor='quadrant', node_name=NODE_NAME, specs=tuple(QUADRANT_PARAMS),
-        build_config=QuadrantConfig.from_params, convert=quadrant_signals_from_image,
-        make_decoder=lambda cfg: partial(decode_quadrant, cfg=cfg),
-        invalid_extras={'lit_quadrants': 0, 'saturated_channel': -1,
-                        'spot_x_mm': math.nan, 'spot_y_mm': math.nan},
-        stack=_stack)
-
-
-def _stack(signals: List[np.ndarray]) -> np.ndarray:
-    """Stack (1, 4) channel rows into one (N, 4) batch."""
-    return np.concatenate(signals, axis=0)
 
 
 class QuadrantSunSensorNode(SensorNode):

@@ -85,7 +85,7 @@ class Effect:
 
     @property
     def n_params(self) -> int:
-        """Number of free parameters (for a discrete effect: the number of flagged items)."""
+        """Return the number of continuous parameters (0 for a discrete effect)."""
         return len(self.params)
 
     @property
@@ -309,8 +309,8 @@ def _a_stray(base: Any, th: np.ndarray) -> Any:
 
 def _a_dead(base: Any, th: Theta) -> Any:
     x, y = th
-    dx = tuple(sorted(set(int(i) for i in base.dead_pixels_x) | set(int(i) for i in x)))
-    dy = tuple(sorted(set(int(i) for i in base.dead_pixels_y) | set(int(i) for i in y)))
+    dx = tuple(sorted({int(i) for i in base.dead_pixels_x} | {int(i) for i in x}))
+    dy = tuple(sorted({int(i) for i in base.dead_pixels_y} | {int(i) for i in y}))
     return replace(base, dead_pixels_x=dx, dead_pixels_y=dy)
 
 
@@ -362,9 +362,11 @@ ARRAY_EFFECTS: Dict[str, Effect] = {e.name: e for e in (
            _a_stray),
     Effect('dead_pixels', 'array', 'pixels that never read lit',
            (), _a_dead, _a_dead_sample, discrete=True),
-    Effect('readout_errors', 'array', 'random single-bit readout errors',
-           (EffectParam('readout_error_rate', 'per pixel', 0.0, 0.0, 0.3, 0.003, 0.02, False,
-                        0.005, (0.005,)),),
+    Effect('readout_errors', 'array',
+           'random readout errors: a read holds, with this probability, a burst of flipped '
+           'neighbouring pixels',
+           (EffectParam('readout_error_rate', 'per read', 0.0, 0.0, 0.5, 0.03, 0.08, False,
+                        0.01, (0.01, 0.05)),),
            _a_readout),
     Effect('threshold_offset', 'array',
            'the comparator threshold differs from its nominal value',

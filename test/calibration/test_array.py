@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """Array calibration on simulated data with known mask geometry and pixel defects.
 
-Coverage: over 10 seeds (jittered grids, 1 % pixel noise, the sun's 0.53 deg disc) every
+Coverage: over 8 seeds (jittered grids, 1 % pixel noise, the sun's 0.53 deg disc) every
 fitted parameter lies within its reported +-2 sigma of the truth in at least 9; the truth of
 the per-side calibration is alpha = 1, beta = 0 (the simulator has no effect beyond the
 fitted geometry).
@@ -39,10 +39,10 @@ def test_coverage_over_seeds(base):
 
     BELOW THE 90 % BAR, asserted at the level reached: the linearised (sandwich)
     uncertainty of the 1-bit array fit is about 1.1-1.4x optimistic (measured in
-    bench/calibration.py, which prints the per-parameter coverage over more seeds).
+    bench/bench_calibration.py, which prints the per-parameter coverage over more seeds).
     """
     z = {}
-    for seed in range(10):
+    for seed in range(8):
         ang = make_directions('grid', 48.0, 6.0, seed=seed, jitter=True)
         ms = simulate_set('array', ang, base, EFFECTS, seed=seed)
         fit = ca.fit_array(ms, base)

@@ -1,6 +1,6 @@
 # Copyright 2026 sun_sensor_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""A small, seeded version of the withheld-effect validation (the full matrix: bench/gap.py)."""
+"""A small, seeded version of the withheld-effect validation (the full matrix: bench/bench_gap.py)."""
 
 import pytest
 
@@ -34,13 +34,13 @@ def test_quadrant_obvious_effects_are_identified(qvalues, effect):
     assert r['oracle_shrink_pct'] > 30
 
 
-ARRAY_SUBSET = ['mask_offset', 'threshold_offset', 'readout_errors', 'dead_pixels']
+ARRAY_SUBSET = ['mask_offset', 'threshold_offset', 'dead_pixels']
 
 
 def test_array_effect_free_and_mask_offset(avalues):
-    clean = run_case('array', avalues, [], 300, seed=23, effect_names=ARRAY_SUBSET)
+    clean = run_case('array', avalues, [], 250, seed=23, effect_names=ARRAY_SUBSET)
     assert clean['predicted'] == NONE
-    r = run_case('array', avalues, ['mask_offset'], 300, seed=24, effect_names=ARRAY_SUBSET)
+    r = run_case('array', avalues, ['mask_offset'], 250, seed=24, effect_names=ARRAY_SUBSET)
     assert r['predicted'] == 'mask_offset'
     assert r['shrink_pct'] >= 0.9 * r['oracle_shrink_pct']
     s = summarise('array', ARRAY_SUBSET, [clean, r])

@@ -40,6 +40,7 @@ def test_time_split_holds_out_the_end():
 def test_fov_split_holds_out_whole_tiles():
     a = _angles(2000)
     train, test = make_split('fov', np.arange(2000.0), a, seed=1)
+
     def tile(x):
         return np.clip(((x - x.min()) / (np.ptp(x) / 5)).astype(int), 0, 4)
     key = tile(a[:, 0]) * 5 + tile(a[:, 1])

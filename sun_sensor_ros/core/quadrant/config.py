@@ -128,6 +128,21 @@ _TABLE = (
          description='a channel is lit above this fraction of the four-channel sum'),
     _row('thresholds.min_lit_quadrants', 'min_lit_quadrants',
          default=3, min=1, max=4, description='minimum number of lit quadrants'),
+    _row('thresholds.dark_side_sigma', 'dark_side_sigma',
+         default=5.0, min=0.0, max=100.0,
+         description='the dimmer side of each gap, projected on the model pattern at the '
+                     'decoded spot, must exceed this many noise sigmas (else OUT_OF_FINE_FOV)'),
+    _row('thresholds.max_chi2', 'max_chi2',
+         default=30.0, min=0.0, max=1e9,
+         description='largest residual chi-square of the signals against the model at the '
+                     'decoded spot (noise plus the decoder\'s systematic allowance)'),
+    _row('thresholds.intensity_tolerance', 'intensity_tolerance',
+         default=0.3, min=0.0, max=100.0,
+         description='largest relative deviation of the fitted intensity from the one '
+                     'implied by saturation.u_max_v'),
+    _row('thresholds.max_sigma_deg', 'max_sigma_deg',
+         default=0.5, min=0.0, max=180.0,
+         description='largest estimated 1-sigma angle error (deg) of a valid output'),
 )
 
 QUADRANT_PARAMS: Tuple[ParamSpec, ...] = tuple(ParamSpec(name=n, **kw) for n, _, kw in _TABLE)
@@ -170,6 +185,10 @@ class QuadrantConfig:
     sun_presence_v: float = 0.2
     lit_fraction: float = 0.002
     min_lit_quadrants: int = 3
+    dark_side_sigma: float = 5.0
+    max_chi2: float = 30.0
+    intensity_tolerance: float = 0.3
+    max_sigma_deg: float = 0.5
 
     def __post_init__(self) -> None:
         """Check cross-parameter consistency (single values are checked by the specs)."""

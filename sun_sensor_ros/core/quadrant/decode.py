@@ -46,6 +46,7 @@ from sun_sensor_ros.core.quadrant.ratios import ratios
 from sun_sensor_ros.core.quadrant.saturation import (detect_saturation, paper_compensation,
                                                      saturated_channel_code)
 from sun_sensor_ros.core.quadrant.scalar import unit_sum_row
+from sun_sensor_ros.core.quadrant.validity import fit_checks
 from sun_sensor_ros.core.result import DecodeResult
 from sun_sensor_ros.errors import InputError
 
@@ -260,9 +261,9 @@ def _decode_chunk(raw: np.ndarray, cfg: QuadrantConfig) -> DecodeResult:
         spot[censored], sigma[censored] = _forward(u[censored], cfg,
                                                    np.ones(censored.sum(), bool), cfg.u_sat_v)
 
-    half = fine_fov_half_width_mm(cfg.radius_mm, cfg.gap_mm)
-    inside = (np.abs(spot[:, 0]) <= half) & (np.abs(spot[:, 1]) <= half)
-    flags[todo & ~inside] |= np.uint32(Flag.OUT_OF_FINE_FOV)
+    if todo.any():
+        trusted = fit_checks(u, spot, sigma, n_sat > 0, cfg)
+        flags[todo & ~trusted] |= np.uint32(Flag.OUT_OF_FINE_FOV)
     valid = (flags & np.uint32(int(INVALID))) == 0
     vec = _spot_vectors(spot, cfg)
     if not valid.all():

@@ -115,9 +115,9 @@ def model_signals(spot_mm: np.ndarray, intensity_v: np.ndarray, cfg: QuadrantCon
     pts = (spot[:, None, :] + q[None, :, :]).reshape(n * m, 2)
     a, ax, ay = quadrant_areas_jac(pts, r, cfg.element_size_mm, cfg.gap_mm)
     if m > 1:
-        a = np.einsum('nmc,m->nc', a.reshape(n, m, 4), w)
-        ax = np.einsum('nmc,m->nc', ax.reshape(n, m, 4), w)
-        ay = np.einsum('nmc,m->nc', ay.reshape(n, m, 4), w)
+        # Weighted sums over the source points in a fixed order (not einsum): the result
+        # of a sample must not depend on the batch it is in (scalar twin: same order).
+        a, ax, ay = (_weighted(v.reshape(n, m, 4), w) for v in (a, ax, ay))
     h = cfg.pinhole_height_mm
     px = spot[:, 0] - cfg.pinhole_offset_x_mm
     py = spot[:, 1] - cfg.pinhole_offset_y_mm
@@ -125,7 +125,7 @@ def model_signals(spot_mm: np.ndarray, intensity_v: np.ndarray, cfg: QuadrantCon
     cos = h / np.sqrt(rho2)
     dcos_x = -cos * px / rho2
     dcos_y = -cos * py / rho2
-    gain = np.asarray(cfg.channel_gain, dtype=np.float64)[None, :] / (math.pi * r * r)
+    gain = np.asarray(cfg.channel_gain, dtype=np.float64)[None, :] * (1.0 / (math.pi * r * r))
     base = gain * a                                     # (N, 4) per unit intensity and cos
     raw = base * (inten * cos)[:, None]
     jac = None
@@ -177,16 +177,33 @@ def intensity_from_u_max(cfg: QuadrantConfig, n_grid: int = 81) -> float:
     return cfg.u_max_v / med if med > 0 else math.nan
 
 
+def _weighted(v: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Return ``sum_m w[m] v[:, m, :]`` (N, 4), accumulated from zero in the order of m."""
+    acc = np.zeros((v.shape[0], v.shape[2]))
+    for j in range(v.shape[1]):
+        acc = acc + float(w[j]) * v[:, j, :]
+    return acc
+
+
+def _dot4(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row dot products (N,) of (N, 4) arrays, summed ((t0 + t1) + t2) + t3.
+
+    einsum / sum would pick a summation order by batch size and alignment; a fixed order
+    keeps every sample's result independent of its batch (the scalar twin does the same).
+    """
+    return ((a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1]) + a[:, 2] * b[:, 2]) + a[:, 3] * b[:, 3]
+
+
 def _jtj(jac: np.ndarray) -> np.ndarray:
     """Batched J^T J (N, 3, 3) of J (N, 4, 3), from its six distinct entries."""
     j0, j1, j2 = jac[:, :, 0], jac[:, :, 1], jac[:, :, 2]
     out = np.empty((jac.shape[0], 3, 3))
-    out[:, 0, 0] = np.einsum('nk,nk->n', j0, j0)
-    out[:, 1, 1] = np.einsum('nk,nk->n', j1, j1)
-    out[:, 2, 2] = np.einsum('nk,nk->n', j2, j2)
-    out[:, 0, 1] = out[:, 1, 0] = np.einsum('nk,nk->n', j0, j1)
-    out[:, 0, 2] = out[:, 2, 0] = np.einsum('nk,nk->n', j0, j2)
-    out[:, 1, 2] = out[:, 2, 1] = np.einsum('nk,nk->n', j1, j2)
+    out[:, 0, 0] = _dot4(j0, j0)
+    out[:, 1, 1] = _dot4(j1, j1)
+    out[:, 2, 2] = _dot4(j2, j2)
+    out[:, 0, 1] = out[:, 1, 0] = _dot4(j0, j1)
+    out[:, 0, 2] = out[:, 2, 0] = _dot4(j0, j2)
+    out[:, 1, 2] = out[:, 2, 1] = _dot4(j1, j2)
     return out
 
 
@@ -210,7 +227,9 @@ def _solve3(a: np.ndarray, b: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
     inv[:, 1, 2] = inv[:, 2, 1] = c12
     inv[:, 2, 2] = c22
     inv *= inv_det[:, None, None]
-    x = np.einsum('nij,nj->ni', inv, b)
+    x = np.empty_like(b)
+    for i in range(3):
+        x[:, i] = (inv[:, i, 0] * b[:, 0] + inv[:, i, 1] * b[:, 1]) + inv[:, i, 2] * b[:, 2]
     return x, inv
 
 
@@ -254,9 +273,10 @@ def fit_forward(signals_v: np.ndarray, spot0_mm: np.ndarray, intensity0_v: np.nd
         jtj = _jtj(jac) + eye * fix[:, None, None]
         # A tiny ridge keeps rank-deficient samples (spot off an element edge) finite.
         jtj += 1e-12 * np.eye(3)[None]
-        step, inv = _solve3(jtj, np.einsum('nki,nk->ni', jac, res))
+        rhs = np.stack([_dot4(jac[:, :, i], res) for i in range(3)], axis=1)
+        step, inv = _solve3(jtj, rhs)
         ds = step[:, :2]
-        norm = np.hypot(ds[:, 0], ds[:, 1])
+        norm = np.sqrt(ds[:, 0] * ds[:, 0] + ds[:, 1] * ds[:, 1])
         shrink = np.minimum(1.0, _MAX_STEP_MM / np.maximum(norm, 1e-300))
         spot = spot + ds * shrink[:, None]
         inten = inten + step[:, 2] * shrink
@@ -264,7 +284,7 @@ def fit_forward(signals_v: np.ndarray, spot0_mm: np.ndarray, intensity0_v: np.nd
     # step before the returned estimate: re-evaluating the model would cost 25 % more.
     inv[:, 2, :] *= keep[:, None]
     inv[:, :, 2] *= keep[:, None]
-    rms = np.sqrt(np.mean(res * res, axis=1))
+    rms = np.sqrt(_dot4(res, res) / 4.0)
     return ForwardFit(spot, inten, inv, rms)
 
 

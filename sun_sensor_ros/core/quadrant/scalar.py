@@ -24,6 +24,11 @@ _PREV = (3, 0, 1, 2)
 _NEXT = (1, 2, 3, 0)
 
 
+def _dot4(t0: float, t1: float, t2: float, t3: float) -> float:
+    """Sum of four terms in the fixed order ((t0 + t1) + t2) + t3 (as the array code)."""
+    return ((t0 + t1) + t2) + t3
+
+
 def _line(u: float, r: float, rr: float) -> Tuple[float, float, float, float]:
     a = min(abs(u), r)
     q = math.sqrt(max(rr - a * a, 0.0))
@@ -88,13 +93,14 @@ def _model(x: float, y: float, inten: float, g: _Geom, pts: Sequence[Tuple[float
     cos = g.h / math.sqrt(rho2)
     dcx, dcy = -cos * px / rho2, -cos * py / rho2
     ic = inten * cos
+    idx, idy = inten * dcx, inten * dcy
     pred = [0.0] * 4
     jac = [[0.0, 0.0, 0.0] for _ in range(4)]
     for k in range(4):
         base = g.gain[k] * a_s[k]
         pred[k] = base * ic
-        jac[k][0] = g.gain[k] * ax_s[k] * ic + base * inten * dcx
-        jac[k][1] = g.gain[k] * ay_s[k] * ic + base * inten * dcy
+        jac[k][0] = g.gain[k] * ax_s[k] * ic + base * idx
+        jac[k][1] = g.gain[k] * ay_s[k] * ic + base * idy
         jac[k][2] = base * cos
     if not math.isfinite(u_sat) or max(pred) <= u_sat:
         return pred, jac
@@ -117,7 +123,10 @@ def unit_sum_row(x: float, y: float, cfg) -> Optional[float]:
     """Four-channel sum of the unsaturated point-source model at unit intensity, or None."""
     g = _Geom(cfg)
     res = _model(x, y, 1.0, g, ((0.0, 0.0),), (1.0,), math.inf)
-    return None if res is None else sum(res[0])
+    if res is None:
+        return None
+    p = res[0]
+    return (p[0] + p[1]) + (p[2] + p[3])
 
 
 def _solve(m: List[List[float]], b: List[float]) -> Tuple[List[float], List[List[float]]]:
@@ -133,7 +142,7 @@ def _solve(m: List[List[float]], b: List[float]) -> Tuple[List[float], List[List
     d = 1.0 / det if det != 0.0 else math.nan
     inv = [[c00 * d, c01 * d, c02 * d], [c01 * d, c11 * d, c12 * d],
            [c02 * d, c12 * d, c22 * d]]
-    return [sum(inv[i][j] * b[j] for j in range(3)) for i in range(3)], inv
+    return [(inv[i][0] * b[0] + inv[i][1] * b[1]) + inv[i][2] * b[2] for i in range(3)], inv
 
 
 def fit_row(u: Sequence[float], x: float, y: float, inten: float, cfg, fix: bool,
@@ -162,15 +171,16 @@ def fit_row(u: Sequence[float], x: float, y: float, inten: float, cfg, fix: bool
         for k in range(4):
             jac[k][2] *= keep
         res = [u[k] - pred[k] for k in range(4)]
-        m = [[sum(jac[k][i] * jac[k][j] for k in range(4)) for j in range(3)]
-             for i in range(3)]
+        m = [[_dot4(jac[0][i] * jac[0][j], jac[1][i] * jac[1][j], jac[2][i] * jac[2][j],
+                    jac[3][i] * jac[3][j]) for j in range(3)] for i in range(3)]
         if fix:
             m[2][2] += 1.0
         for i in range(3):
             m[i][i] += 1e-12
-        rhs = [sum(jac[k][i] * res[k] for k in range(4)) for i in range(3)]
+        rhs = [_dot4(jac[0][i] * res[0], jac[1][i] * res[1], jac[2][i] * res[2],
+                     jac[3][i] * res[3]) for i in range(3)]
         step, inv = _solve(m, rhs)
-        norm = math.hypot(step[0], step[1])
+        norm = math.sqrt(step[0] * step[0] + step[1] * step[1])
         shrink = min(1.0, max_step_mm / max(norm, 1e-300))
         if not math.isfinite(shrink):
             return None
@@ -181,5 +191,6 @@ def fit_row(u: Sequence[float], x: float, y: float, inten: float, cfg, fix: bool
         for i in range(3):
             inv[2][i] = 0.0
             inv[i][2] = 0.0
-    rms = math.sqrt(sum(v * v for v in res) / 4.0)
+    rms = math.sqrt(_dot4(res[0] * res[0], res[1] * res[1], res[2] * res[2],
+                          res[3] * res[3]) / 4.0)
     return x, y, inten, inv, rms

@@ -75,7 +75,11 @@ def test_forward_reaches_the_cramer_rao_bound_with_noise(fitted):
     res = decode_quadrant(simulate_quadrant(sun, sim, np.random.default_rng(9)), cfg)
     crb = quadrant_crb_deg(sun, sim)
     ok = res.valid
-    assert ok.mean() > 0.97
+    # At 0.2 % FS the last ~0.4 deg before +-5 deg cannot be told from beyond the edge
+    # (the dimmer side is at noise level): those are flagged, the inner square is valid.
+    assert ok.mean() > 0.83
+    inner = np.degrees(np.abs(np.arctan2(sun[:, :2], sun[:, 2:]))).max(axis=1) <= 4.5
+    assert ok[inner].mean() > 0.99
     err = angular_error_deg(res.vector, sun)[ok]
     bound = _rms(crb[ok])
     assert 0.03 < bound < 0.09                     # the issue: about 0.06 deg RMS

@@ -7,8 +7,8 @@
 private ROS domain:
 
 * the node under test, from its console script with its params file; the raw subscription
-  and the outputs are made reliable with deep queues (``qos.raw.depth`` 10000, ``qos.output.depth`` 1000), so a missing
-  output is the node's loss, not the transport's;
+  and the outputs are made reliable with deep queues (``qos.raw.depth`` 10000,
+  ``qos.output.depth`` 1000), so a missing output is the node's loss, not the transport's;
 * a publisher process (this file with ``--publisher``) sending raw telemetry at the rate,
   ``--bad-fraction`` (10 %) of it bad, drawn at random (seeded) from the kinds of the
   bad-input matrix (wrong encoding, wrong shape, truncated or empty data, NaN, negative,
@@ -21,10 +21,12 @@ private ROS domain:
 Checks per node: it never exits (and exits 0 on SIGINT at the end); one output pair per
 input (the multisets of input and output stamps are equal: no drop, no duplicate, no
 invented output); every good input answered valid; every bad input answered with its flag;
-warnings throttled (log lines counted); memory flat (growth after a warm-up of 10 % of the
-run, as MB and MB per hour from a least-squares slope).
+warnings throttled (log lines counted); memory flat: VmRSS after a warm-up of 10 % of the
+run, its growth (MB), the growth over the second half of that window (the verdict: < 1 MB)
+and the least-squares slope in MB per hour. A node that falls behind (lag column) holds a
+backlog in its raw queue, which grows its memory until the queue bound or the catch-up.
 
-Run alone: ``.venv/bin/python bench/soak.py --minutes 1``.
+Run alone: ``.venv/bin/python bench/bench_soak.py --minutes 1``.
 """
 
 import argparse
@@ -41,31 +43,8 @@ import numpy as np
 
 from sun_sensor_ros.core.flags import Flag, INVALID
 
-
-def _use_stdlib_array() -> None:
-    """Make ``import array`` the standard library's again (rclpy messages need it).
-
-    ``bench/`` holds a section module named ``array.py``; with ``bench/`` first on the path
-    (run as a script, or by ``bench/run.py``) it shadows the stdlib module.
-    """
-    mod = sys.modules.get('array')
-    if mod is not None and hasattr(mod, 'typecodes'):
-        return
-    here = Path(__file__).resolve().parent
-    saved = list(sys.path)
-    section = sys.modules.pop('array', None)
-    sys.path[:] = [p for p in sys.path if Path(p or '.').resolve() != here]
-    try:
-        import array  # noqa: F401
-    finally:
-        sys.path[:] = saved
-    if section is not None:
-        sys.modules['bench_array_section'] = section
-
-
-_use_stdlib_array()
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from node_latency import _image, _telemetry, NODES, ROOT  # noqa: E402, I100
+from bench_node_latency import _image, _telemetry, NODES, ROOT  # noqa: E402, I100
 
 BAD_INPUT, NO_SUN = int(Flag.BAD_INPUT), int(Flag.NO_SUN)
 SAT, READOUT = int(Flag.SATURATED_UNCORRECTABLE), int(Flag.READOUT_ERROR)
@@ -190,7 +169,9 @@ def _publisher(sensor: str, topic: str, rate_hz: float, duration_s: float,
         if st:
             last = st
     np.savez(out, stamps=stamps, kinds=kinds)
-    time.sleep(1.0)  # let reliable delivery finish before the writer goes away
+    # A reliable writer that goes away drops what the node has not acknowledged yet.
+    from rclpy.duration import Duration
+    pub.wait_for_all_acked(Duration(seconds=60))
     node.destroy_node()
     rclpy.try_shutdown()
     return 0
@@ -232,7 +213,7 @@ def soak(sensor: str, minutes: float, rate_hz: float = 1000.0, bad_fraction: flo
         node = rclpy.create_node('soak_receiver', context=ctx)
         # The receiver must outpace 2000 outputs/s on a loaded machine: it keeps the
         # serialized bytes (raw=True, one list append per message) and decodes afterwards.
-        vec_raw: List[bytes] = []
+        vec_raw: List[Tuple[int, bytes]] = []
         stat_raw: List[bytes] = []
         diag = {'inputs_total': 0}
         qos = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE)
@@ -244,7 +225,8 @@ def soak(sensor: str, minutes: float, rate_hz: float = 1000.0, bad_fraction: flo
                         if kv.key == 'inputs_total':
                             diag['inputs_total'] = int(kv.value)
 
-        node.create_subscription(Vector3Stamped, f'/{ns}/sun_vector', vec_raw.append, qos,
+        node.create_subscription(Vector3Stamped, f'/{ns}/sun_vector',
+                                 lambda data: vec_raw.append((time.time_ns(), data)), qos,
                                  raw=True)
         node.create_subscription(DiagnosticArray, f'/{ns}/status', stat_raw.append, qos,
                                  raw=True)
@@ -274,9 +256,14 @@ def soak(sensor: str, minutes: float, rate_hz: float = 1000.0, bad_fraction: flo
                 samples.append((now - t0, _rss_mb(proc.pid)))
                 next_sample = now + sample_s
                 alive &= proc.poll() is None
-        grace = time.monotonic() + 3.0
-        while time.monotonic() < grace:
+        # Until every output arrived, or none for 5 s (a lagging node catches up here).
+        sent_n = int(rate_hz * duration_s)
+        quiet = time.monotonic() + 5.0
+        seen = -1
+        while min(len(vec_raw), len(stat_raw)) < sent_n and time.monotonic() < quiet:
             executor.spin_once(timeout_sec=0.01)
+            if len(stat_raw) != seen:
+                seen, quiet = len(stat_raw), time.monotonic() + 5.0
         samples.append((time.monotonic() - t0, _rss_mb(proc.pid)))
         alive &= proc.poll() is None
         if pub.poll() != 0 or not os.path.exists(out_file):
@@ -285,27 +272,40 @@ def soak(sensor: str, minutes: float, rate_hz: float = 1000.0, bad_fraction: flo
         node.destroy_node()
         codes = launcher.stop()
         log = proc.output()
-    vec, stat = _decode_outputs(vec_raw, stat_raw)
-    return _summarise(sensor, sent['stamps'], sent['kinds'], vec, stat, diag, samples,
-                      alive, codes.get(exe), log, duration_s)
+    vec, stat, lag_ms = _decode_outputs(vec_raw, stat_raw)
+    out = _summarise(sensor, sent['stamps'], sent['kinds'], vec, stat, diag, samples,
+                     alive, codes.get(exe), log, duration_s)
+    out['lag_p50_ms'], out['lag_p99_ms'], out['lag_max_ms'] = lag_ms
+    return out
 
 
-def _decode_outputs(vec_raw: List[bytes], stat_raw: List[bytes]
-                    ) -> Tuple[List[Tuple[int, bool]], List[Tuple[int, int]]]:
-    """(stamp ns, vector valid) per sun_vector and (stamp ns, flags) per status."""
+def _decode_outputs(vec_raw: List[Tuple[int, bytes]], stat_raw: List[bytes]
+                    ) -> Tuple[List[Tuple[int, bool]], List[Tuple[int, int]],
+                               Tuple[float, float, float]]:
+    """(stamp ns, vector valid) per sun_vector, (stamp ns, flags) per status, and the lag.
+
+    The lag (ms: p50, p99, max) is the arrival of a sun_vector minus its input stamp (the
+    wall-clock time of publication), for inputs with a real stamp: how far the node fell
+    behind.
+    """
     from sun_sensor_ros.io.bags import deserialize, DIAGNOSTIC_ARRAY, VECTOR3_STAMPED
     vec = []
-    for data in vec_raw:
+    lag = []
+    for arrival, data in vec_raw:
         m = deserialize(data, VECTOR3_STAMPED, 'sun_vector')
         st = m.header.stamp
-        vec.append((st.sec * 1_000_000_000 + st.nanosec, not math.isnan(m.vector.x)))
+        ns = st.sec * 1_000_000_000 + st.nanosec
+        vec.append((ns, not math.isnan(m.vector.x)))
+        if ns:
+            lag.append((arrival - ns) * 1e-6)
     stat = []
     for data in stat_raw:
         m = deserialize(data, DIAGNOSTIC_ARRAY, 'status')
         st = m.header.stamp
         flags = {kv.key: kv.value for kv in m.status[0].values}['flags']
         stat.append((st.sec * 1_000_000_000 + st.nanosec, int(flags)))
-    return vec, stat
+    q = np.percentile(lag, [50, 99, 100]) if lag else [math.nan] * 3
+    return vec, stat, (float(q[0]), float(q[1]), float(q[2]))
 
 
 def _memory(samples: List[Tuple[float, float]], duration_s: float) -> Dict[str, float]:
@@ -315,11 +315,12 @@ def _memory(samples: List[Tuple[float, float]], duration_s: float) -> Dict[str, 
     t, m = t[keep], m[keep]
     if t.size < 2:
         return {'rss_start_mb': math.nan, 'rss_end_mb': math.nan, 'growth_mb': math.nan,
-                'mb_per_h': math.nan, 'rss_max_mb': math.nan}
+                'mb_per_h': math.nan, 'rss_max_mb': math.nan, 'growth_2nd_half_mb': math.nan}
     slope = float(np.polyfit(t, m, 1)[0]) if np.ptp(t) > 0 else 0.0
+    half = m[t >= 0.5 * (t[0] + t[-1])]
     return {'rss_start_mb': float(m[0]), 'rss_end_mb': float(m[-1]),
             'growth_mb': float(m[-1] - m[0]), 'mb_per_h': slope * 3600.0,
-            'rss_max_mb': float(m.max())}
+            'rss_max_mb': float(m.max()), 'growth_2nd_half_mb': float(half[-1] - half[0])}
 
 
 def _summarise(sensor: str, stamps: np.ndarray, kinds: np.ndarray, vec, stat, diag,
@@ -365,7 +366,8 @@ def _summarise(sensor: str, stamps: np.ndarray, kinds: np.ndarray, vec, stat, di
         'alive': float(alive), 'rc': float(-1 if rc is None else rc),
         'minutes': duration_s / 60.0,
         **_memory(samples, duration_s),
-        'rss_trace': ' '.join(f'{t:.0f}s:{m:.1f}' for t, m in samples),
+        'rss_trace': ' '.join(f'{t:.0f}s:{m:.1f}' for t, m in
+                              samples[::max(1, len(samples) // 12)] + samples[-1:]),
     }
 
 
@@ -375,27 +377,37 @@ def _table(rows: Dict[str, Dict[str, float]], rate_hz: float, bad_fraction: floa
             f'{100 * bad_fraction:.0f} % bad input mixed in (targets: no crash, exit 0, every '
             'input answered once, every good input valid, memory flat)')
     lines = [head, '',
-             '| node | inputs | bad | output pairs | missing | extra | good not valid | '
-             'bad misflagged | warn lines | alive, exit | RSS start MB | RSS end MB | '
-             'growth MB | MB/h | met |',
-             '|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---|']
+             '| node | inputs | bad | node handled | output pairs | missing | extra | '
+             'good not valid | bad misflagged | warn lines | alive, exit | lag p50 / p99 / '
+             'max ms | RSS start MB | RSS end MB | growth MB | 2nd half MB | MB/h | met |',
+             '|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|'
+             '---:|---|']
     for name, r in rows.items():
         pairs = min(r['outputs_v'], r['outputs_s'])
-        flat = math.isfinite(r['mb_per_h']) and abs(r['mb_per_h']) < 5.0 \
-            and abs(r['growth_mb']) < 5.0
+        flat = math.isfinite(r['growth_2nd_half_mb']) and abs(r['growth_2nd_half_mb']) < 1.0
         met = (r['alive'] and r['rc'] == 0 and r['missing'] == 0 and r['extra'] == 0
                and r['good_invalid'] == 0 and r['bad_wrong_flag'] == 0
                and r['tracebacks'] == 0 and flat)
         lines.append(
-            f"| {name} | {r['inputs']:.0f} | {r['bad']:.0f} | {pairs:.0f} | {r['missing']:.0f} "
+            f"| {name} | {r['inputs']:.0f} | {r['bad']:.0f} | {r['node_count']:.0f} | "
+            f"{pairs:.0f} | {r['missing']:.0f} "
             f"| {r['extra']:.0f} | {r['good_invalid']:.0f} | {r['bad_wrong_flag']:.0f} | "
             f"{r['warn_lines']:.0f} | {'yes' if r['alive'] else 'NO'}, {r['rc']:.0f} | "
+            f"{r['lag_p50_ms']:.1f} / {r['lag_p99_ms']:.1f} / {r['lag_max_ms']:.0f} | "
             f"{r['rss_start_mb']:.1f} | {r['rss_end_mb']:.1f} | {r['growth_mb']:+.2f} | "
+            f"{r['growth_2nd_half_mb']:+.2f} | "
             f"{r['mb_per_h']:+.2f} | {'yes' if met else 'NO'} |")
     lines.append('')
-    lines.append('missing / extra: input stamps without their output pair / outputs no input '
-                 'asked for; memory: VmRSS of the node after a warm-up of 10 % of the run, '
-                 'MB/h the least-squares slope; "flat" = |growth| and |MB/h| < 5.')
+    for name, r in rows.items():
+        lines.append(f"{name} VmRSS (run time: MB): {r['rss_trace']}")
+    lines.append('')
+    lines.append('node handled: the inputs_total of its /diagnostics; missing / extra: '
+                 'input stamps without their output pair / outputs no input asked for; '
+                 'memory: VmRSS of the node after a warm-up of 10 % of the run, '
+                 'MB/h the least-squares slope (an extrapolation: meaningful for long runs '
+                 'only); "flat" = growth over the second half of that window < 1 MB; lag: '
+                 'sun_vector arrival minus input stamp (a growing lag is a backlog in the '
+                 "node's raw queue, which also grows its memory).")
     return '\n'.join(lines)
 
 

@@ -9,7 +9,7 @@ handled (read + written) per second, and where the time goes per message: CDR de
 the raw Image, the node's message path (``decode_messages``: image conversion and one
 batched decoder call), ``status_fields``, CDR encode of both outputs, and bag I/O.
 
-Run alone: ``.venv/bin/python bench/bag.py [--n N]``.
+Run alone: ``.venv/bin/python bench/bench_bag.py [--n N]``.
 """
 
 import argparse

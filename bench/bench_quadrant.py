@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """Quadrant (HORYU-IV) benchmark: accuracy, saturation and speed tables beside the paper.
 
-Run standalone with ``python bench/quadrant.py`` (``--quick`` for a smaller run) or via
+Run standalone with ``python bench/bench_quadrant.py`` (``--quick`` for a smaller run) or via
 ``bench/run.py``, which calls :func:`main`. Every number comes from simulated data:
 
 * sun directions uniform in the per-axis angles over the fine FOV, +-5 deg;

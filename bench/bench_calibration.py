@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """Calibration benchmark: uncertainty coverage over seeds and held-out accuracy.
 
-Run alone with ``.venv/bin/python bench/calibration.py [--seeds N]`` or through
+Run alone with ``.venv/bin/python bench/bench_calibration.py [--seeds N]`` or through
 ``bench/run.py``. Prints:
 
 1. quadrant: per-parameter coverage (fraction of seeds whose estimate lies within the
@@ -114,6 +114,7 @@ def quadrant_accuracy() -> None:
     print(f'{"case":34s} {"held-out RMS":>12s} {"oracle RMS":>10s} {"CRB RMS":>8s} '
           f'{"ratio":>6s} {"valid":>6s} {"fit s":>6s}')
     cases = [('noise 0.2 % FS', 0.002, {}), ('noise 0.05 % FS', 0.0005, {})]
+    unsat_rms = float('nan')
     peak = 2.29  # peak channel signal of the nominal sensor over the fine FOV (V)
     cases.append(('0.2 % FS, U_sat 60 % peak, k 0.2', 0.002,
                   {'saturation_v': 0.6 * peak, 'crosstalk_k': 0.2}))
@@ -130,12 +131,19 @@ def quadrant_accuracy() -> None:
             otv.update({'saturation.u_sat_v': extra['saturation_v'],
                         'saturation.crosstalk_k': extra['crosstalk_k']})
         oracle = error_stats(ms, decode_set(ms, otv), res.holdout_mask)
-        crb = _crb_rms(base, eff, ms.sun[res.holdout_mask], frac * FS_V)
         h = res.holdout
-        print(f'{name:34s} {h.rms:12.4f} {oracle.rms:10.4f} {crb:8.4f} {h.rms / crb:6.2f} '
+        if extra:  # clipped channels carry no information: compare with the unsaturated run
+            ref_rms = unsat_rms
+            crb_txt = f'{"n/a":>8s}'
+        else:
+            ref_rms = _crb_rms(base, eff, ms.sun[res.holdout_mask], frac * FS_V)
+            crb_txt = f'{ref_rms:8.4f}'
+            if frac == 0.002:
+                unsat_rms = h.rms
+        print(f'{name:34s} {h.rms:12.4f} {oracle.rms:10.4f} {crb_txt} {h.rms / ref_rms:6.2f} '
               f'{100 * h.valid_fraction:5.1f}% {dt:6.1f}')
-    print('(ratio = held-out RMS / CRB RMS; issue 2 bar: best decoder within 1.1x of the CRB; '
-          'saturated: within 1.5x of the unsaturated error)')
+    print('(ratio = held-out RMS / CRB RMS, bar 1.1 (issue 2); for the saturated case held-out '
+          'RMS / unsaturated held-out RMS at the same noise, bar 1.5)')
 
 
 def array_bench(seeds: int) -> None:

@@ -5,7 +5,7 @@
 Simulated sun (0.53 deg disc), pixel noise 1 % of full scale, default 5-slit mask, every
 0.1 deg over +-51.5 deg on each axis (the other axis at 0). Printed beside the paper's
 figures (Bolshakov et al.: centre-slit method 0.31 deg RMSE in simulation, 0.33 deg in
-the lab, FOV +-51.5 deg). Run standalone (``python bench/array.py``) or from bench/run.py.
+the lab, FOV +-51.5 deg). Run standalone (``python bench/bench_array.py``) or from bench/run.py.
 """
 
 from dataclasses import replace

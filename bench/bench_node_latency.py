@@ -14,7 +14,7 @@ Three processes per node, all in a private ROS domain (LOCALHOST discovery):
 Latency of one input = arrival of the later of its two outputs minus its input stamp. A drop
 is an input without both outputs. Targets (issues 2 and 3): no drops, p99 <= 2 ms.
 
-Run alone: ``.venv/bin/python bench/node_latency.py [--duration 10] [--rate 1000]``.
+Run alone: ``.venv/bin/python bench/bench_node_latency.py [--duration 10] [--rate 1000]``.
 """
 
 import argparse
@@ -289,8 +289,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if not args.inner:
         if args.nice:
             os.nice(args.nice)  # inherited by the node and publisher processes
-        # Measure in a clean interpreter: ``-P`` keeps this folder off sys.path, where
-        # bench/array.py would shadow the stdlib ``array`` module that rclpy's messages need.
+        # Measure in a clean interpreter: ``-P`` keeps this folder off sys.path (the bench
+        # modules are named bench_*.py so that none shadows a stdlib module anyway).
         # Its output is printed from here, so bench/run.py's tee to the results file sees it.
         res = subprocess.run([sys.executable, '-P', str(Path(__file__).resolve()), '--inner']
                              + argv, stdout=subprocess.PIPE, text=True)

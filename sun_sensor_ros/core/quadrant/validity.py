@@ -1,0 +1,109 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Trust checks of a decoded spot: is it in the fine region, and do the signals agree?
+
+Outside the fine region (spot centre beyond ``r - g/2`` of a gap line) the elements on
+one side of that gap are dark: their signal is noise, the ratio saturates near +-1, the
+polynomial extrapolates and a fit slides to the region's edge, so a wrong answer looks
+"inside". The decoded spot alone cannot tell: near the edge the signals of a spot at the
+edge and of one far beyond it differ only in that noise. So every decoder's result
+(polynomial, polynomial_gaps, forward; any saturation method) is tested against the
+physics at the decoded spot ``p`` with the point-source unit model ``m`` (N, 4)
+(element areas x cosine x gains / (pi r^2), :func:`unit_model`):
+
+1. **Fine region**: ``|p_x|, |p_y| <= r - g/2``.
+2. **Dark side** (per axis): the two elements on the dimmer side of the gap (for
+   ``p_x >= 0``: A and D) must be lit significantly. The matched statistic, the measured
+   signals projected on the model's pattern, ``t = (m_i u_i + m_j u_j) / (sigma
+   sqrt(m_i^2 + m_j^2))``, must reach ``thresholds.dark_side_sigma`` (5: a dark side
+   passes with probability 3e-7; at 0.2 % FS noise a spot at 4.5 deg still passes in
+   ~60 % and the +-4.5 deg square in > 99 %).
+3. **Residual**: with the intensity fitted linearly, ``I = m.u / m.m``, the chi-square
+   ``|u - I m|^2 / (sigma^2 + (tol I)^2)`` must stay below ``thresholds.max_chi2``;
+   ``tol`` (:data:`MODEL_TOLERANCE`) is the decoder's systematic signal error (its spot
+   bias, and the point source standing in for the disc).
+4. **Intensity**: ``|I / I_umax - 1| <= thresholds.intensity_tolerance`` with ``I_umax``
+   from ``saturation.u_max_v`` (catches a spot partly off the detector or stray light).
+5. **Sigma**: ``sigma_deg <= thresholds.max_sigma_deg``.
+
+Rows with clipped channels skip 3 and 4 (the unclipped model does not describe them).
+Every sum runs in a fixed order so that a sample's result never depends on its batch; the
+plain-Python twin is :func:`sun_sensor_ros.core.quadrant.scalar.fit_checks_row`.
+"""
+
+import math
+
+import numpy as np
+
+from sun_sensor_ros.core.quadrant.config import QuadrantConfig
+from sun_sensor_ros.core.quadrant.forward import intensity_from_u_max
+from sun_sensor_ros.core.quadrant.geometry import _inner_areas, fine_fov_half_width_mm
+
+__all__ = ['MODEL_TOLERANCE', 'fit_checks', 'unit_model']
+
+# Systematic signal error of each decoder as a fraction of the intensity (measured on the
+# nominal simulator: noise-free chi-square p99.9 below 1 with these allowances).
+MODEL_TOLERANCE = {'forward': 0.002, 'polynomial_gaps': 0.004, 'polynomial': 0.01}
+
+
+def _sum4(a0: np.ndarray, a1: np.ndarray, a2: np.ndarray, a3: np.ndarray) -> np.ndarray:
+    return ((a0 + a1) + a2) + a3
+
+
+def unit_model(spot_mm: np.ndarray, cfg: QuadrantConfig) -> np.ndarray:
+    """Unsaturated point-source signals (N, 4) at unit intensity for spots inside the fine
+    region (N, 2) mm: ``gain_i * area_i * cos(theta) / (pi r^2)`` (V per V of intensity)."""
+    r = cfg.radius_mm
+    a, _, _ = _inner_areas(spot_mm, r, cfg.gap_mm, False)
+    h = cfg.pinhole_height_mm
+    px = spot_mm[:, 0] - cfg.pinhole_offset_x_mm
+    py = spot_mm[:, 1] - cfg.pinhole_offset_y_mm
+    cos = h / np.sqrt(h * h + px * px + py * py)
+    gain = np.asarray(cfg.channel_gain, dtype=np.float64)[None, :] * (1.0 / (math.pi * r * r))
+    return (gain * a) * cos[:, None]
+
+
+def _side_ok(m: np.ndarray, u: np.ndarray, pos: np.ndarray, i: int, j: int, k: int, l_: int,
+             thr2: float) -> np.ndarray:
+    """Dark-side test on channels (i, j) where ``pos`` else (k, l_)."""
+    mi = np.where(pos, m[:, i], m[:, k])
+    mj = np.where(pos, m[:, j], m[:, l_])
+    ui = np.where(pos, u[:, i], u[:, k])
+    uj = np.where(pos, u[:, j], u[:, l_])
+    num = mi * ui + mj * uj
+    den = mi * mi + mj * mj
+    return (num > 0.0) & (num * num >= thr2 * den)
+
+
+def fit_checks(u: np.ndarray, spot_mm: np.ndarray, sigma_deg: np.ndarray,
+               clipped: np.ndarray, cfg: QuadrantConfig) -> np.ndarray:
+    """Return (N,) bool: True where the decoded spot passes every check (module doc).
+
+    ``u`` (N, 4) V are the signals the decoder used (dark-subtracted), ``spot_mm`` (N, 2)
+    the decoded spots (NaN allowed: fails), ``sigma_deg`` (N,) their 1-sigma, ``clipped``
+    (N,) bool rows with a clipped channel.
+    """
+    half = fine_fov_half_width_mm(cfg.radius_mm, cfg.gap_mm)
+    x, y = spot_mm[:, 0], spot_mm[:, 1]
+    inside = (np.abs(x) <= half) & (np.abs(y) <= half)
+    sp = np.where(inside[:, None], spot_mm, 0.0)
+    m = unit_model(sp, cfg)
+    sig = cfg.effective_sigma_v
+    thr2 = (cfg.dark_side_sigma * sig) ** 2
+    ok = inside & _side_ok(m, u, sp[:, 0] >= 0.0, 0, 3, 1, 2, thr2)
+    ok &= _side_ok(m, u, sp[:, 1] >= 0.0, 2, 3, 0, 1, thr2)
+    mu = _sum4(m[:, 0] * u[:, 0], m[:, 1] * u[:, 1], m[:, 2] * u[:, 2], m[:, 3] * u[:, 3])
+    mm = _sum4(m[:, 0] * m[:, 0], m[:, 1] * m[:, 1], m[:, 2] * m[:, 2], m[:, 3] * m[:, 3])
+    inten = mu / mm                       # mm > 0: the spot is on the detector
+    res = u - inten[:, None] * m
+    chi = _sum4(res[:, 0] * res[:, 0], res[:, 1] * res[:, 1], res[:, 2] * res[:, 2],
+                res[:, 3] * res[:, 3])
+    tol = MODEL_TOLERANCE[cfg.decoder_method] * inten
+    var = sig * sig + tol * tol
+    i_ref = intensity_from_u_max(cfg)
+    plain = ~clipped
+    ok &= ~plain | (chi <= cfg.max_chi2 * var)
+    if math.isfinite(i_ref) and i_ref > 0.0:
+        ok &= ~plain | (np.abs(inten / i_ref - 1.0) <= cfg.intensity_tolerance)
+    ok &= sigma_deg <= cfg.max_sigma_deg
+    return ok

@@ -1,0 +1,124 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""The shared ROS-free message path: no rclpy, and batched == one message at a time."""
+
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+from sun_sensor_ros.core.flags import Flag
+from sun_sensor_ros.io.cdr import decode_image, encode_image
+from sun_sensor_ros.io.status import status_fields
+from sun_sensor_ros.launching import config_file
+from sun_sensor_ros.pipeline import (adapter_for, build_state, decode_batch, NODE_PARAMS,
+                                     output_rows, resolve_node_params, StampChecker)
+
+_BLOCKER = textwrap.dedent('''
+    import sys
+    BLOCKED = ('rclpy', 'rcl_interfaces', 'sensor_msgs', 'geometry_msgs', 'diagnostic_msgs',
+               'builtin_interfaces', 'rosgraph_msgs', 'std_msgs')
+
+    class Blocker:
+        def find_spec(self, name, path=None, target=None):
+            if name.split('.')[0] in BLOCKED:
+                raise ImportError(f'{name} is blocked: the offline path must be ROS-free')
+            return None
+
+    sys.meta_path.insert(0, Blocker())
+''')
+
+
+def test_offline_path_imports_and_runs_without_rclpy(tmp_path):
+    """Import the pipeline, bag processing and ``sun_sensor_bag process`` with rclpy blocked."""
+    script = _BLOCKER + textwrap.dedent(f'''
+        import sun_sensor_ros.pipeline
+        import sun_sensor_ros.io.bag_process
+        from sun_sensor_ros.cli.bag import process_bag
+        from sun_sensor_ros.launching import config_file
+        from sun_sensor_ros.sim.telemetry_bag import write_telemetry_bag
+        for sensor, cfg in (('quadrant', 'horyu4_quadrant.yaml'),
+                            ('array', 'descent_array.yaml')):
+            src = {str(tmp_path)!r} + '/in_' + sensor
+            write_telemetry_bag(src, sensor, 50, rate_hz=100.0)
+            s = process_bag(src, src + '_out', str(config_file(cfg)), progress=False, jobs=1)
+            assert s.counts['inputs'] == 50, s.counts
+        assert not any(m.split('.')[0] == 'rclpy' for m in sys.modules)
+        print('ok')
+    ''')
+    res = subprocess.run([sys.executable, '-c', script], capture_output=True, text=True,
+                         timeout=300)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert res.stdout.strip().endswith('ok')
+
+
+def _state(sensor):
+    adapter = adapter_for(sensor)
+    from sun_sensor_ros.io.params import load_params_file
+    name = adapter.node_name
+    cfg = 'horyu4_quadrant.yaml' if sensor == 'quadrant' else 'descent_array.yaml'
+    given = load_params_file(str(config_file(cfg)), name, '/')
+    values, _ = resolve_node_params(tuple(adapter.specs) + NODE_PARAMS, given)
+    return adapter, values
+
+
+def _images(sensor, n, rng):
+    """CDR-decoded raw images of one layout, some of them malformed."""
+    out = []
+    for i in range(n):
+        if sensor == 'quadrant':
+            arr = rng.uniform(0.2, 0.8, size=(2, 2)).astype('<f4')
+            enc = '32FC1'
+            if i % 7 == 3:
+                arr[0, 1] = np.nan          # rejected by the conversion
+            if i % 11 == 5:
+                arr[1, 0] = -5.0            # rejected by the decoder (BAD_INPUT)
+        else:
+            arr = np.zeros((2, 144), np.uint8)
+            lo = int(rng.integers(10, 60))
+            arr[:, lo:lo + 25] = 1
+            arr[:, lo + 45:lo + 70] = 1
+            enc = 'mono8'
+            if i % 9 == 4:
+                arr[0, 3] = 7                # a code above the 1-bit range
+        data = arr.tobytes()
+        out.append(decode_image(encode_image(i // 3, i, 'raw', 2, arr.shape[1], enc,
+                                             arr.shape[1] * arr.itemsize, data)))
+    return out
+
+
+@pytest.mark.parametrize('sensor', ['quadrant', 'array'])
+def test_batch_equals_one_at_a_time(sensor):
+    """decode_batch + output_rows over a chunk == the same per message, bit for bit."""
+    rng = np.random.default_rng(7)
+    msgs = _images(sensor, 40, rng)
+    adapter, values = _state(sensor)
+    batch_state = build_state(adapter, values)
+    single_state = build_state(adapter, values)  # its own decoder history
+    d = decode_batch(msgs, adapter, batch_state)
+    rows = output_rows(d, [(m.sec, m.nanosec) for m in msgs], StampChecker())
+    checker = StampChecker()
+    assert any(d.problems) and not all(d.problems)
+    for i, msg in enumerate(msgs):
+        one = decode_batch([msg], adapter, single_state)
+        row = output_rows(one, [(msg.sec, msg.nanosec)], checker)[0]
+        assert (d.problems[i], d.errors[i]) == (one.problems[0], one.errors[0])
+        assert row.flags == rows[i].flags and row.anomaly == rows[i].anomaly
+        assert row.values == rows[i].values and row.message == rows[i].message
+        # The array decoder is bitwise batch-invariant; the quadrant forward decoder runs
+        # single rows through its plain-Python twin (core/quadrant/scalar.py), equal to
+        # about 1e-15 but not bit for bit.
+        tol = 0.0 if sensor == 'array' else 1e-12
+        assert np.allclose([row.x, row.y, row.z], [rows[i].x, rows[i].y, rows[i].z],
+                           rtol=0.0, atol=tol, equal_nan=True)
+        # status_fields of the row (the single-sample API) agrees too
+        f = status_fields(one.result, 'n', 'h', one.errors[0])
+        if not row.anomaly:
+            assert f.values == row.values and f.level == row.level
+    # repeated stamps (i // 3) are anomalies; NaN vector exactly where invalid
+    assert sum(bool(r.anomaly) for r in rows) > 0
+    for r in rows:
+        assert np.isnan(r.x) == (r.level == 2)
+    assert any(r.flags & int(Flag.BAD_INPUT) for r in rows)
