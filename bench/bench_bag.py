@@ -5,9 +5,11 @@
 Writes simulated telemetry bags (quadrant and array) with rosbags, runs
 :func:`sun_sensor_ros.cli.bag.process_bag` on them and prints raw messages decoded per
 second of wall time and of CPU time (the machine may be shared), the total messages
-handled (read + written) per second, and where the time goes per message: CDR decode of
-the raw Image, the node's message path (``decode_messages``: image conversion and one
-batched decoder call), ``status_fields``, CDR encode of both outputs, and bag I/O.
+handled (read + written) per second, and where the time goes per message: bag read, CDR
+split of the raw Images (``decode_images_uniform``), the shared message path
+(``pipeline.decode_uniform``: one batched image conversion and decoder call;
+``output_batch``: stamp check and status strings, column by column) and CDR encode of both
+outputs.
 
 Run alone: ``.venv/bin/python bench/bench_bag.py [--n N]``.
 """
@@ -32,12 +34,11 @@ def _cpu() -> float:
 
 def _stages(bag: Path, sensor: str, params: Optional[str], n_max: int = 20000
             ) -> Dict[str, float]:
-    """CPU microseconds per raw message of each stage of the offline path."""
+    """CPU microseconds per raw message of each stage of the offline path (chunks of 4096)."""
     from sun_sensor_ros.io.bag_process import build_pipeline
     from sun_sensor_ros.io.bags import BagReader
-    from sun_sensor_ros.io.cdr import decode_image, OutputEncoder
-    from sun_sensor_ros.io.status import status_fields
-    from sun_sensor_ros.nodes.base import decode_messages
+    from sun_sensor_ros.io.cdr import decode_images_uniform, OutputEncoder
+    from sun_sensor_ros.pipeline import decode_uniform, output_batch, StampChecker
     pipe = build_pipeline(sensor, params, f'/{sensor}')
     clock = time.process_time
     t0 = clock()
@@ -47,25 +48,28 @@ def _stages(bag: Path, sensor: str, params: Optional[str], n_max: int = 20000
     read_us = (t1 - t0) * 1e6 / max(len(everything), 1)
     datas = everything[:n_max]
     n = len(datas)
-    t1 = clock()
-    msgs = [decode_image(d) for d in datas]
-    t2 = clock()
-    outcomes: List = []
-    for k in range(0, n, 4096):
-        outcomes += decode_messages(msgs[k:k + 4096], pipe.adapter, pipe.state)
-    t3 = clock()
-    fields = [status_fields(r, pipe.status_name, 'hw', e) for r, _, e in outcomes]
-    t4 = clock()
     enc = OutputEncoder(pipe.frame_id, pipe.status_name, 'hw')
-    for m, (r, _, _), f in zip(msgs, outcomes, fields):
-        x, y, z = r.vector[0].tolist()
-        enc.vector(m.sec, m.nanosec, x, y, z)
-        enc.status(m.sec, m.nanosec, f.level, f.message, f.values)
-    t5 = clock()
+    checker = StampChecker()
+    spent = [0.0] * 4
+    for k in range(0, n, 4096):
+        chunk = datas[k:k + 4096]
+        a = clock()
+        first, secs, nanosecs, payload = decode_images_uniform(chunk)
+        b_ = clock()
+        decoded = decode_uniform(first, payload, pipe.adapter, pipe.state)
+        c = clock()
+        out = output_batch(decoded, list(zip(secs, nanosecs)), checker)
+        d = clock()
+        enc.status_many(secs, nanosecs, out.status)
+        for sec, nanosec, (x, y, z) in zip(secs, nanosecs, out.vectors):
+            enc.vector(sec, nanosec, x, y, z)
+        e = clock()
+        for i, dt in enumerate((b_ - a, c - b_, d - c, e - d)):
+            spent[i] += dt
     us = 1e6 / max(n, 1)
-    return {'bag read': read_us, 'CDR decode Image': (t2 - t1) * us,
-            'node path (convert + decode)': (t3 - t2) * us, 'status_fields': (t4 - t3) * us,
-            'CDR encode outputs': (t5 - t4) * us}
+    return {'bag read': read_us, 'CDR split Images': spent[0] * us,
+            'convert + decode (batched)': spent[1] * us,
+            'stamps + status strings': spent[2] * us, 'CDR encode outputs': spent[3] * us}
 
 
 def run(n_quadrant: int = 100000, n_array: int = 20000, keep: bool = False) -> List[Dict]:

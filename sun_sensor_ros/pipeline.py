@@ -14,9 +14,9 @@ run exactly this code, so they produce the same outputs for the same input:
 * :func:`decode_batch`: messages -> one :class:`DecodeResult` row per message (malformed
   messages become BAD_INPUT rows with an error text naming the field), with one batched
   image conversion and one batched decoder call where the messages allow it;
-* :class:`StampChecker` and :func:`output_rows`: stamp anomalies (STAMP_ANOMALY), the
-  output vector (NaN components when invalid) and the status level, message and values of
-  every message (:func:`sun_sensor_ros.io.status.status_rows`).
+* :class:`StampChecker` and :func:`output_batch` / :func:`output_rows`: stamp anomalies
+  (STAMP_ANOMALY), the output vector (NaN components when invalid) and the status level,
+  message and values of every message (:func:`sun_sensor_ros.io.status.status_columns`).
 """
 
 from dataclasses import dataclass
@@ -32,7 +32,7 @@ from sun_sensor_ros.io.image import (array_codes_from_image, array_codes_from_im
                                      image_to_array, images_to_array, payload_to_array,
                                      quadrant_signals_from_image, quadrant_signals_from_images)
 from sun_sensor_ros.io.params import ParamSpec, resolve_params
-from sun_sensor_ros.io.status import status_rows
+from sun_sensor_ros.io.status import status_columns, StatusColumns
 
 __all__ = [
     'Decoded',
@@ -40,6 +40,7 @@ __all__ = [
     'NODE_PARAMS',
     'NodeState',
     'OutputRow',
+    'Outputs',
     'SENSORS',
     'SensorAdapter',
     'StampChecker',
@@ -50,6 +51,7 @@ __all__ = [
     'decode_message',
     'decode_messages',
     'decode_uniform',
+    'output_batch',
     'output_rows',
     'quadrant_adapter',
     'rejected_result',
@@ -356,8 +358,11 @@ def _convert_each(msgs: Sequence[Any], adapter: SensorAdapter, state: NodeState
 
 def _decode_arrays(arrs: np.ndarray, encoding: str, adapter: SensorAdapter,
                    state: NodeState) -> Optional[Decoded]:
-    """Convert and decode n images ``(n, H, W)`` of one encoding at once, or None if any
-    conversion fails or the batched decode does (they are then handled one by one)."""
+    """Convert and decode n images ``(n, H, W)`` of one encoding at once.
+
+    Returns None if any conversion fails or the batched decode does (the caller then
+    handles the messages one by one).
+    """
     if adapter.convert_batch is None:
         return None
     try:
@@ -511,8 +516,28 @@ class OutputRow(NamedTuple):
     values: List[Tuple[str, str]]
 
 
-def output_rows(decoded: Decoded, stamps: Sequence[Tuple[int, int]],
-                checker: StampChecker) -> List[OutputRow]:
+class Outputs(NamedTuple):
+    """The outputs of n messages, column by column (see :class:`OutputRow`).
+
+    ``flags`` and ``anomalies`` per message, ``vectors`` [x, y, z] (NaN where invalid),
+    ``status`` the formatted status contents.
+    """
+
+    flags: List[int]
+    anomalies: List[str]
+    vectors: List[List[float]]
+    status: StatusColumns
+
+    def row(self, i: int) -> OutputRow:
+        """Return the outputs of message ``i``."""
+        x, y, z = self.vectors[i]
+        st = self.status
+        return OutputRow(self.flags[i], self.anomalies[i], x, y, z, st.levels[i],
+                         st.messages[i], st.values(i))
+
+
+def output_batch(decoded: Decoded, stamps: Sequence[Tuple[int, int]],
+                 checker: StampChecker) -> Outputs:
     """Check the stamps in order and build the outputs of every decoded message.
 
     ``stamps`` holds ``(sec, nanosec)`` per message; STAMP_ANOMALY is or-ed into
@@ -523,13 +548,17 @@ def output_rows(decoded: Decoded, stamps: Sequence[Tuple[int, int]],
     anomalies = [check(sec, nanosec) for sec, nanosec in stamps]
     if any(anomalies):
         res.flags[np.array([bool(a) for a in anomalies])] |= np.uint32(_STAMP_ANOMALY)
+    invalid = (res.flags & np.uint32(_INVALID)) != 0
+    vec = res.vector
+    if invalid.any():
+        vec = vec.copy()
+        vec[invalid] = np.nan
     flags = res.flags.tolist()
-    vec = res.vector.tolist()
-    status = status_rows(res, decoded.errors, flags)
-    out = []
-    for f, a, v, (level, message, values) in zip(flags, anomalies, vec, status):
-        if f & _INVALID:
-            out.append(OutputRow(f, a, _NAN, _NAN, _NAN, level, message, values))
-        else:
-            out.append(OutputRow(f, a, v[0], v[1], v[2], level, message, values))
-    return out
+    return Outputs(flags, anomalies, vec.tolist(), status_columns(res, decoded.errors, flags))
+
+
+def output_rows(decoded: Decoded, stamps: Sequence[Tuple[int, int]],
+                checker: StampChecker) -> List[OutputRow]:
+    """Return :func:`output_batch` message by message."""
+    out = output_batch(decoded, stamps, checker)
+    return [out.row(i) for i in range(len(out.flags))]

@@ -16,7 +16,7 @@ from sun_sensor_ros.launching import config_file
 from sun_sensor_ros.pipeline import (adapter_for, build_state, decode_batch, NODE_PARAMS,
                                      output_rows, resolve_node_params, StampChecker)
 
-_BLOCKER = textwrap.dedent('''
+_BLOCKER = textwrap.dedent("""
     import sys
     BLOCKED = ('rclpy', 'rcl_interfaces', 'sensor_msgs', 'geometry_msgs', 'diagnostic_msgs',
                'builtin_interfaces', 'rosgraph_msgs', 'std_msgs')
@@ -28,12 +28,12 @@ _BLOCKER = textwrap.dedent('''
             return None
 
     sys.meta_path.insert(0, Blocker())
-''')
+""")
 
 
 def test_offline_path_imports_and_runs_without_rclpy(tmp_path):
     """Import the pipeline, bag processing and ``sun_sensor_bag process`` with rclpy blocked."""
-    script = _BLOCKER + textwrap.dedent(f'''
+    script = _BLOCKER + textwrap.dedent(f"""
         import sun_sensor_ros.pipeline
         import sun_sensor_ros.io.bag_process
         from sun_sensor_ros.cli.bag import process_bag
@@ -47,7 +47,7 @@ def test_offline_path_imports_and_runs_without_rclpy(tmp_path):
             assert s.counts['inputs'] == 50, s.counts
         assert not any(m.split('.')[0] == 'rclpy' for m in sys.modules)
         print('ok')
-    ''')
+    """)
     res = subprocess.run([sys.executable, '-c', script], capture_output=True, text=True,
                          timeout=300)
     assert res.returncode == 0, res.stderr[-3000:]
@@ -122,3 +122,21 @@ def test_batch_equals_one_at_a_time(sensor):
     for r in rows:
         assert np.isnan(r.x) == (r.level == 2)
     assert any(r.flags & int(Flag.BAD_INPUT) for r in rows)
+
+
+@pytest.mark.parametrize('sensor', ['quadrant', 'array'])
+def test_status_columns_encode_as_single_statuses(sensor):
+    """OutputEncoder.status_many over a batch == status() of every row, byte for byte."""
+    from sun_sensor_ros.io.cdr import OutputEncoder
+    from sun_sensor_ros.pipeline import output_batch
+    rng = np.random.default_rng(3)
+    msgs = _images(sensor, 30, rng)
+    adapter, values = _state(sensor)
+    d = decode_batch(msgs, adapter, build_state(adapter, values))
+    out = output_batch(d, [(m.sec, m.nanosec) for m in msgs], StampChecker())
+    enc = OutputEncoder('frame_x', '/ns/node', 'hw')
+    many = enc.status_many([m.sec for m in msgs], [m.nanosec for m in msgs], out.status)
+    for i, m in enumerate(msgs):
+        r = out.row(i)
+        assert many[i] == enc.status(m.sec, m.nanosec, r.level, r.message, r.values)
+    assert any(out.status.errors)

@@ -406,13 +406,9 @@ def fit_polynomial_stage(ms: MeasurementSet, values_in: Mapping[str, Any],
                                '(all samples at one angle?)')
     dec_vals = dict(values, **{'decoder.method': method, 'saturation.method': 'none',
                                'calibration.status': 'fitted'})
-    first = decode_quadrant(ms.raw, make_config('quadrant', dec_vals))
-    use = first.valid & np.isfinite(x0) & np.isfinite(y0)
-    if use.sum() < min_samples_quadrant():
-        raise CalibrationError(f'too few unsaturated samples decoded as valid for the '
-                               f'polynomial fit: {int(use.sum())}, at least '
-                               f'{min_samples_quadrant()} needed (check the coverage and '
-                               'thresholds)')
+    # The fit uses the same fine-FOV samples; those the decoder still flags at the solution
+    # are dropped there (and counted) by robust_least_squares.
+    use = start
     if method == 'polynomial_gaps':
         names.append('calibration.k_g')
     idx_use = np.flatnonzero(use)

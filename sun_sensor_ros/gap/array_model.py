@@ -92,7 +92,7 @@ def _log_ndtr_pair(z: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
 
 
 def model_source_order(params: Any) -> Tuple[int, int]:
-    """Disc quadrature of the fitting model: 12 points up to 1 deg, 40 beyond, 1 for 0.
+    """Disc quadrature of the fitting model: 12 points up to 1 deg, 24 beyond, 1 for 0.
 
     An explicit ``source_order`` in the params is kept.
     """
@@ -101,7 +101,7 @@ def model_source_order(params: Any) -> Tuple[int, int]:
     d = float(params.source_diameter_deg)
     if d <= 0.0:
         return (1, 1)
-    return (2, 6) if d <= 1.0 else (4, 10)
+    return (2, 6) if d <= 1.0 else (3, 8)
 
 
 class ArrayGapModel:
@@ -110,6 +110,7 @@ class ArrayGapModel:
     sensor = 'array'
     nuisance_names = ('log_intensity', 'log_noise_sigma')
     raw_unit = 'px'
+    max_nfev = 25   # least-squares budget per start (the likelihood is costly)
 
     def __init__(self, ms: MeasurementSet, values: Mapping[str, Any]) -> None:
         """Build the nominal model from resolved parameter ``values`` (full dotted names)."""
@@ -294,19 +295,26 @@ class ArrayGapModel:
         return e, v
 
     def fit_discrete(self, effect: Any, params: Any, nu: np.ndarray, idx: np.ndarray) -> Any:
-        """Dead pixels: read dark in >= 90 % of >= 5 training frames predicted clearly lit."""
+        """Find the dead pixels from the training frames.
+
+        A pixel is dead when it reads dark in >= 95 % of >= 8 frames where it lies deep in a
+        lit region (predicted lit, and so are both neighbours), so that an edge a slightly
+        wrong geometry misplaces is never taken for a dead pixel.
+        """
         if effect.name != 'dead_pixels':
             raise ValueError(f"effect '{effect.name}' has no discrete fit")
         st = self._frame_stats(params, idx)
         out = []
         for k, q in enumerate((st['qx'], st['qy'])):
             codes = self.codes[k][idx]
-            pred_lit = q > 0.95
-            n_lit = pred_lit.sum(axis=0)
-            n_dark = (pred_lit & (codes == 0)).sum(axis=0)
-            with np.errstate(invalid='ignore', divide='ignore'):
-                frac = np.where(n_lit > 0, n_dark / np.maximum(n_lit, 1), 0.0)
-            out.append(tuple(int(i) for i in np.flatnonzero((n_lit >= 5) & (frac >= 0.9))))
+            lit = q > 0.95
+            deep = lit.copy()
+            deep[:, 1:] &= lit[:, :-1]
+            deep[:, :-1] &= lit[:, 1:]
+            n_lit = deep.sum(axis=0)
+            n_dark = (deep & (codes == 0)).sum(axis=0)
+            frac = np.where(n_lit > 0, n_dark / np.maximum(n_lit, 1), 0.0)
+            out.append(tuple(int(i) for i in np.flatnonzero((n_lit >= 8) & (frac >= 0.95))))
         return (out[0], out[1])
 
     # ------------------------------------------------------------ metrics

@@ -47,6 +47,8 @@ GAIN_SIGNIFICANT = 25.0
 Z_GOF = 5.0
 #: Training samples used by the least squares (the held-out scores use every sample).
 FIT_SUBSAMPLE = {'quadrant': 1500, 'array': 200}
+#: Held-out samples scored (a random subsample of the held-out part beyond this).
+EVAL_SUBSAMPLE = {'quadrant': 100000, 'array': 1200}
 #: Candidates (by rank) tried at each greedy step.
 GREEDY_POOL = 3
 
@@ -195,6 +197,10 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
     effects: List[Effect] = [catalogue[n] for n in names]
     train, test = make_split(split, ms.t, ms.angles_deg(), seed, test_fraction)
     rng = np.random.default_rng(seed + 1)
+    cap_test = EVAL_SUBSAMPLE[ms.sensor]
+    n_test_all = len(test)
+    if len(test) > cap_test:   # held-out scoring of the costly array model on a subsample
+        test = np.sort(rng.choice(test, size=cap_test, replace=False))
     cap = FIT_SUBSAMPLE[ms.sensor]
     fit_idx = np.sort(rng.choice(train, size=cap, replace=False)) if len(train) > cap \
         else train
@@ -241,7 +247,9 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
         sel_entry = first
         steps.append({'added': first['name'], 'loss_t': first['heldout']['loss_t'],
                       'score': first['score']})
-        pool = [e['name'] for e in entries[1:1 + GREEDY_POOL]]
+        # Only effects that are significant on their own can join (a gain on held-out
+        # data is needed anyway), which also keeps the greedy search short.
+        pool = [e['name'] for e in entries[1:1 + GREEDY_POOL] if e['significant']]
         while len(selected) < max_combination and pool:
             best = None
             for name in pool:
@@ -282,6 +290,7 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
         'n_samples': n_total,
         'split': {'kind': split, 'seed': int(seed), 'test_fraction': float(test_fraction),
                   'n_train': int(len(train)), 'n_test': int(len(test)),
+                  'n_held_out': int(n_test_all),
                   'n_fit': int(len(fit_idx))},
         'raw_unit': model.raw_unit,
         'noise': model.noise_summary(),

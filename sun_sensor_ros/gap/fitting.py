@@ -168,6 +168,7 @@ def fit_combination(model: GapModel, effects: Sequence[Effect], train_idx: np.nd
     """
     effects = list(effects)
     warm = dict(warm or {})
+    max_nfev = int(getattr(model, 'max_nfev', max_nfev))
     slices, k = _pack(effects)
     nu0 = model.nuisance_start()
     nlo, nhi = model.nuisance_bounds()
@@ -315,8 +316,8 @@ def _profiled(fun: Any, x0s: List[np.ndarray], lo: np.ndarray, hi: np.ndarray,
 
     The likelihood of 1-bit codes is rough at the micrometre scale, and every change of the
     geometry costs a ray trace, so the geometry parameters are scanned on a coarse grid and
-    refined by halving steps, while the cheap parameters (nuisances, readout effects) are
-    re-optimised by least squares at each geometry (profile likelihood).
+    refined by halving steps (the cheap parameters - nuisances, readout effects - held),
+    and the cheap parameters are re-optimised by least squares after each coordinate.
     """
     free = ~expensive
     costs = []
@@ -326,6 +327,13 @@ def _profiled(fun: Any, x0s: List[np.ndarray], lo: np.ndarray, hi: np.ndarray,
     x = x0s[int(np.argmin(costs))].copy()
     x, cost = _inner(fun, x, lo, hi, scale, free)
     cols = list(np.flatnonzero(expensive))
+
+    def cost_at(y: np.ndarray) -> float:
+        r = fun(y)
+        return 0.5 * float(r @ r)
+
+    # Scan and refine each geometry coordinate with the cheap parameters held at their
+    # current values (one ray trace per point), then re-optimise the cheap parameters.
     for sweep in range(2 if len(cols) > 1 else 1):
         for j in cols:
             g = grids[j]
@@ -335,20 +343,20 @@ def _profiled(fun: Any, x0s: List[np.ndarray], lo: np.ndarray, hi: np.ndarray,
                     continue
                 y = x.copy()
                 y[j] = v
-                y, c = _inner(fun, y, lo, hi, scale, free, max_nfev=5)
+                c = cost_at(y)
                 if c < cost:
                     x, cost = y, c
             step = float(np.median(np.diff(g))) / 2.0 if len(g) > 1 else scale[j]
             if sweep:
                 step /= 4.0
-            for _ in range(3):
+            for _ in range(4):
                 for v in (x[j] - step, x[j] + step):
-                    v = float(np.clip(v, lo[j], hi[j]))
                     y = x.copy()
-                    y[j] = v
-                    y, c = _inner(fun, y, lo, hi, scale, free, max_nfev=5)
+                    y[j] = float(np.clip(v, lo[j], hi[j]))
+                    c = cost_at(y)
                     if c < cost:
                         x, cost = y, c
                 step /= 2.0
+            x, cost = _inner(fun, x, lo, hi, scale, free, max_nfev=8)
     x, cost = _inner(fun, x, lo, hi, scale, free)
     return x, cost, True, 'profile search'

@@ -60,8 +60,10 @@ def render_markdown(rep: Mapping[str, Any]) -> str:
         f"{_f(rep['unexplained_fraction'], 3)})", '',
         f"{rep['n_samples']} samples; split `{rep['split']['kind']}` (seed "
         f"{rep['split']['seed']}): {rep['split']['n_train']} training "
-        f"({rep['split']['n_fit']} used by the least squares), {rep['split']['n_test']} "
-        'held out. All figures below are on the held-out samples.', '',
+        f"({rep['split']['n_fit']} used by the least squares), "
+        f"{rep['split'].get('n_held_out', rep['split']['n_test'])} held out "
+        f"({rep['split']['n_test']} scored). All figures below are on the held-out samples.",
+        '',
         '## Baseline gap', '',
         '| model | raw RMS ({}) | decoded-angle RMS (deg) | validity agreement |'.format(u),
         '|---|---|---|---|',

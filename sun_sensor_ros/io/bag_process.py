@@ -18,7 +18,7 @@ It does not re-implement the node: it runs the nodes' own ROS-free message path
    one batched decoder call per chunk of messages (the array decoder's jump-rejection
    history runs in message order across the whole bag), BAD_INPUT results with the error
    text for rejected messages;
-3. ``output_rows``: the ``StampChecker`` (zero, repeated, backwards -> STAMP_ANOMALY), in
+3. ``output_batch``: the ``StampChecker`` (zero, repeated, backwards -> STAMP_ANOMALY), in
    order, and the status contents with the node's fully qualified name
    (``<namespace>/<node_name>``) and hardware id.
 
@@ -33,10 +33,11 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from sun_sensor_ros.core.flags import DEGRADED, Flag, INVALID
-from sun_sensor_ros.io.cdr import decode_image, OutputEncoder
+from sun_sensor_ros.io.cdr import decode_image, decode_images_uniform, OutputEncoder
 from sun_sensor_ros.io.params import load_params_file
-from sun_sensor_ros.pipeline import (adapter_for, build_state, decode_batch, NODE_PARAMS,
-                                     output_rows, resolve_node_params, SENSORS, StampChecker)
+from sun_sensor_ros.pipeline import (adapter_for, build_state, decode_batch, decode_uniform,
+                                     NODE_PARAMS, output_batch, resolve_node_params, SENSORS,
+                                     StampChecker)
 
 __all__ = [
     'SENSORS',
@@ -120,6 +121,12 @@ class SensorPipeline:
         if self._encoder is None:
             self._encoder = OutputEncoder(self.frame_id, self.status_name,
                                           str(self.state.hardware_id))
+        uniform = decode_images_uniform(raw) if len(raw) > 1 else None
+        if uniform is not None:
+            first, secs, nanosecs, payload = uniform
+            decoded = decode_uniform(first, payload, self.adapter, self.state)
+            if decoded is not None:
+                return self._encode(decoded, list(zip(secs, nanosecs)), None), []
         problems: List[str] = []
         msgs: List[Any] = []
         for data in raw:
@@ -130,22 +137,24 @@ class SensorPipeline:
         readable = [m for m in msgs if m is not None]
         decoded = decode_batch(readable, self.adapter, self.state)
         stamps = [(int(m.header.stamp.sec), int(m.header.stamp.nanosec)) for m in readable]
-        rows = iter(output_rows(decoded, stamps, self._stamps))
-        it_stamps = iter(stamps)
-        outputs: List[Optional[Tuple[bytes, bytes]]] = []
-        all_flags: List[int] = []
-        vector, status = self._encoder.vector, self._encoder.status
-        for msg in msgs:
-            if msg is None:
-                outputs.append(None)
-                continue
-            r = next(rows)
-            sec, nanosec = next(it_stamps)
-            all_flags.append(r.flags)
-            outputs.append((vector(sec, nanosec, r.x, r.y, r.z),
-                            status(sec, nanosec, r.level, r.message, r.values)))
-        self._count(all_flags, len(msgs) - len(all_flags))
-        return outputs, problems
+        return self._encode(decoded, stamps, [m is not None for m in msgs]), problems
+
+    def _encode(self, decoded: Any, stamps: List[Tuple[int, int]],
+                readable: Optional[List[bool]]) -> List[Optional[Tuple[bytes, bytes]]]:
+        """Stamp-check, encode and count the decoded messages (None where unreadable)."""
+        out = output_batch(decoded, stamps, self._stamps)
+        vector = self._encoder.vector
+        secs = [sec for sec, _ in stamps]
+        nanosecs = [nanosec for _, nanosec in stamps]
+        statuses = self._encoder.status_many(secs, nanosecs, out.status)
+        encoded = [(vector(sec, nanosec, x, y, z), st) for sec, nanosec, (x, y, z), st
+                   in zip(secs, nanosecs, out.vectors, statuses)]
+        self._count(out.flags, 0)
+        if readable is None or all(readable):
+            return encoded
+        it = iter(encoded)
+        self.counts['unreadable'] += len(readable) - len(encoded)
+        return [next(it) if ok else None for ok in readable]
 
     def _count(self, flags: List[int], unreadable: int) -> None:
         f = np.asarray(flags, dtype=np.uint32)

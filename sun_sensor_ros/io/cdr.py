@@ -14,12 +14,13 @@ a uint32 length that counts the terminating NUL, then the bytes and the NUL.
 """
 
 import struct
-from typing import Any, Sequence, Tuple
+from typing import Any, List, Optional, Sequence, Tuple
 
 __all__ = [
     'ImageView',
     'OutputEncoder',
     'decode_image',
+    'decode_images_uniform',
     'encode_diagnostic_array',
     'encode_image',
     'encode_vector3_stamped',
@@ -86,6 +87,34 @@ def decode_image(buf: bytes) -> ImageView:
     return v
 
 
+def decode_images_uniform(bufs: Sequence[bytes]
+                          ) -> Optional[Tuple[ImageView, List[int], List[int], Any]]:
+    """Split n CDR Images that differ only in stamp and pixel values, without a loop per field.
+
+    Returns ``(first image, secs, nanosecs, payload (n, nbytes) uint8)`` when every buffer
+    has the length and the header bytes (frame_id, size, encoding, step) of the first, else
+    None (decode those one by one with :func:`decode_image`).
+    """
+    import numpy as np
+    if not bufs:
+        return None
+    try:
+        first = decode_image(bufs[0])
+    except (ValueError, IndexError, UnicodeDecodeError, TypeError, struct.error):
+        return None
+    size = len(bufs[0])
+    start = size - len(first.data)
+    ref = bufs[0][12:start]
+    for b in bufs:
+        if len(b) != size or b[12:start] != ref or b[:4] != _ENCAPSULATION_LE:
+            return None
+    flat = np.frombuffer(b''.join(bufs), dtype=np.uint8).reshape(len(bufs), size)
+    stamps = np.ascontiguousarray(flat[:, 4:12]).view('<u4')
+    secs = stamps[:, 0].astype('<u4').view('<i4').tolist()
+    nanosecs = stamps[:, 1].tolist()
+    return first, secs, nanosecs, flat[:, start:]
+
+
 def _enc_string(text: str) -> bytes:
     """Return a CDR string and the padding that aligns what follows to 4 bytes."""
     raw = text.encode('utf-8')
@@ -133,6 +162,44 @@ class OutputEncoder:
             return out  # the sequence count ends the message: no string padding to cut
         cut = -(len(values[-1][1].encode('utf-8')) + 1) & 3  # padding after the last string
         return out[:len(out) - cut] if cut else out
+
+    def status_many(self, secs: Sequence[int], nanosecs: Sequence[int], cols: Any
+                    ) -> List[bytes]:
+        """Return the CDR DiagnosticArrays of n statuses given as columns.
+
+        ``cols`` is a :class:`sun_sensor_ros.io.status.StatusColumns`; each message equals
+        :meth:`status` of ``(cols.levels[i], cols.messages[i], cols.values(i))``.
+        """
+        name, hw = self._name_hw
+        vals, value = _VALUES, _value
+        enc_cols = []
+        for key, column in zip(cols.keys, cols.columns):
+            kb = _KEYS.get(key) or _key(key)
+            enc_cols.append([kb + (vals.get(v) or value(v)) for v in column])
+        last = cols.columns[-1] if cols.columns else None
+        head = _ENCAPSULATION_LE
+        mid = self._diag_mid
+        pack = _STAMP.pack
+        err_key = _KEYS.get('error') or _key('error')
+        out = []
+        for i, (sec, nanosec, level, message, error) in enumerate(zip(
+                secs, nanosecs, cols.levels, cols.messages, cols.errors)):
+            n_values = len(enc_cols) + (1 if error else 0)
+            parts = [head, pack(sec, nanosec), mid, _LEVELS[level], name,
+                     vals.get(message) or value(message), hw, _U32.pack(n_values)]
+            parts += [c[i] for c in enc_cols]
+            if error:
+                parts.append(err_key + (vals.get(error) or value(error)))
+                tail = error
+            elif last is not None:
+                tail = last[i]
+            else:
+                out.append(b''.join(parts))
+                continue
+            b = b''.join(parts)
+            cut = -(len(tail.encode('utf-8')) + 1) & 3
+            out.append(b[:len(b) - cut] if cut else b)
+        return out
 
 
 # Encoded strings (with their alignment padding) of keys and of values that repeat (flag

@@ -31,8 +31,10 @@ from sun_sensor_ros.core.result import DecodeResult
 __all__ = [
     'DiagnosticsSnapshot',
     'RateCounter',
+    'StatusColumns',
     'StatusFields',
     'diagnostics_fields',
+    'status_columns',
     'status_fields',
     'status_rows',
 ]
@@ -118,34 +120,60 @@ def _format_sigma(column: np.ndarray) -> List[str]:
             for s in column.astype(np.float64, copy=False).tolist()]
 
 
-def status_rows(result: DecodeResult, errors: Optional[Sequence[str]] = None,
-                flags: Optional[Sequence[int]] = None
-                ) -> List[Tuple[int, str, List[Tuple[str, str]]]]:
-    """Return ``(level, message, values)`` of every sample of a batch (see the module doc).
+@dataclass
+class StatusColumns:
+    """The status contents of n samples, column by column (each column formatted once).
+
+    Attributes:
+        levels: (n,) 0 OK, 1 WARN, 2 ERROR.
+        messages: (n,) summaries (with ``': <error>'`` for rejected input).
+        keys: the value keys in order (``flags``, ``flag_names``, extras..., ``sigma_deg``).
+        columns: per key, the n value strings.
+        errors: (n,) '' or the ``error`` value appended after the columns.
+
+    """
+
+    levels: List[int]
+    messages: List[str]
+    keys: List[str]
+    columns: List[List[str]]
+    errors: List[str]
+
+    def values(self, i: int) -> List[Tuple[str, str]]:
+        """Return the ordered ``(key, value)`` pairs of sample ``i``."""
+        out = [(k, c[i]) for k, c in zip(self.keys, self.columns)]
+        if self.errors[i]:
+            out.append(('error', self.errors[i]))
+        return out
+
+
+def status_columns(result: DecodeResult, errors: Optional[Sequence[str]] = None,
+                   flags: Optional[Sequence[int]] = None) -> StatusColumns:
+    """Format the status of every sample of a batch (see the module docstring).
 
     ``errors`` holds per sample '' or why the input was rejected (appended as the ``error``
     value and to the message); ``flags`` the bitmasks as Python ints if already at hand
-    (else read from ``result.flags``). The same text as :func:`status_fields` per row, with
-    each column formatted once for the whole batch.
+    (else read from ``result.flags``). Per sample the same text as :func:`status_fields`.
     """
-    flag_list = result.flags.tolist() if flags is None else flags
+    flag_list = result.flags.tolist() if flags is None else list(flags)
     n = len(flag_list)
-    errs = errors if errors is not None else [''] * n
-    keys = ['flags', 'flag_names', *result.extras, 'sigma_deg']
-    columns = [_format_column(np.asarray(c)) for c in result.extras.values()]
+    errs = list(errors) if errors is not None else [''] * n
+    texts = [_flag_text(f) for f in flag_list]
+    levels = [t[0] for t in texts]
+    messages = [f'{t[1]}: {e}' if e else t[1] for t, e in zip(texts, errs)]
+    columns = [[str(f) for f in flag_list], [t[2] for t in texts]]
+    columns += [_format_column(np.asarray(c)) for c in result.extras.values()]
     columns.append(_format_sigma(np.asarray(result.sigma_deg)))
-    text = _flag_text
-    out = []
-    for i, f in enumerate(flag_list):
-        level, message, names = text(f)
-        values = [('flags', str(f)), ('flag_names', names)]
-        values += [(k, c[i]) for k, c in zip(keys[2:], columns)]
-        e = errs[i]
-        if e:
-            values.append(('error', e))
-            message = f'{message}: {e}'
-        out.append((level, message, values))
-    return out
+    keys = ['flags', 'flag_names', *result.extras, 'sigma_deg']
+    return StatusColumns(levels, messages, keys, columns, errs)
+
+
+def status_rows(result: DecodeResult, errors: Optional[Sequence[str]] = None,
+                flags: Optional[Sequence[int]] = None
+                ) -> List[Tuple[int, str, List[Tuple[str, str]]]]:
+    """Return ``(level, message, values)`` of every sample (see :func:`status_columns`)."""
+    cols = status_columns(result, errors, flags)
+    return [(cols.levels[i], cols.messages[i], cols.values(i)) for i in range(len(cols.levels))]
 
 
 def status_fields(result_row: DecodeResult, name: str, hardware_id: str,

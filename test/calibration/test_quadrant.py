@@ -111,7 +111,8 @@ def test_held_out_accuracy_matches_oracle(base):
     res = calibrate(ms, base, holdout_fraction=0.3, seed=1)
     tv, _ = _truth(base)
     oracle = error_stats(ms, decode_set(ms, tv), res.holdout_mask)
-    assert res.holdout.n_valid >= 0.95 * res.holdout.n
+    # Near the fine-FOV edge some samples are out even for the truth: match the oracle.
+    assert res.holdout.valid_fraction >= oracle.valid_fraction - 0.02
     # Issue 2 bar: the best decoder within 1.1x of the CRB (about 0.06 deg at this noise).
     assert res.holdout.rms <= 1.1 * oracle.rms + 0.002, (res.holdout.line(), oracle.line())
     assert res.holdout.rms <= 0.08

@@ -185,13 +185,19 @@ class Running:
                                         parameter_overrides=overrides(values))
         self.harness = Harness(ctx, self.node, namespace=f'pf_{sensor}')
         self.sec = 100
+        from sun_sensor_ros.core.frames import angles_to_vector
+        from sun_sensor_ros.io.params import resolve_params
         if sensor == 'quadrant':
-            # sun at about (+2.3, -1.1) deg: a spot right of and above the centre
-            self.values, self.encoding = np.array([[0.40, 0.62], [0.36, 0.55]]), '32FC1'
+            from sun_sensor_ros.core.quadrant import QUADRANT_PARAMS, QuadrantConfig
+            from sun_sensor_ros.sim.quadrant import QuadrantSimParams, simulate_quadrant
+            cfg = QuadrantConfig.from_params(resolve_params(QUADRANT_PARAMS, values)[0])
+            a = np.radians([2.3, -1.1])
+            u = simulate_quadrant(angles_to_vector(a[:1], a[1:]), QuadrantSimParams.from_config(
+                cfg, noise_sigma_v=0.0, adc_bits=0))[0]
+            self.values = np.array([[u[0], u[1]], [u[3], u[2]]])   # rows [A, B] / [D, C]
+            self.encoding = '32FC1'
         else:
             from sun_sensor_ros.core.array import ARRAY_PARAMS, ArrayConfig
-            from sun_sensor_ros.core.frames import angles_to_vector
-            from sun_sensor_ros.io.params import resolve_params
             from sun_sensor_ros.sim.array import ArraySimParams, simulate_array
             cfg = ArrayConfig.from_params(resolve_params(ARRAY_PARAMS, values)[0])
             a = np.radians([12.0, -7.0])
@@ -311,6 +317,9 @@ def test_atomic_change_with_one_bad_value_applies_nothing(running, sensor):
     assert vec == before_vec and frame == before_frame
 
 
+SCALE = 1.02
+
+
 def test_good_quadrant_change_takes_effect_on_next_message(running):
     r = running('quadrant')
     # The plain polynomial (eq. 1-2, 13-14) maps each axis's ratio on its own.
@@ -319,16 +328,19 @@ def test_good_quadrant_change_takes_effect_on_next_message(running):
     assert res.successful, res.reason
     (x1, y1, z1), _, _ = r.decode()
     poly_x = list(r.node.get_parameter('calibration.poly_x').value)
-    res = r.node.set_parameters([Parameter('calibration.poly_x', value=[2 * p for p in poly_x]),
+    # A small recalibration (2 %: the decoder's model-consistency check rejects a spot far
+    # from what the signals allow, so a gross change would be flagged, not decoded).
+    scaled = [SCALE * p for p in poly_x]
+    res = r.node.set_parameters([Parameter('calibration.poly_x', value=scaled),
                                  Parameter('frame_id', value='quadrant_renamed')])
     assert all(x.successful for x in res), [x.reason for x in res]
     (x2, y2, z2), status, frame = r.decode()
-    # Doubling every coefficient of the odd polynomial doubles the spot x, hence tan(alpha_x)
+    # Scaling every coefficient of the odd polynomial scales the spot x, hence tan(alpha_x)
     # (v = (-x, -y, h) / |.|); tan(alpha_y) is untouched.
-    assert x2 / z2 == pytest.approx(2.0 * x1 / z1, rel=1e-9)
+    assert x2 / z2 == pytest.approx(SCALE * x1 / z1, rel=1e-9)
     assert y2 / z2 == pytest.approx(y1 / z1, rel=1e-9)
     assert frame == 'quadrant_renamed'
-    assert r.node.values['calibration.poly_x'] == [2 * p for p in poly_x]
+    assert r.node.values['calibration.poly_x'] == scaled
     res = r.node.set_parameters([Parameter('calibration.poly_x', value=poly_x)])
     assert res[0].successful
     (x3, y3, z3), _, _ = r.decode()

@@ -38,6 +38,8 @@ Q_YAML = str(ROOT / 'config' / 'horyu4_quadrant.yaml')
 # A fast fit: the polynomials only, no hold-out (the data checks happen before any fit).
 FIT = ['fit', '--sensor', 'quadrant', '--base-params', Q_YAML, '--no-progress',
        '--fit', 'calibration.poly_x,calibration.poly_y', '--holdout', '0']
+# The output-atomicity tests need a fit that runs to the end: the array's (4 s).
+FIT_ARRAY = ['fit', '--sensor', 'array', '--no-progress', '--holdout', '0']
 
 
 @pytest.fixture(scope='module')
@@ -55,6 +57,8 @@ def data(tmp_path_factory):
     ams = simulate_set('array', make_directions('sweep_x', 40.0, step_deg=2.0), avalues,
                        seed=4)
     write_measurements_csv(d / 'array.csv', ams)
+    grid = simulate_set('array', make_directions('grid', 40.0, step_deg=8.0), avalues, seed=5)
+    write_measurements_csv(d / 'array_grid.csv', grid)
     return d
 
 
@@ -258,17 +262,16 @@ def _leftovers(folder: Path):
 def test_calibration_yaml_is_atomic_when_the_write_fails(data, tmp_path, monkeypatch):
     out = tmp_path / 'fit.yaml'
     out.write_text('# the previous calibration\n', encoding='utf-8')
+    argv = list(FIT_ARRAY) + ['--data', str(data / 'array_grid.csv'), '--out', str(out)]
     _fail_fsync(monkeypatch)
     with pytest.raises(Injected):
-        calibrate_cli.main(list(FIT) + ['--data', str(data / 'quadrant.csv'),
-                                        '--out', str(out)])
+        calibrate_cli.main(argv)
     assert out.read_text(encoding='utf-8') == '# the previous calibration\n'
     assert _leftovers(tmp_path) == []
     monkeypatch.undo()
-    assert calibrate_cli.main(list(FIT) + ['--data', str(data / 'quadrant.csv'),
-                                           '--out', str(out)]) == 0
+    assert calibrate_cli.main(argv) == 0
     doc = yaml.safe_load(out.read_text(encoding='utf-8'))
-    assert doc['/**/quadrant_sun_sensor']['ros__parameters']['calibration']['status']
+    assert doc['/**/array_sun_sensor']['ros__parameters']['calibration']['status']
 
 
 def test_evaluate_outputs_are_atomic_when_the_write_fails(data, tmp_path, monkeypatch):
@@ -377,9 +380,9 @@ def _kill_mid_write(tmp_path: Path, tool: str, args):
 
 def test_sigkill_mid_write_leaves_the_previous_yaml(data, tmp_path):
     out = tmp_path / 'fit.yaml'
-    old = '# the previous calibration\n/**/quadrant_sun_sensor:\n  ros__parameters: {}\n'
+    old = '# the previous calibration\n/**/array_sun_sensor:\n  ros__parameters: {}\n'
     out.write_text(old, encoding='utf-8')
-    args = list(FIT) + ['--data', str(data / 'quadrant.csv'), '--out', str(out)]
+    args = list(FIT_ARRAY) + ['--data', str(data / 'array_grid.csv'), '--out', str(out)]
     _kill_mid_write(tmp_path, 'calibrate', args)
     assert out.read_text(encoding='utf-8') == old
     # SIGKILL allows no clean-up: at most a hidden temporary file is left beside it.

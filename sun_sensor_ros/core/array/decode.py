@@ -208,6 +208,24 @@ def decode_axis(codes: object, geom: AxisGeometry, cfg: ArrayConfig,
     no flag but ``lit`` below the threshold; :func:`decode_array` turns them into NO_SUN /
     OUT_OF_FOV.
     """
+    res = _decode_uncalibrated(codes, geom, cfg, dead)
+    return _calibrated(res, cal)
+
+
+def _calibrated(res: AxisResult, cal: Optional[SideCalibration]) -> AxisResult:
+    """Apply the per-side calibration (eq. 3-4) to the angles and sigmas of ``res``."""
+    angle, sigma = res.angle_deg, res.sigma_deg
+    raw = angle.copy()
+    if cal is not None and not cal.is_identity:
+        angle = apply_calibration(angle, cal)
+        sigma = sigma * np.where(angle < 0, cal.alpha_neg, cal.alpha_pos)
+    return AxisResult(angle_deg=angle, raw_angle_deg=raw, sigma_deg=sigma, flags=res.flags,
+                      n_edges=res.n_edges, lit=res.lit)
+
+
+def _decode_uncalibrated(codes: object, geom: AxisGeometry, cfg: ArrayConfig,
+                         dead: Tuple[int, ...]) -> AxisResult:
+    """:func:`decode_axis` before the calibration (``raw_angle_deg`` unset)."""
     values, bad, _ = codes_to_values(codes, geom.pixel_count, cfg.max_code)
     n = values.shape[0]
     flags = np.where(bad, np.uint32(Flag.BAD_INPUT), np.uint32(0)).astype(np.uint32)
@@ -221,7 +239,7 @@ def decode_axis(codes: object, geom: AxisGeometry, cfg: ArrayConfig,
     for s in range(0, work.size, _CHUNK):
         idx = work[s:s + _CHUNK]
         vals = values[idx] if cfg.readout_bits > 1 else None
-        es = find_edges(lit[idx], geom, max_e, dead, vals)
+        es = find_edges(lit[idx], geom, max_e, dead, vals, fixed_width=True)
         f = np.zeros(idx.size, np.uint32)
         f[es.count == 0] |= np.uint32(Flag.READOUT_ERROR)
         f[es.count > max_e] |= np.uint32(Flag.READOUT_ERROR)
@@ -247,12 +265,33 @@ def decode_axis(codes: object, geom: AxisGeometry, cfg: ArrayConfig,
         sigma[idx] = np.where(good, sig, np.nan)
         n_edges[idx] = np.where(good, used, 0)
         flags[idx] |= f
-    raw = angle.copy()
-    if cal is not None and not cal.is_identity:
-        angle = apply_calibration(angle, cal)
-        sigma = sigma * np.where(angle < 0, cal.alpha_neg, cal.alpha_pos)
-    return AxisResult(angle_deg=angle, raw_angle_deg=raw, sigma_deg=sigma, flags=flags,
+    return AxisResult(angle_deg=angle, raw_angle_deg=angle, sigma_deg=sigma, flags=flags,
                       n_edges=n_edges, lit=n_lit)
+
+
+def _decode_both(codes_x: object, codes_y: object, cfg: ArrayConfig
+                 ) -> Tuple[AxisResult, AxisResult]:
+    """Decode both arrays; in one stacked batch when they share geometry and dead pixels.
+
+    Every step is per frame (fixed edge width, see :func:`find_edges`), so stacking only
+    halves the per-call overhead that dominates small batches (a node's single frame).
+    """
+    if (cfg.x == cfg.y and tuple(cfg.dead_pixels_x) == tuple(cfg.dead_pixels_y)
+            and isinstance(codes_x, np.ndarray) and isinstance(codes_y, np.ndarray)
+            and codes_x.shape == codes_y.shape and codes_x.dtype == codes_y.dtype
+            and codes_x.ndim in (2, 3)):
+        n = codes_x.shape[0]
+        both = _decode_uncalibrated(np.concatenate([codes_x, codes_y]), cfg.x, cfg,
+                                    cfg.dead_pixels_x)
+        halves = [AxisResult(*(getattr(both, f)[sl] for f in _AXIS_FIELDS))
+                  for sl in (slice(0, n), slice(n, 2 * n))]
+        return (_calibrated(halves[0], cfg.calibration_x),
+                _calibrated(halves[1], cfg.calibration_y))
+    return (decode_axis(codes_x, cfg.x, cfg, cfg.dead_pixels_x, cfg.calibration_x),
+            decode_axis(codes_y, cfg.y, cfg, cfg.dead_pixels_y, cfg.calibration_y))
+
+
+_AXIS_FIELDS = ('angle_deg', 'raw_angle_deg', 'sigma_deg', 'flags', 'n_edges', 'lit')
 
 
 @dataclass
@@ -327,8 +366,7 @@ def decode_array(codes_x: object, codes_y: object, cfg: ArrayConfig,
     """
     _check_batch(codes_x, codes_y)
     hist = history if history is not None else JumpHistory()
-    rx = decode_axis(codes_x, cfg.x, cfg, cfg.dead_pixels_x, cfg.calibration_x)
-    ry = decode_axis(codes_y, cfg.y, cfg, cfg.dead_pixels_y, cfg.calibration_y)
+    rx, ry = _decode_both(codes_x, codes_y, cfg)
     flags = rx.flags | ry.flags
     dark_x = rx.lit < cfg.min_lit_pixels
     dark_y = ry.lit < cfg.min_lit_pixels

@@ -150,20 +150,24 @@ class EdgeSet:
 
 
 def find_edges(lit: np.ndarray, geom: AxisGeometry, max_edges: int,
-               dead: Sequence[int] = (), values: np.ndarray = None) -> EdgeSet:
+               dead: Sequence[int] = (), values: np.ndarray = None,
+               fixed_width: bool = False) -> EdgeSet:
     """Detect the edges of a lit mask (N, P) and place each on the pixel plane (mm).
 
     ``max_edges`` bounds E (frames with more edges keep their first ``max_edges``; the
     caller flags them from ``count``). ``values`` (N, P), if given, are the multi-bit mean
     values used for the sub-pixel estimate; edges with a dead pixel within their four-pixel
-    window keep the 1-bit interval midpoint instead.
+    window keep the 1-bit interval midpoint instead. ``fixed_width``: E = ``max_edges``
+    whatever the batch holds (else the most edges seen), so every reduction over the edges
+    of a frame runs over the same length in a batch as alone: the decoder's results are
+    then bit for bit independent of the batch a frame is decoded in.
     """
     n, p = lit.shape
     x = geom.pixel_centres_mm()
     trans = lit[:, 1:] != lit[:, :-1]
     rows, cols = np.nonzero(trans)
     count = np.bincount(rows, minlength=n)
-    e = int(min(max(count.max(initial=0), 1), max_edges))
+    e = int(max_edges if fixed_width else min(max(count.max(initial=0), 1), max_edges))
     start = np.cumsum(count) - count
     rank = np.arange(rows.size) - start[rows]
     keep = rank < e

@@ -18,6 +18,9 @@ from sun_sensor_ros.core.array.mask import AxisGeometry, edge_tan, predicted_edg
 
 __all__ = ['identify_edges']
 
+# Batches of at most this many frames x hypotheses take the broadcast path in _hypotheses.
+_SMALL = 64
+
 
 def _hypotheses(geom: AxisGeometry, kind: np.ndarray, pos: np.ndarray, anchor: np.ndarray,
                 tol: float, cand: Optional[np.ndarray] = None
@@ -69,31 +72,39 @@ def _hypotheses(geom: AxisGeometry, kind: np.ndarray, pos: np.ndarray, anchor: n
         idx = np.where(valid, idx, e)
         pk = np.where(valid, pos[rows[:, None], np.minimum(idx, e - 1)], -big)
         pk = pk.astype(np.float32)[:, None, :]                           # (N, 1, Ek)
-        # explicit loops over the few mask edges: numpy reductions over short trailing
-        # axes are slow, element-wise minimum over (N, S, Ek) slabs is not
-        od = np.full((n, nh, half_e), np.float32(big))
-        oi = np.zeros((n, nh, half_e), np.int64)
-        rd = np.empty((n, nh, s), np.float32)
-        for j in range(s):
-            dj = np.abs(pk - p_k[:, :, j:j + 1])                         # (N, K, Ek)
-            better = dj < od
-            od = np.where(better, dj, od)
-            oi = np.where(better, j, oi)
-            rj = dj[:, :, 0]
-            for q in range(1, half_e):
-                rj = np.minimum(rj, dj[:, :, q])
-            rd[:, :, j] = rj
+        if n * nh <= _SMALL:
+            # small batches (a node's frame): one broadcast tensor (N, K, S, Ek), few calls;
+            # the minima are exact and argmin keeps the first minimum like the loop below
+            d4 = np.abs(pk[:, :, None, :] - p_k[:, :, :, None])          # (N, K, S, Ek)
+            od = d4.min(axis=2)
+            oi = d4.argmin(axis=2)
+            rd = d4.min(axis=3)
+        else:
+            # explicit loops over the few mask edges: numpy reductions over short trailing
+            # axes are slow, element-wise minimum over (N, S, Ek) slabs is not
+            od = np.full((n, nh, half_e), np.float32(big))
+            oi = np.zeros((n, nh, half_e), np.int64)
+            rd = np.empty((n, nh, s), np.float32)
+            for j in range(s):
+                dj = np.abs(pk - p_k[:, :, j:j + 1])                     # (N, K, Ek)
+                better = dj < od
+                od = np.where(better, dj, od)
+                oi = np.where(better, j, oi)
+                rj = dj[:, :, 0]
+                for q in range(1, half_e):
+                    rj = np.minimum(rj, dj[:, :, q])
+                rd[:, :, j] = rj
         od = od.astype(np.float64)
         ok = (od <= tol) & valid[:, None, :]
         bad_obs = valid[:, None, :] & ~ok
         miss = req & (rd > tol)
         od_ok = np.where(ok, od, 0.0)
-        for q in range(half_e):
-            cost += bad_obs[:, :, q]
-            resid += od_ok[:, :, q]
-            n_ok += ok[:, :, q]
-        for j in range(s):
-            cost += miss[:, :, j]
+        # integer counts are exact in any order; the residual sum keeps its fixed order
+        # (resid + d_0) + d_1 + ...: accumulate is sequential, unlike sum (pairwise)
+        cost += bad_obs.sum(axis=2) + miss.sum(axis=2)
+        n_ok += ok.sum(axis=2)
+        resid = np.add.accumulate(np.concatenate([resid[:, :, None], od_ok], axis=2),
+                                  axis=2)[:, :, -1]
         r3 = rows[:, None, None]
         h3 = np.arange(nh)[None, :, None]
         lab[r3, h3, idx[:, None, :]] = np.where(ok, 2 * oi + off, -1)

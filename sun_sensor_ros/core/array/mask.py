@@ -28,6 +28,7 @@ increasing ``u``) = the slit's ``a``, odd = falling = its ``b``.
 """
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Dict, Sequence, Tuple
 
 import numpy as np
@@ -51,6 +52,12 @@ DEFAULT_SLIT_EDGES_MM: Tuple[float, ...] = (
     -4.689, -3.438, -2.205, -0.964, -0.570, 0.570, 0.964, 2.205, 3.438, 4.689)
 
 
+def _frozen(a: np.ndarray) -> np.ndarray:
+    """Mark a cached array read-only, so no caller can change the geometry through it."""
+    a.setflags(write=False)
+    return a
+
+
 @dataclass(frozen=True)
 class AxisGeometry:
     """Mask and detector geometry of one axis (all lengths in mm).
@@ -72,10 +79,10 @@ class AxisGeometry:
         """Return the number of slits S."""
         return len(self.slit_edges_mm) // 2
 
-    @property
+    @cached_property
     def edges_mm(self) -> np.ndarray:
-        """(2S,) edge positions including the mask offset (mm)."""
-        return np.asarray(self.slit_edges_mm, dtype=np.float64) + self.mask_offset_mm
+        """(2S,) edge positions including the mask offset (mm); read-only, computed once."""
+        return _frozen(np.asarray(self.slit_edges_mm, dtype=np.float64) + self.mask_offset_mm)
 
     @property
     def widths_mm(self) -> np.ndarray:
@@ -83,14 +90,19 @@ class AxisGeometry:
         e = np.asarray(self.slit_edges_mm, dtype=np.float64)
         return e[1::2] - e[0::2]
 
-    @property
+    @cached_property
     def rising(self) -> np.ndarray:
         """Return a bool array (2S,), True for the even-indexed edges (rising ones)."""
-        return (np.arange(2 * self.n_slits) % 2) == 0
+        return _frozen((np.arange(2 * self.n_slits) % 2) == 0)
 
     def pixel_centres_mm(self) -> np.ndarray:
-        """(P,) pixel centres ``x_i = (i - (P-1)/2) * pitch`` (mm)."""
-        return (np.arange(self.pixel_count) - 0.5 * (self.pixel_count - 1)) * self.pixel_pitch_mm
+        """(P,) pixel centres ``x_i = (i - (P-1)/2) * pitch`` (mm); read-only, computed once."""
+        return self._pixel_centres_mm
+
+    @cached_property
+    def _pixel_centres_mm(self) -> np.ndarray:
+        return _frozen((np.arange(self.pixel_count) - 0.5 * (self.pixel_count - 1))
+                       * self.pixel_pitch_mm)
 
     @property
     def half_span_mm(self) -> float:

@@ -36,23 +36,33 @@ import numpy as np
 
 from sun_sensor_ros.core.flags import Flag, INVALID
 from sun_sensor_ros.core.quadrant.config import QuadrantConfig
-from sun_sensor_ros.core.quadrant.forward import (fit_forward, intensity_from_u_max,
-                                                  model_signals, SCALAR_MAX_ROWS)
+from sun_sensor_ros.core.quadrant.forward import (fit_forward, FULL_MODEL_ITERATIONS,
+                                                  intensity_from_u_max, MAX_STEP_MM,
+                                                  model_signals, SCALAR_MAX_ROWS,
+                                                  source_offsets_mm)
 from sun_sensor_ros.core.quadrant.geometry import fine_fov_half_width_mm
-from sun_sensor_ros.core.quadrant.polynomial import (eval_odd_polynomial,
+from sun_sensor_ros.core.quadrant.polynomial import (GAP_ITERATIONS, GAP_RELAXATION,
+                                                     eval_odd_polynomial,
                                                      eval_odd_polynomial_derivative,
                                                      polynomial_spot)
 from sun_sensor_ros.core.quadrant.ratios import ratios
-from sun_sensor_ros.core.quadrant.saturation import (detect_saturation, paper_compensation,
-                                                     saturated_channel_code)
-from sun_sensor_ros.core.quadrant.scalar import unit_sum_row
-from sun_sensor_ros.core.quadrant.validity import fit_checks
+from sun_sensor_ros.core.quadrant.saturation import (detect_saturation, NEIGHBOURS,
+                                                     paper_compensation,
+                                                     saturated_channel_code, SEVERAL)
+from sun_sensor_ros.core.quadrant.scalar import (angle_sigma_row, fit_checks_row, fit_row,
+                                                 poly_slope_row, polynomial_spot_row,
+                                                 ratios_row, unit_sum_row)
+from sun_sensor_ros.core.quadrant.validity import fit_checks, LEAK_UNCERTAINTY, MODEL_TOLERANCE
 from sun_sensor_ros.core.result import DecodeResult
 from sun_sensor_ros.errors import InputError
 
 __all__ = ['angle_sigma_deg', 'decode_quadrant', 'saturation_margin_v']
 
 _START_MARGIN_MM = 0.01
+# Batches up to this size are decoded row by row in plain Python (core/quadrant/scalar.py),
+# bit for bit the same arithmetic as the array code: numpy's per-call overhead would
+# dominate (the node decodes one message at a time).
+ROW_MAX = 4
 _CENSORED_EXTRA_ITERATIONS = 2
 _CHUNK = 32768
 
@@ -183,6 +193,8 @@ def decode_quadrant(signals_v: np.ndarray, cfg: QuadrantConfig) -> DecodeResult:
         return _empty(n, np.full(n, np.uint32(Flag.BAD_INPUT), np.uint32))
     # NaN/inf rows are flagged, never used: silence their floating-point warnings once here.
     with np.errstate(all='ignore'):
+        if n <= ROW_MAX:
+            return _decode_rows(raw, cfg)
         if n <= _CHUNK:
             return _decode_chunk(raw, cfg)
         # Large batches run in cache-sized chunks: ~2x faster than whole-array temporaries.
@@ -236,10 +248,14 @@ def _decode_chunk(raw: np.ndarray, cfg: QuadrantConfig) -> DecodeResult:
     spot = np.full((n, 2), np.nan)
     sigma = np.full(n, np.nan)
     sat_rows = todo & (n_sat > 0) if any_sat else np.zeros(n, bool)
+    leak = None
     if method == 'paper' and sat_rows.any():
         u = u.copy()
-        u[sat_rows] = paper_compensation(u[sat_rows], code[sat_rows], cfg.crosstalk_k,
-                                         cfg.u_max_v)
+        comp = paper_compensation(u[sat_rows], code[sat_rows], cfg.crosstalk_k, cfg.u_max_v)
+        # The crosstalk the compensation took out of the neighbours (for the validity test).
+        leak = np.zeros_like(u)
+        leak[sat_rows] = np.maximum(u[sat_rows] - comp, 0.0)
+        u[sat_rows] = comp
     censored = sat_rows if method == 'censored' else np.zeros(n, bool)
     plain = todo & ~censored
     every = bool(plain.all())
@@ -262,7 +278,7 @@ def _decode_chunk(raw: np.ndarray, cfg: QuadrantConfig) -> DecodeResult:
                                                    np.ones(censored.sum(), bool), cfg.u_sat_v)
 
     if todo.any():
-        trusted = fit_checks(u, spot, sigma, n_sat > 0, cfg)
+        trusted = fit_checks(u, spot, sigma, censored, cfg, leak)
         flags[todo & ~trusted] |= np.uint32(Flag.OUT_OF_FINE_FOV)
     valid = (flags & np.uint32(int(INVALID))) == 0
     vec = _spot_vectors(spot, cfg)
@@ -285,3 +301,140 @@ def _spot_vectors(spot: np.ndarray, cfg: QuadrantConfig) -> np.ndarray:
     vec[:, 1] = -py * inv
     vec[:, 2] = h * inv
     return vec
+
+
+def _decode_rows(raw: np.ndarray, cfg: QuadrantConfig) -> DecodeResult:
+    """Decode a few rows with the scalar twin; a row it cannot take goes through arrays."""
+    n = raw.shape[0]
+    vec = np.empty((n, 3))
+    flags = np.empty(n, np.uint32)
+    sigma = np.empty(n)
+    lit = np.empty(n, np.int64)
+    code = np.empty(n, np.int64)
+    sx = np.empty(n)
+    sy = np.empty(n)
+    for i in range(n):
+        row = _decode_row(raw[i].tolist(), cfg)
+        if row is None:
+            one = _decode_chunk(raw[i:i + 1], cfg)
+            vec[i], flags[i], sigma[i] = one.vector[0], one.flags[0], one.sigma_deg[0]
+            lit[i], code[i] = one.extras['lit_quadrants'][0], one.extras['saturated_channel'][0]
+            sx[i], sy[i] = one.extras['spot_x_mm'][0], one.extras['spot_y_mm'][0]
+        else:
+            vec[i], flags[i], sigma[i], lit[i], code[i], sx[i], sy[i] = row
+    return DecodeResult(vec, flags, sigma, {'lit_quadrants': lit, 'saturated_channel': code,
+                                            'spot_x_mm': sx, 'spot_y_mm': sy})
+
+
+def _decode_row(raw: list, cfg: QuadrantConfig):
+    """Twin of :func:`_decode_chunk` for one row (list of 4 floats), or None (use arrays).
+
+    Returns (vector (3,), flags, sigma_deg, lit count, saturated code, spot x, spot y).
+    """
+    if not all(math.isfinite(v) for v in raw):
+        return None                               # BAD_INPUT: the array path flags it
+    u = [raw[k] - cfg.dark_offset_v[k] for k in range(4)] if any(
+        d != 0.0 for d in cfg.dark_offset_v) else raw
+    sig = cfg.effective_sigma_v
+    neg_limit = -(5.0 * sig + 2.0 * cfg.lsb_v + 1e-6)
+    if min(min(u[0], u[1]), min(u[2], u[3])) < neg_limit:
+        return None
+    if cfg.adc_bits > 0 and (max(max(raw[0], raw[1]), max(raw[2], raw[3]))
+                             > cfg.full_scale_v + 2.0 * cfg.lsb_v + 1e-6):
+        return None
+    total = (u[0] + u[1]) + (u[2] + u[3])
+    if not total > 0.0:
+        return None
+    flags = 0
+    if total < cfg.sun_presence_v:
+        flags |= int(Flag.NO_SUN)
+    thr = max(cfg.lit_fraction * total, 0.0)
+    lit = sum(1 for v in u if v > thr)
+    if lit < cfg.min_lit_quadrants:
+        flags |= int(Flag.TOO_FEW_LIT)
+    level = cfg.u_sat_v - saturation_margin_v(cfg)
+    sat = [v >= level for v in u]
+    n_sat = sum(sat)
+    code = -1 if n_sat == 0 else (sat.index(True) if n_sat == 1 else SEVERAL)
+    method = cfg.saturation_method
+    max_ok = {'none': 0, 'paper': 1, 'censored': 2}[method]
+    if n_sat > max_ok:
+        flags |= int(Flag.SATURATED_UNCORRECTABLE)
+    elif n_sat > 0:
+        flags |= int(Flag.SATURATED_COMPENSATED)
+    nan3 = (math.nan, math.nan, math.nan)
+    if flags & int(INVALID):
+        return nan3, flags, math.nan, lit, code, math.nan, math.nan
+    if method == 'paper' and n_sat > 0:
+        k = cfg.crosstalk_k
+        lost = (cfg.u_max_v - (((u[0] + u[1]) + u[2]) + u[3])) / (1.0 - k)
+        comp = list(u)
+        comp[code] += lost
+        for j in NEIGHBOURS[code]:
+            comp[j] -= 0.5 * k * lost
+        leak = [max(u[j] - comp[j], 0.0) for j in range(4)]
+        u = comp
+    else:
+        leak = [0.0, 0.0, 0.0, 0.0]
+    censored = method == 'censored' and n_sat > 0
+    if cfg.decoder_method == 'forward' or censored:
+        u_sat = math.inf if (method == 'paper' and not censored) else cfg.u_sat_v
+        out = _forward_row(u, cfg, censored, u_sat)
+    else:
+        out = _poly_row(u, cfg)
+        if _calibration_mismatch(cfg):
+            flags |= int(Flag.NOT_CALIBRATED)
+    if out is None:
+        return None
+    x, y, sigma = out
+    if not fit_checks_row(u, x, y, sigma, censored, cfg, MODEL_TOLERANCE[cfg.decoder_method],
+                          intensity_from_u_max(cfg), leak, LEAK_UNCERTAINTY):
+        flags |= int(Flag.OUT_OF_FINE_FOV)
+    if flags & int(INVALID):
+        return nan3, flags, math.nan, lit, code, x, y
+    h = cfg.pinhole_height_mm
+    px = x - cfg.pinhole_offset_x_mm
+    py = y - cfg.pinhole_offset_y_mm
+    inv = 1.0 / math.sqrt(px * px + py * py + h * h)
+    return (-px * inv, -py * inv, h * inv), flags, sigma, lit, code, x, y
+
+
+def _poly_row(u, cfg: QuadrantConfig):
+    """Twin of :func:`_poly_decode` for one row: (x, y, sigma_deg) or None."""
+    if any(g != 1.0 for g in cfg.channel_gain):
+        u = [u[k] / cfg.channel_gain[k] for k in range(4)]
+    spot = polynomial_spot_row(u, cfg, cfg.decoder_method == 'polynomial_gaps',
+                               GAP_ITERATIONS, GAP_RELAXATION)
+    if spot is None:
+        return None
+    x0, y0 = ratios_row(u)
+    k = 2.0 * cfg.effective_sigma_v / ((u[0] + u[1]) + (u[2] + u[3]))
+    sx = poly_slope_row(x0, cfg.poly_x) * k * math.sqrt(1.0 + x0 * x0)
+    sy = poly_slope_row(y0, cfg.poly_y) * k * math.sqrt(1.0 + y0 * y0)
+    return spot[0], spot[1], angle_sigma_row(spot[0], spot[1], sx * sx, 0.0, sy * sy, cfg)
+
+
+def _forward_row(u, cfg: QuadrantConfig, fixed: bool, u_sat_v: float):
+    """Twin of :func:`_forward` for one row: (x, y, sigma_deg) or None."""
+    half = fine_fov_half_width_mm(cfg.radius_mm, cfg.gap_mm) - _START_MARGIN_MM
+    ug = [u[k] / cfg.channel_gain[k] for k in range(4)]
+    start = polynomial_spot_row(ug, cfg, False, 0, 0.0)
+    x0, y0 = (min(max(v, -half), half) for v in start)
+    x0 = x0 if math.isfinite(x0) else 0.0
+    y0 = y0 if math.isfinite(y0) else 0.0
+    total = unit_sum_row(x0, y0, cfg)
+    if total is None:
+        return None
+    if fixed:
+        i0 = intensity_from_u_max(cfg)
+    else:
+        i0 = ((u[0] + u[1]) + (u[2] + u[3])) / total if total > 0.0 else 1.0
+    source = source_offsets_mm(cfg)
+    n_iter = max(1, cfg.iterations + (_CENSORED_EXTRA_ITERATIONS if fixed else 0))
+    n_point = max(0, n_iter - FULL_MODEL_ITERATIONS) if source[0].shape[0] > 1 else 0
+    row = fit_row(u, x0, y0, i0, cfg, fixed, n_iter, n_point, source, u_sat_v, MAX_STEP_MM)
+    if row is None:
+        return None
+    x, y, _, cov, _ = row
+    var = cfg.effective_sigma_v ** 2
+    return x, y, angle_sigma_row(x, y, cov[0][0] * var, cov[0][1] * var, cov[1][1] * var, cfg)

@@ -34,6 +34,7 @@ from sun_sensor_ros.core.quadrant.scalar import fit_row
 
 __all__ = [
     'FULL_MODEL_ITERATIONS',
+    'MAX_STEP_MM',
     'ForwardFit',
     'SCALAR_MAX_ROWS',
     'U_MAX_FOV_DEG',
@@ -43,7 +44,7 @@ __all__ = [
     'source_offsets_mm',
 ]
 
-_MAX_STEP_MM = 0.1
+MAX_STEP_MM = 0.1
 # Neighbours of channel i (A, B, C, D order): i - 1 and i + 1 modulo 4.
 _PREV = [3, 0, 1, 2]
 _NEXT = [1, 2, 3, 0]
@@ -277,7 +278,7 @@ def fit_forward(signals_v: np.ndarray, spot0_mm: np.ndarray, intensity0_v: np.nd
         step, inv = _solve3(jtj, rhs)
         ds = step[:, :2]
         norm = np.sqrt(ds[:, 0] * ds[:, 0] + ds[:, 1] * ds[:, 1])
-        shrink = np.minimum(1.0, _MAX_STEP_MM / np.maximum(norm, 1e-300))
+        shrink = np.minimum(1.0, MAX_STEP_MM / np.maximum(norm, 1e-300))
         spot = spot + ds * shrink[:, None]
         inten = inten + step[:, 2] * shrink
     # The covariance and residual are those of the last linearisation, one (converged)
@@ -299,7 +300,7 @@ def _fit_small(u: np.ndarray, spot: np.ndarray, inten: np.ndarray, cfg: Quadrant
     out_rms = np.empty(n)
     for i in range(n):
         row = fit_row(u[i], float(spot[i, 0]), float(spot[i, 1]), float(inten[i]), cfg,
-                      bool(fix[i]), n_iter, n_point, source, u_sat, _MAX_STEP_MM)
+                      bool(fix[i]), n_iter, n_point, source, u_sat, MAX_STEP_MM)
         if row is None:
             return None
         out_spot[i] = row[0], row[1]

@@ -179,7 +179,8 @@ def _inner_areas(spot: np.ndarray, r: float, gap_mm: float, with_grad):
         gaps[:, 1] = half - 2.0 * tx[:, 1] - areas[:, 1] - areas[:, 2]     # BC (x >= g/2)
         gaps[:, 2] = half - 2.0 * ty[:, 1] - areas[:, 2] - areas[:, 3]     # CD (y <= -g/2)
         gaps[:, 3] = half - 2.0 * tx[:, 0] - areas[:, 0] - areas[:, 3]     # AD (x <= -g/2)
-        gaps[:, 4] = 2.0 * half - areas.sum(axis=1)                          # whole cross
+        gaps[:, 4] = 2.0 * half - (((areas[:, 0] + areas[:, 1]) + areas[:, 2])
+                                   + areas[:, 3])                            # whole cross
         return areas, gaps, None
     if not with_grad:
         return areas, None, None

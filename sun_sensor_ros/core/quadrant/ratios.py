@@ -34,6 +34,10 @@ def ratios(signals_v: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         return ((b + c) - (a + d)) * inv, ((a + b) - (c + d)) * inv
 
 
+def _sum4(a: np.ndarray) -> np.ndarray:
+    return ((a[:, 0] + a[:, 1]) + a[:, 2]) + a[:, 3]
+
+
 def gap_signals(signals_v: np.ndarray, spot_mm: np.ndarray, radius_mm: float,
                 element_size_mm: float, gap_mm: float, k_g: float = 1.0) -> np.ndarray:
     """Lost signals on the gaps (N, 5): G_AB, G_BC, G_CD, G_AD, G_ABCD in V (eq. 5, 12).
@@ -45,7 +49,8 @@ def gap_signals(signals_v: np.ndarray, spot_mm: np.ndarray, radius_mm: float,
     s = np.asarray(signals_v, dtype=np.float64)
     sa, sg = element_and_gap_areas(spot_mm, radius_mm, element_size_mm, gap_mm)
     with np.errstate(invalid='ignore', divide='ignore'):
-        scale = s.sum(axis=1) / sa.sum(axis=1) / k_g
+        # Fixed summation order (not .sum): a sample's result must not depend on its batch.
+        scale = _sum4(s) / _sum4(sa) / k_g
     return sg * scale[:, None]
 
 

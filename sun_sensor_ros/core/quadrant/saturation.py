@@ -64,7 +64,8 @@ def paper_compensation(signals_v: np.ndarray, channel: np.ndarray, crosstalk_k: 
     if rows.size == 0:
         return s
     c = ch[rows]
-    lost = paper_lost_signal(s[rows].sum(axis=1), u_max_v, crosstalk_k)
+    sr = s[rows]
+    lost = paper_lost_signal(((sr[:, 0] + sr[:, 1]) + sr[:, 2]) + sr[:, 3], u_max_v, crosstalk_k)
     s[rows, c] += lost
     nb = np.asarray(NEIGHBOURS)[c]
     s[rows, nb[:, 0]] -= 0.5 * crosstalk_k * lost

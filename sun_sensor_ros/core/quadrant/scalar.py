@@ -11,10 +11,12 @@ warm-up steps). It returns None when a spot leaves the region where that formula
 and the caller then uses the batched path. The tests check that both agree to 1e-12.
 """
 
+from functools import lru_cache
 import math
 from typing import List, Optional, Sequence, Tuple
 
-__all__ = ['fit_row', 'unit_sum_row']
+__all__ = ['angle_sigma_row', 'fit_checks_row', 'fit_row', 'geom', 'poly_row', 'poly_slope_row',
+           'polynomial_spot_row', 'ratios_row', 'unit_sum_row']
 
 _SX = (1.0, -1.0, -1.0, 1.0)
 _SY = (-1.0, -1.0, 1.0, 1.0)
@@ -29,34 +31,60 @@ def _dot4(t0: float, t1: float, t2: float, t3: float) -> float:
     return ((t0 + t1) + t2) + t3
 
 
-def _line(u: float, r: float, rr: float) -> Tuple[float, float, float, float]:
-    a = min(abs(u), r)
-    q = math.sqrt(max(rr - a * a, 0.0))
-    s = 0.5 * (a * q + rr * math.asin(a / r))
-    return a, q, s, (1.0 if u > 0 else (-1.0 if u < 0 else 0.0))
+def _lines(cx: float, cy: float, r: float, rr: float, half_gap: float) -> Tuple[float, ...]:
+    """The four gap lines of ``_inner_areas`` (x: h + cx, h - cx; y: h - cy, h + cy).
+
+    For each: ``a = min(|U|, r)``, ``q = sqrt(r^2 - a^2)``, the strip integral ``S`` and
+    ``sign(U)``; inlined (one call instead of four: this is the scalar hot spot).
+    """
+    asin = math.asin
+    sqrt = math.sqrt
+    out = []
+    for v in (half_gap + cx, half_gap - cx, half_gap - cy, half_gap + cy):
+        a = -v if v < 0 else v
+        if a > r:
+            a = r
+        q = sqrt(rr - a * a)        # >= 0: a <= r and rounding is monotonic
+        out += (a, q, 0.5 * (a * q + rr * asin(a / r)),
+                1.0 if v > 0 else (-1.0 if v < 0 else 0.0))
+    return tuple(out)
 
 
-def _areas(cx: float, cy: float, r: float, half_gap: float, lim: float, grad: bool
-           ) -> Optional[Tuple[List[float], List[float], List[float]]]:
-    """Element areas and d/dcx, d/dcy for a spot clear of the outer edges, else None."""
+def _areas(cx: float, cy: float, r: float, half_gap: float, lim: float, grad: bool,
+           want_lines: bool = False) -> Optional[Tuple[List[float], Sequence, Sequence]]:
+    """Element areas and d/dcx, d/dcy for a spot clear of the outer edges, else None.
+
+    Unrolled over the four elements (A: lines x0, y0; B: x1, y0; C: x1, y1; D: x0, y1)
+    with the operations of ``geometry._inner_areas`` in its order.
+    """
     if abs(cx) > lim or abs(cy) > lim:
         return None
     rr = r * r
     quarter = 0.25 * math.pi * rr
-    lx = (_line(half_gap + cx, r, rr), _line(half_gap - cx, r, rr))
-    ly = (_line(half_gap - cy, r, rr), _line(half_gap + cy, r, rr))
-    areas = [0.0] * 4
-    dx = [0.0] * 4
-    dy = [0.0] * 4
-    for k in range(4):
-        a, qa, su, gu = lx[_IX[k]]
-        b, qb, sv, gv = ly[_IY[k]]
-        corner = a * b if a <= qb else su + sv - quarter
-        areas[k] = quarter - gu * su - gv * sv + gu * gv * corner
-        if grad:
-            dx[k] = (-qa + gv * min(b, qa)) * _SX[k]
-            dy[k] = (-qb + gu * min(a, qb)) * _SY[k]
+    a0, q0, s0, g0, a1, q1, s1, g1, b0, p0, t0, h0, b1, p1, t1, h1 = _lines(cx, cy, r, rr,
+                                                                            half_gap)
+    c_a = a0 * b0 if a0 <= p0 else s0 + t0 - quarter
+    c_b = a1 * b0 if a1 <= p0 else s1 + t0 - quarter
+    c_c = a1 * b1 if a1 <= p1 else s1 + t1 - quarter
+    c_d = a0 * b1 if a0 <= p1 else s0 + t1 - quarter
+    areas = [quarter - g0 * s0 - h0 * t0 + g0 * h0 * c_a,
+             quarter - g1 * s1 - h0 * t0 + g1 * h0 * c_b,
+             quarter - g1 * s1 - h1 * t1 + g1 * h1 * c_c,
+             quarter - g0 * s0 - h1 * t1 + g0 * h1 * c_d]
+    if not grad:
+        if want_lines:
+            return areas, (a0, q0, s0, g0, a1, q1, s1, g1, b0, p0, t0, h0, b1, p1, t1, h1), ()
+        return areas, _ZERO4, _ZERO4
+    # d/dcx: (-qa + gv min(b, qa)) * (+1, -1, -1, +1); d/dcy: (-qb + gu min(a, qb)) *
+    # (-1, -1, +1, +1); multiplying by -1 is an exact negation.
+    dx = [-q0 + h0 * min(b0, q0), -(-q1 + h0 * min(b0, q1)),
+          -(-q1 + h1 * min(b1, q1)), -q0 + h1 * min(b1, q0)]
+    dy = [-(-p0 + g0 * min(a0, p0)), -(-p0 + g1 * min(a1, p0)),
+          -p1 + g1 * min(a1, p1), -p1 + g0 * min(a0, p1)]
     return areas, dx, dy
+
+
+_ZERO4 = (0.0, 0.0, 0.0, 0.0)
 
 
 class _Geom:
@@ -76,18 +104,17 @@ class _Geom:
 def _model(x: float, y: float, inten: float, g: _Geom, pts: Sequence[Tuple[float, float]],
            wts: Sequence[float], u_sat: float):
     """Return (pred[4], jac[4][3]) or None outside the inner region."""
-    a_s = [0.0] * 4
-    ax_s = [0.0] * 4
-    ay_s = [0.0] * 4
+    a_s = ax_s = ay_s = _ZERO4
     for (qx, qy), w in zip(pts, wts):
         res = _areas(x + qx, y + qy, g.r, g.half_gap, g.lim, True)
         if res is None:
             return None
         a, dx, dy = res
-        for k in range(4):
-            a_s[k] += w * a[k]
-            ax_s[k] += w * dx[k]
-            ay_s[k] += w * dy[k]
+        a_s = [a_s[0] + w * a[0], a_s[1] + w * a[1], a_s[2] + w * a[2], a_s[3] + w * a[3]]
+        ax_s = [ax_s[0] + w * dx[0], ax_s[1] + w * dx[1], ax_s[2] + w * dx[2],
+                ax_s[3] + w * dx[3]]
+        ay_s = [ay_s[0] + w * dy[0], ay_s[1] + w * dy[1], ay_s[2] + w * dy[2],
+                ay_s[3] + w * dy[3]]
     px, py = x - g.ox, y - g.oy
     rho2 = g.h * g.h + px * px + py * py
     cos = g.h / math.sqrt(rho2)
@@ -95,14 +122,13 @@ def _model(x: float, y: float, inten: float, g: _Geom, pts: Sequence[Tuple[float
     ic = inten * cos
     idx, idy = inten * dcx, inten * dcy
     pred = [0.0] * 4
-    jac = [[0.0, 0.0, 0.0] for _ in range(4)]
+    jac = [None] * 4
     for k in range(4):
-        base = g.gain[k] * a_s[k]
+        gk = g.gain[k]
+        base = gk * a_s[k]
         pred[k] = base * ic
-        jac[k][0] = g.gain[k] * ax_s[k] * ic + base * idx
-        jac[k][1] = g.gain[k] * ay_s[k] * ic + base * idy
-        jac[k][2] = base * cos
-    if not math.isfinite(u_sat) or max(pred) <= u_sat:
+        jac[k] = [gk * ax_s[k] * ic + base * idx, gk * ay_s[k] * ic + base * idy, base * cos]
+    if u_sat == math.inf or max(pred) <= u_sat:
         return pred, jac
     over = [p > u_sat for p in pred]
     exc = [(p - u_sat) if o else 0.0 for p, o in zip(pred, over)]
@@ -121,8 +147,7 @@ def _model(x: float, y: float, inten: float, g: _Geom, pts: Sequence[Tuple[float
 
 def unit_sum_row(x: float, y: float, cfg) -> Optional[float]:
     """Four-channel sum of the unsaturated point-source model at unit intensity, or None."""
-    g = _Geom(cfg)
-    res = _model(x, y, 1.0, g, ((0.0, 0.0),), (1.0,), math.inf)
+    res = _model(x, y, 1.0, geom(cfg), ((0.0, 0.0),), (1.0,), math.inf)
     if res is None:
         return None
     p = res[0]
@@ -154,7 +179,7 @@ def fit_row(u: Sequence[float], x: float, y: float, inten: float, cfg, fix: bool
     is (offsets (M, 2), weights (M,)); the first ``n_point`` of ``n_iter`` steps use a
     point source.
     """
-    g = _Geom(cfg)
+    g = geom(cfg)
     pts_full = [(float(p[0]), float(p[1])) for p in source[0]]
     w_full = [float(v) for v in source[1]]
     u = [float(v) for v in u]
@@ -168,17 +193,22 @@ def fit_row(u: Sequence[float], x: float, y: float, inten: float, cfg, fix: bool
         if out is None:
             return None
         pred, jac = out
-        for k in range(4):
-            jac[k][2] *= keep
-        res = [u[k] - pred[k] for k in range(4)]
-        m = [[_dot4(jac[0][i] * jac[0][j], jac[1][i] * jac[1][j], jac[2][i] * jac[2][j],
-                    jac[3][i] * jac[3][j]) for j in range(3)] for i in range(3)]
+        (x0, y0, i0), (x1, y1, i1), (x2, y2, i2), (x3, y3, i3) = jac
+        i0, i1, i2, i3 = i0 * keep, i1 * keep, i2 * keep, i3 * keep
+        r0, r1, r2, r3 = u[0] - pred[0], u[1] - pred[1], u[2] - pred[2], u[3] - pred[3]
+        res = (r0, r1, r2, r3)
+        mxy = ((x0 * y0 + x1 * y1) + x2 * y2) + x3 * y3
+        mxi = ((x0 * i0 + x1 * i1) + x2 * i2) + x3 * i3
+        myi = ((y0 * i0 + y1 * i1) + y2 * i2) + y3 * i3
+        mii = ((i0 * i0 + i1 * i1) + i2 * i2) + i3 * i3
         if fix:
-            m[2][2] += 1.0
-        for i in range(3):
-            m[i][i] += 1e-12
-        rhs = [_dot4(jac[0][i] * res[0], jac[1][i] * res[1], jac[2][i] * res[2],
-                     jac[3][i] * res[3]) for i in range(3)]
+            mii += 1.0
+        m = [[(((x0 * x0 + x1 * x1) + x2 * x2) + x3 * x3) + 1e-12, mxy, mxi],
+             [mxy, (((y0 * y0 + y1 * y1) + y2 * y2) + y3 * y3) + 1e-12, myi],
+             [mxi, myi, mii + 1e-12]]
+        rhs = [((x0 * r0 + x1 * r1) + x2 * r2) + x3 * r3,
+               ((y0 * r0 + y1 * r1) + y2 * r2) + y3 * r3,
+               ((i0 * r0 + i1 * r1) + i2 * r2) + i3 * r3]
         step, inv = _solve(m, rhs)
         norm = math.sqrt(step[0] * step[0] + step[1] * step[1])
         shrink = min(1.0, max_step_mm / max(norm, 1e-300))
@@ -194,3 +224,154 @@ def fit_row(u: Sequence[float], x: float, y: float, inten: float, cfg, fix: bool
     rms = math.sqrt(_dot4(res[0] * res[0], res[1] * res[1], res[2] * res[2],
                           res[3] * res[3]) / 4.0)
     return x, y, inten, inv, rms
+
+
+# ---- the rest of the decoder for one sample (twins of decode.py / polynomial.py /
+# ---- ratios.py / validity.py; every operation in the array code's order).
+
+def geom(cfg) -> _Geom:
+    """Return the cached scalar constants of ``cfg``."""
+    return _geom_cached(cfg)
+
+
+@lru_cache(maxsize=16)
+def _geom_cached(cfg) -> _Geom:
+    return _Geom(cfg)
+
+
+def poly_row(t: float, coeffs: Sequence[float]) -> float:
+    """Twin of ``polynomial.eval_odd_polynomial`` for one value."""
+    t2 = t * t
+    acc = 0.0
+    for c in reversed(coeffs):
+        acc = acc * t2 + float(c)
+    return acc * t
+
+
+def poly_slope_row(t: float, coeffs: Sequence[float]) -> float:
+    """Twin of ``polynomial.eval_odd_polynomial_derivative`` for one value."""
+    t2 = t * t
+    acc = 0.0
+    for k in range(len(coeffs) - 1, -1, -1):
+        acc = acc * t2 + float(coeffs[k]) * (2 * k + 1)
+    return acc
+
+
+def ratios_row(s: Sequence[float]) -> Tuple[float, float]:
+    """Twin of ``ratios.ratios`` (eq. 1-2) for one sample; NaN for a zero sum."""
+    a, b, c, d = s
+    total = a + b + c + d
+    if total == 0.0 or not math.isfinite(total):
+        return math.nan, math.nan
+    inv = 1.0 / total
+    return ((b + c) - (a + d)) * inv, ((a + b) - (c + d)) * inv
+
+
+def _areas_gaps(x: float, y: float, g: _Geom) -> Optional[Tuple[List[float], List[float]]]:
+    """Twin of ``geometry._inner_areas(..., 'gaps')``: (areas [4], gaps [5]) or None."""
+    res = _areas(x, y, g.r, g.half_gap, g.lim, False, True)
+    if res is None:
+        return None
+    areas, lines = res[0], res[1]
+    half = 2.0 * (0.25 * math.pi * (g.r * g.r))
+    tx = [lines[3] * lines[2], lines[7] * lines[6]]
+    ty = [lines[11] * lines[10], lines[15] * lines[14]]
+    gaps = [half - 2.0 * ty[0] - areas[0] - areas[1],
+            half - 2.0 * tx[1] - areas[1] - areas[2],
+            half - 2.0 * ty[1] - areas[2] - areas[3],
+            half - 2.0 * tx[0] - areas[0] - areas[3],
+            2.0 * half - _dot4(areas[0], areas[1], areas[2], areas[3])]
+    return areas, gaps
+
+
+def polynomial_spot_row(s: Sequence[float], cfg, gaps: bool, iterations: int,
+                        relaxation: float) -> Optional[Tuple[float, float]]:
+    """Twin of ``polynomial.polynomial_spot`` for one sample, or None (use the arrays)."""
+    x0, y0 = ratios_row(s)
+    x, y = poly_row(x0, cfg.poly_x), poly_row(y0, cfg.poly_y)
+    if not gaps:
+        return x, y
+    g = geom(cfg)
+    a, b, c, d = s
+    sig_sum = _dot4(a, b, c, d)
+    for _ in range(iterations):
+        res = _areas_gaps(x, y, g)
+        if res is None:
+            return None
+        sa, sg = res
+        scale = sig_sum / _dot4(sa[0], sa[1], sa[2], sa[3]) / cfg.k_g
+        gv = [v * scale for v in sg]
+        inv = 1.0 / (a + b + c + d + gv[4])
+        xc = ((b + c + gv[1]) - (a + d + gv[3])) * inv
+        yc = ((a + b + gv[0]) - (c + d + gv[2])) * inv
+        nx, ny = poly_row(xc, cfg.poly_x), poly_row(yc, cfg.poly_y)
+        x = x + relaxation * (nx - x)
+        y = y + relaxation * (ny - y)
+    return x, y
+
+
+def angle_sigma_row(x: float, y: float, cxx: float, cxy: float, cyy: float, cfg) -> float:
+    """Twin of ``decode.angle_sigma_deg`` for one spot (mm) and covariance (mm^2)."""
+    px = x - cfg.pinhole_offset_x_mm
+    py = y - cfg.pinhole_offset_y_mm
+    n2 = px * px + py * py + cfg.pinhole_height_mm ** 2
+    sx, sy = -px / math.sqrt(n2), -py / math.sqrt(n2)
+    var = (cxx + cyy - (sx * sx * cxx + 2 * sx * sy * cxy + sy * sy * cyy)) / n2
+    return math.degrees(math.sqrt(max(var, 0.0)))
+
+
+def _side_ok(m: List[float], u: Sequence[float], leak: Sequence[float], i: int, j: int,
+             t2: float, s2: float, c: float) -> bool:
+    li = leak[i] * (c * m[i])
+    lj = leak[j] * (c * m[j])
+    num = m[i] * u[i] + m[j] * u[j]
+    den = m[i] * m[i] + m[j] * m[j]
+    return num > 0.0 and num * num >= t2 * (s2 * den + (li * li + lj * lj))
+
+
+def fit_checks_row(u: Sequence[float], x: float, y: float, sigma_deg: float, censored: bool,
+                   cfg, tolerance: float, i_ref: float, leak_v: Sequence[float],
+                   leak_uncertainty: float) -> bool:
+    """Twin of ``validity.fit_checks`` for one sample (``tolerance`` = MODEL_TOLERANCE of
+    the method, ``i_ref`` = ``forward.intensity_from_u_max(cfg)``, ``leak_v`` the
+    removed crosstalk (4,), ``leak_uncertainty`` = ``validity.LEAK_UNCERTAINTY``)."""
+    g = geom(cfg)
+    half = g.r - g.half_gap
+    if not (abs(x) <= half and abs(y) <= half):
+        return False
+    res = _areas(x, y, g.r, g.half_gap, g.lim, False)
+    if res is None:
+        return False
+    px, py = x - g.ox, y - g.oy
+    cos = g.h / math.sqrt(g.h * g.h + px * px + py * py)
+    m = [(g.gain[k] * res[0][k]) * cos for k in range(4)]
+    sig = cfg.effective_sigma_v
+    if censored:
+        inten = i_ref
+        raw = [inten * v for v in m]
+        u_sat = cfg.u_sat_v
+        exc = [(v - u_sat) if v > u_sat else 0.0 for v in raw]
+        leak = [0.5 * g.k * (exc[_PREV[k]] + exc[_NEXT[k]]) for k in range(4)]
+        pred = [min((u_sat if raw[k] > u_sat else raw[k]) + leak[k], u_sat) for k in range(4)]
+        u_side = [u[k] - leak[k] for k in range(4)]
+        leak_v = leak
+    else:
+        mu = _dot4(m[0] * u[0], m[1] * u[1], m[2] * u[2], m[3] * u[3])
+        mm = _dot4(m[0] * m[0], m[1] * m[1], m[2] * m[2], m[3] * m[3])
+        inten = mu / mm
+        pred = [inten * v for v in m]
+        u_side = u
+    t2, s2, c = cfg.dark_side_sigma ** 2, sig * sig, leak_uncertainty
+    if not _side_ok(m, u_side, leak_v, *((0, 3) if x >= 0.0 else (1, 2)), t2, s2, c):
+        return False
+    if not _side_ok(m, u_side, leak_v, *((2, 3) if y >= 0.0 else (0, 1)), t2, s2, c):
+        return False
+    r = [u[k] - pred[k] for k in range(4)]
+    chi = _dot4(r[0] * r[0], r[1] * r[1], r[2] * r[2], r[3] * r[3])
+    tol = tolerance * inten
+    if not chi <= cfg.max_chi2 * (sig * sig + tol * tol):
+        return False
+    if math.isfinite(i_ref) and i_ref > 0.0:
+        if not abs(inten / i_ref - 1.0) <= cfg.intensity_tolerance:
+            return False
+    return sigma_deg <= cfg.max_sigma_deg

@@ -26,12 +26,16 @@ physics at the decoded spot ``p`` with the point-source unit model ``m`` (N, 4)
    from ``saturation.u_max_v`` (catches a spot partly off the detector or stray light).
 5. **Sigma**: ``sigma_deg <= thresholds.max_sigma_deg``.
 
-Rows with clipped channels skip 3 and 4 (the unclipped model does not describe them).
+Rows decoded by the censored fit use the intensity from U_max and the clip-and-crosstalk
+chain in the model (3), and the dark side is judged after removing the crosstalk leak
+that the model predicts from the clipped neighbours (2). Paper-compensated rows are
+checked as unsaturated rows on their compensated signals.
 Every sum runs in a fixed order so that a sample's result never depends on its batch; the
 plain-Python twin is :func:`sun_sensor_ros.core.quadrant.scalar.fit_checks_row`.
 """
 
 import math
+from typing import Optional
 
 import numpy as np
 
@@ -39,7 +43,15 @@ from sun_sensor_ros.core.quadrant.config import QuadrantConfig
 from sun_sensor_ros.core.quadrant.forward import intensity_from_u_max
 from sun_sensor_ros.core.quadrant.geometry import _inner_areas, fine_fov_half_width_mm
 
-__all__ = ['MODEL_TOLERANCE', 'fit_checks', 'unit_model']
+__all__ = ['LEAK_UNCERTAINTY', 'MODEL_TOLERANCE', 'fit_checks', 'unit_model']
+
+# A crosstalk leak removed from a dim channel (predicted by the censored model or taken
+# out by the paper's compensation) is trusted to this fraction: with one element clipped,
+# leak + a little light near the fine region's edge and leak alone far beyond it look
+# alike, and only k and U_max tell them apart.
+LEAK_UNCERTAINTY = 0.5
+_PREV = [3, 0, 1, 2]
+_NEXT = [1, 2, 3, 0]
 
 # Systematic signal error of each decoder as a fraction of the intensity (measured on the
 # nominal simulator: noise-free chi-square p99.9 below 1 with these allowances).
@@ -63,25 +75,34 @@ def unit_model(spot_mm: np.ndarray, cfg: QuadrantConfig) -> np.ndarray:
     return (gain * a) * cos[:, None]
 
 
-def _side_ok(m: np.ndarray, u: np.ndarray, pos: np.ndarray, i: int, j: int, k: int, l_: int,
-             thr2: float) -> np.ndarray:
-    """Dark-side test on channels (i, j) where ``pos`` else (k, l_)."""
+def _side_ok(m: np.ndarray, u: np.ndarray, leak: np.ndarray, pos: np.ndarray, i: int,
+             j: int, k: int, l_: int, t2: float, s2: float) -> np.ndarray:
+    """Dark-side test on channels (i, j) where ``pos`` else (k, l_).
+
+    ``num^2 >= T^2 (sigma^2 den + c^2 (m_i^2 L_i^2 + m_j^2 L_j^2))``: the noise of the
+    projection plus the uncertainty of a removed crosstalk leak ``L``.
+    """
     mi = np.where(pos, m[:, i], m[:, k])
     mj = np.where(pos, m[:, j], m[:, l_])
     ui = np.where(pos, u[:, i], u[:, k])
     uj = np.where(pos, u[:, j], u[:, l_])
+    li = np.where(pos, leak[:, i], leak[:, k]) * (LEAK_UNCERTAINTY * mi)
+    lj = np.where(pos, leak[:, j], leak[:, l_]) * (LEAK_UNCERTAINTY * mj)
     num = mi * ui + mj * uj
     den = mi * mi + mj * mj
-    return (num > 0.0) & (num * num >= thr2 * den)
+    return (num > 0.0) & (num * num >= t2 * (s2 * den + (li * li + lj * lj)))
 
 
 def fit_checks(u: np.ndarray, spot_mm: np.ndarray, sigma_deg: np.ndarray,
-               clipped: np.ndarray, cfg: QuadrantConfig) -> np.ndarray:
+               censored: np.ndarray, cfg: QuadrantConfig, leak_v: Optional[np.ndarray] = None
+               ) -> np.ndarray:
     """Return (N,) bool: True where the decoded spot passes every check (module doc).
 
-    ``u`` (N, 4) V are the signals the decoder used (dark-subtracted), ``spot_mm`` (N, 2)
-    the decoded spots (NaN allowed: fails), ``sigma_deg`` (N,) their 1-sigma, ``clipped``
-    (N,) bool rows with a clipped channel.
+    ``u`` (N, 4) V are the signals the decoder used (dark-subtracted; paper-compensated
+    rows compensated), ``spot_mm`` (N, 2) the decoded spots (NaN allowed: fails),
+    ``sigma_deg`` (N,) their 1-sigma, ``censored`` (N,) bool rows decoded with clipped
+    channels in the model (the censored fit); ``leak_v`` (N, 4) the crosstalk a
+    compensation already removed (paper method), None for none.
     """
     half = fine_fov_half_width_mm(cfg.radius_mm, cfg.gap_mm)
     x, y = spot_mm[:, 0], spot_mm[:, 1]
@@ -89,21 +110,36 @@ def fit_checks(u: np.ndarray, spot_mm: np.ndarray, sigma_deg: np.ndarray,
     sp = np.where(inside[:, None], spot_mm, 0.0)
     m = unit_model(sp, cfg)
     sig = cfg.effective_sigma_v
-    thr2 = (cfg.dark_side_sigma * sig) ** 2
-    ok = inside & _side_ok(m, u, sp[:, 0] >= 0.0, 0, 3, 1, 2, thr2)
-    ok &= _side_ok(m, u, sp[:, 1] >= 0.0, 2, 3, 0, 1, thr2)
+    i_ref = intensity_from_u_max(cfg)
     mu = _sum4(m[:, 0] * u[:, 0], m[:, 1] * u[:, 1], m[:, 2] * u[:, 2], m[:, 3] * u[:, 3])
     mm = _sum4(m[:, 0] * m[:, 0], m[:, 1] * m[:, 1], m[:, 2] * m[:, 2], m[:, 3] * m[:, 3])
     inten = mu / mm                       # mm > 0: the spot is on the detector
-    res = u - inten[:, None] * m
+    pred = inten[:, None] * m
+    u_side = u
+    leak_all = np.zeros_like(u) if leak_v is None else leak_v
+    if censored.any():
+        # Clipped rows: intensity from U_max, the clip-and-crosstalk chain in the model;
+        # the dark side is judged with the predicted crosstalk leak removed (a leak from
+        # a clipped neighbour must not pass for light).
+        inten = np.where(censored, i_ref, inten)
+        raw = inten[:, None] * m
+        u_sat = cfg.u_sat_v
+        over = raw > u_sat
+        excess = np.where(over, raw - u_sat, 0.0)
+        leak = 0.5 * cfg.crosstalk_k * (excess[:, _PREV] + excess[:, _NEXT])
+        clipped = np.minimum(np.where(over, u_sat, raw) + leak, u_sat)
+        pred = np.where(censored[:, None], clipped, pred)
+        u_side = np.where(censored[:, None], u - leak, u)
+        leak_all = np.where(censored[:, None], leak, leak_all)
+    t2, s2 = cfg.dark_side_sigma ** 2, sig * sig
+    ok = inside & _side_ok(m, u_side, leak_all, sp[:, 0] >= 0.0, 0, 3, 1, 2, t2, s2)
+    ok &= _side_ok(m, u_side, leak_all, sp[:, 1] >= 0.0, 2, 3, 0, 1, t2, s2)
+    res = u - pred
     chi = _sum4(res[:, 0] * res[:, 0], res[:, 1] * res[:, 1], res[:, 2] * res[:, 2],
                 res[:, 3] * res[:, 3])
     tol = MODEL_TOLERANCE[cfg.decoder_method] * inten
-    var = sig * sig + tol * tol
-    i_ref = intensity_from_u_max(cfg)
-    plain = ~clipped
-    ok &= ~plain | (chi <= cfg.max_chi2 * var)
+    ok &= chi <= cfg.max_chi2 * (sig * sig + tol * tol)
     if math.isfinite(i_ref) and i_ref > 0.0:
-        ok &= ~plain | (np.abs(inten / i_ref - 1.0) <= cfg.intensity_tolerance)
+        ok &= np.abs(inten / i_ref - 1.0) <= cfg.intensity_tolerance
     ok &= sigma_deg <= cfg.max_sigma_deg
     return ok
