@@ -26,11 +26,14 @@ def speed(sensor: str, effect: str, n: int = 5000, seed: int = 11) -> float:
     """Seconds to diagnose an n-sample set (one effect present) against the catalogue."""
     values = default_values(sensor)
     ms, _, pairs = simulate_case(sensor, values, [effect], n, np.random.default_rng(seed))
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     rep = diagnose(ms, values, seed=seed, localise_gap=True)
-    dt = time.perf_counter() - t0
+    dt, dc = time.perf_counter() - t0, time.process_time() - c0
+    # CPU time is printed too: on the shared 2-core machine the wall time depends on what
+    # else runs; the process's CPU time is what an idle machine would need (single thread).
     print(f'{sensor}: {n} samples with {effect} -> verdict "{rep["verdict"]}", '
-          f'{len(rep["effects"])} candidates + greedy: {dt:.1f} s (bar 60 s)')
+          f'{len(rep["effects"])} candidates + greedy: wall {dt:.1f} s, CPU {dc:.1f} s, '
+          f'load average {os.getloadavg()[0]:.1f} (bar 60 s)')
     return dt
 
 

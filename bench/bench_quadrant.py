@@ -38,7 +38,8 @@ from sun_sensor_ros.core.quadrant.polynomial import polynomial_spot  # noqa: E40
 from sun_sensor_ros.sim.quadrant import quadrant_crb_deg, QuadrantSimParams  # noqa: E402
 from sun_sensor_ros.sim.quadrant import simulate_quadrant  # noqa: E402
 
-__all__ = ['Setup', 'accuracy_table', 'main', 'saturation_table', 'speed_table']
+__all__ = ['Setup', 'accuracy_table', 'cone_draws', 'main', 'saturation_table',
+           'single_sample_table', 'speed_table', 'validity_table']
 
 FULL_SCALE_V = 3.3
 NOISE_LEVELS = (0.002, 0.0005)          # fraction of full scale, per channel
@@ -272,6 +273,100 @@ def speed_table(setup: Setup, checks: List[Tuple[str, bool, str]], n_poly: int =
                            f'{rate_cpu:,.0f}/s per CPU-second, {rate_wall:,.0f}/s wall'))
 
 
+
+def cone_draws(n: int, rng: np.random.Generator, max_deg: float,
+               min_deg: float = 0.0) -> np.ndarray:
+    """Sun vectors (n, 3) uniform on the sphere between ``min_deg`` and ``max_deg`` off
+    the boresight."""
+    c = rng.uniform(math.cos(math.radians(max_deg)), math.cos(math.radians(min_deg)), n)
+    s = np.sqrt(np.maximum(1.0 - c * c, 0.0))
+    phi = rng.uniform(0.0, 2.0 * math.pi, n)
+    return np.stack([s * np.cos(phi), s * np.sin(phi), c], axis=-1)
+
+
+WIDE_CONES = ((0.0, 5.5), (0.0, 8.0), (0.0, 12.0), (0.0, 20.0), (0.0, 60.0), (80.0, 90.0))
+
+
+def _shipped_configs() -> Dict[str, QuadrantConfig]:
+    """The shipped YAML per decoder method (polynomial: its plain-ratio refit)."""
+    from sun_sensor_ros.calibration.common import load_sensor_params
+    from sun_sensor_ros.core.quadrant.fit_nominal import fit_nominal
+
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    values, _ = load_sensor_params(os.path.join(root, 'config', 'horyu4_quadrant.yaml'),
+                                   'quadrant')
+    cfg = QuadrantConfig.from_params(values)
+    plain, _ = fit_nominal(cfg.replace(decoder_method='polynomial', poly_ratio='plain'),
+                           samples=20000, method='polynomial')
+    return {'forward': cfg, 'polynomial_gaps': cfg.replace(decoder_method='polynomial_gaps'),
+            'polynomial': plain}
+
+
+def validity_table(checks: List[Tuple[str, bool, str]], n: int) -> None:
+    """Print valid fraction and max / p99.9 error of VALID outputs for wide sun cones.
+
+    The shipped YAML (forward, polynomial_gaps; polynomial with a plain-ratio refit),
+    noise 0.2 % and 0.05 % FS, 12-bit ADC. Target: no valid output with an error above
+    max(0.5 deg, 5 sigma_deg); inside +-4.5 deg per axis >= 99 % valid.
+    """
+    cfgs = _shipped_configs()
+    print(f'\nValidity over wide sun cones (shipped YAML, {n} draws per cone, uniform on the '
+          'sphere;\n  "bad" = valid outputs with error > max(0.5 deg, 5 sigma_deg))')
+    print(f'  {"method":<16s} {"noise":>6s} {"cone (deg)":>11s} {"valid":>8s} {"max":>8s} '
+          f'{"p99.9":>8s} {"bad":>5s}')
+    worst = 0
+    inner_min = 1.0
+    for frac in NOISE_LEVELS:
+        for name, cfg0 in cfgs.items():
+            cfg = cfg0.replace(noise_sigma_v=frac * FULL_SCALE_V)
+            sim = QuadrantSimParams.from_config(cfg)
+            rows = [('box 4.5', None)] + [(f'{lo:g}-{hi:g}', (lo, hi)) for lo, hi in WIDE_CONES]
+            for label, cone in rows:
+                rng = np.random.default_rng(4242)
+                if cone is None:
+                    sun = uniform_fov_draws(n, rng, 4.5)
+                else:
+                    sun = cone_draws(n, rng, cone[1], cone[0])
+                res = decode_quadrant(simulate_quadrant(sun, sim, rng), cfg)
+                err = angular_error_deg(res.vector, sun)
+                ok = res.valid
+                bad = int((ok & (err > np.maximum(0.5, 5.0 * res.sigma_deg))).sum())
+                e = err[ok]
+                mx = float(e.max()) if e.size else math.nan
+                p999 = float(np.percentile(e, 99.9)) if e.size else math.nan
+                print(f'  {name:<16s} {100 * frac:5.2f}% {label:>11s} {100 * ok.mean():7.2f}% '
+                      f'{mx:8.3f} {p999:8.3f} {bad:5d}')
+                worst += bad
+                if cone is None:
+                    inner_min = min(inner_min, float(ok.mean()))
+    checks.append(('no valid output beyond max(0.5 deg, 5 sigma) in wide cones', worst == 0,
+                   f'{worst} bad outputs'))
+    checks.append(('>= 99% valid inside +-4.5 deg per axis', inner_min >= 0.99,
+                   f'worst {100 * inner_min:.2f}%'))
+
+
+def single_sample_table(setup: Setup, n_calls: int = 2000) -> None:
+    """Print the CPU time of one-sample decode_quadrant calls (the node's 1 kHz path)."""
+    print(f'\nSingle-sample decode_quadrant calls (CPU time per call, mean over {n_calls} '
+          'calls; scalar path)')
+    t0 = time.process_time()
+    x = 0.0
+    for _ in range(1000000):
+        x = x * 0.5 + 1.0
+    loop_ns = (time.process_time() - t0) * 1e3
+    print(f'  (this core: {loop_ns:.0f} ns per simple Python loop step; ~30 ns on a quiet '
+          'modern core)')
+    rows = setup.unsat_test[:n_calls]
+    for name, cfg in (('polynomial', setup.cfg_plain), ('polynomial_gaps', setup.cfg_gaps),
+                      ('forward', setup.cfg_forward)):
+        for r in rows[:50]:
+            decode_quadrant(r, cfg)
+        t0 = time.process_time()
+        for r in rows:
+            decode_quadrant(r, cfg)
+        per = (time.process_time() - t0) / len(rows)
+        print(f'  {name:<18s} {1e3 * per:7.3f} ms per call (target <= 0.15 ms on a quiet core)')
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run all quadrant tables and print the target summary; returns 0."""
     ap = argparse.ArgumentParser(description='HORYU-IV quadrant benchmark')
@@ -295,6 +390,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     saturation_table(NOISE_LEVELS[0], n_train, n_test, 0.4, checks, 'up to two channels',
                      is_target=False)
     speed_table(first, checks)
+    single_sample_table(first)
+    validity_table(checks, 5000 if args.quick else 20000)
     print('\nTargets')
     for name, ok, detail in checks:
         print(f'  [{"MET " if ok else "MISS"}] {name}: {detail}')

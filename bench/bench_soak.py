@@ -8,7 +8,7 @@ private ROS domain:
 
 * the node under test, from its console script with its params file; the raw subscription
   and the outputs are made reliable with deep queues (``qos.raw.depth`` 10000,
-  ``qos.output.depth`` 1000), so a missing output is the node's loss, not the transport's;
+  ``qos.output.depth`` 10000), so a missing output is the node's loss, not the transport's;
 * a publisher process (this file with ``--publisher``) sending raw telemetry at the rate,
   ``--bad-fraction`` (10 %) of it bad, drawn at random (seeded) from the kinds of the
   bad-input matrix (wrong encoding, wrong shape, truncated or empty data, NaN, negative,
@@ -208,7 +208,7 @@ def soak(sensor: str, minutes: float, rate_hz: float = 1000.0, bad_fraction: flo
         pfiles = [ROOT / params] if (ROOT / params).is_file() else []
         proc = launcher.start(exe, name=exe, namespace=ns, params_files=pfiles, params={
             'qos.raw.reliability': 'reliable', 'qos.raw.depth': 10000,
-            'qos.output.depth': 1000, 'diagnostics.period_s': 1.0})
+            'qos.output.depth': 10000, 'diagnostics.period_s': 1.0})
         ctx = launcher.context()
         node = rclpy.create_node('soak_receiver', context=ctx)
         # The receiver must outpace 2000 outputs/s on a loaded machine: it keeps the

@@ -103,6 +103,8 @@ _SMALL_INTS = [str(i) for i in range(-16, 257)]
 
 def _format_column(column: np.ndarray) -> List[str]:
     """Format an extras column (n,) exactly as :func:`_format_value` formats each element."""
+    if not isinstance(column, np.ndarray):
+        column = np.asarray(column)
     kind = column.dtype.kind
     if kind == 'b':
         return ['true' if v else 'false' for v in column.tolist()]
@@ -111,13 +113,13 @@ def _format_column(column: np.ndarray) -> List[str]:
         return [small[v + 16] if -16 <= v <= 256 else str(v) for v in column.tolist()]
     if kind == 'f':
         fmt = _format_float
-        return [fmt(v) for v in column.astype(np.float64, copy=False).tolist()]
+        return [fmt(v) for v in column.tolist()]  # Python floats, as float(value) gives
     return [_format_value(v) for v in column]
 
 
 def _format_sigma(column: np.ndarray) -> List[str]:
-    return [f'{s:.6g}' if math.isfinite(s) else 'nan'
-            for s in column.astype(np.float64, copy=False).tolist()]
+    isfinite = math.isfinite
+    return [f'{s:.6g}' if isfinite(s) else 'nan' for s in np.asarray(column).tolist()]
 
 
 @dataclass
@@ -162,8 +164,8 @@ def status_columns(result: DecodeResult, errors: Optional[Sequence[str]] = None,
     levels = [t[0] for t in texts]
     messages = [f'{t[1]}: {e}' if e else t[1] for t, e in zip(texts, errs)]
     columns = [[str(f) for f in flag_list], [t[2] for t in texts]]
-    columns += [_format_column(np.asarray(c)) for c in result.extras.values()]
-    columns.append(_format_sigma(np.asarray(result.sigma_deg)))
+    columns += [_format_column(c) for c in result.extras.values()]
+    columns.append(_format_sigma(result.sigma_deg))
     keys = ['flags', 'flag_names', *result.extras, 'sigma_deg']
     return StatusColumns(levels, messages, keys, columns, errs)
 

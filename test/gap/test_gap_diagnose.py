@@ -1,6 +1,6 @@
 # Copyright 2026 sun_sensor_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""A small, seeded version of the withheld-effect validation (the full matrix: bench/bench_gap.py)."""
+"""A small, seeded version of the withheld-effect validation (full matrix: bench_gap.py)."""
 
 import pytest
 

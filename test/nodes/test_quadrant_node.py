@@ -94,7 +94,7 @@ def test_geometry_is_read_only_and_calibration_changes_apply(ros_context):
         # Switch to the paper's polynomial with a deliberately wrong linear term: the next
         # message decodes with it (a larger error), then the old state is restored.
         before = node.values
-        wrong = [0.45, 0.08, -0.11, 0.13]
+        wrong = [0.41, 0.08, -0.11, 0.13]  # ~5% scale error, still inside the fine FOV
         res = node.set_parameters([Parameter('decoder.method', value='polynomial'),
                                    Parameter('calibration.poly_x', value=wrong),
                                    Parameter('calibration.status', value='test')])

@@ -236,10 +236,15 @@ def _decode_uncalibrated(codes: object, geom: AxisGeometry, cfg: ArrayConfig,
     n_lit = np.where(bad, 0, lit.sum(axis=1))
     work = np.nonzero(~bad & (n_lit >= cfg.min_lit_pixels))[0]
     max_e = 2 * geom.n_slits + 4
+    # Sums over a frame's edges (weighted, average, centre-slit combinations) round
+    # differently with the padded width, so those pad to a fixed width: a frame then
+    # decodes to the same bits alone as in any batch. The 1-bit intersection uses only
+    # minima, maxima and counts, which padding cannot change: it keeps the narrower width.
+    fixed = cfg.readout_bits > 1 or cfg.method not in ('auto', 'intersect')
     for s in range(0, work.size, _CHUNK):
         idx = work[s:s + _CHUNK]
         vals = values[idx] if cfg.readout_bits > 1 else None
-        es = find_edges(lit[idx], geom, max_e, dead, vals, fixed_width=True)
+        es = find_edges(lit[idx], geom, max_e, dead, vals, fixed_width=fixed)
         f = np.zeros(idx.size, np.uint32)
         f[es.count == 0] |= np.uint32(Flag.READOUT_ERROR)
         f[es.count > max_e] |= np.uint32(Flag.READOUT_ERROR)

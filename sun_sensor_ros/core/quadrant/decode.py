@@ -9,7 +9,7 @@ Pipeline per sample (vectorised over the batch):
 2. Dark offset subtracted. Four-channel sum below ``thresholds.sun_presence_v`` -> NO_SUN.
    Fewer than ``thresholds.min_lit_quadrants`` channels above ``lit_fraction`` of the sum
    -> TOO_FEW_LIT.
-3. Saturation: a channel within ``3 sigma + 1 LSB`` of ``saturation.u_sat_v`` is clipped.
+3. Saturation: a channel within ``5 sigma + 1 LSB`` of ``saturation.u_sat_v`` is clipped.
    ``none``: flagged SATURATED_UNCORRECTABLE. ``paper``: one clipped channel is
    compensated by eq. 23-26 (SATURATED_COMPENSATED), more -> uncorrectable. ``censored``:
    one or two clipped channels are decoded by the forward-model fit with the clipping and
@@ -68,8 +68,9 @@ _CHUNK = 32768
 
 
 def saturation_margin_v(cfg: QuadrantConfig) -> float:
-    """Distance below U_sat (V) from which a channel counts as clipped: 3 sigma + 1 LSB."""
-    return 3.0 * cfg.effective_sigma_v + cfg.lsb_v + 1e-9
+    """Distance below U_sat (V) from which a channel counts as clipped: 5 sigma + 1 LSB
+    (a clipped channel read 3 sigma low must not pass for an unclipped one: 3e-7)."""
+    return 5.0 * cfg.effective_sigma_v + cfg.lsb_v + 1e-9
 
 
 def angle_sigma_deg(spot_mm: np.ndarray, cov_spot_mm2: np.ndarray,

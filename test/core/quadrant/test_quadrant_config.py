@@ -45,6 +45,10 @@ def test_geometry_is_read_only_and_aliased():
     ('calibration.poly_x', [1.0, 2.0]),
     ('signal.channel_gain', [1.0, 1.0, 1.0, 'x']),
     ('thresholds.min_lit_quadrants', 7),
+    ('thresholds.dark_side_sigma', -1.0),
+    ('thresholds.max_chi2', -3.0),
+    ('thresholds.intensity_tolerance', -0.1),
+    ('thresholds.max_sigma_deg', 200.0),
 ])
 def test_bad_values_name_the_parameter(name, value):
     with pytest.raises(ParameterError) as exc:

@@ -197,17 +197,13 @@ def test_scalar_single_row_path_matches_the_batched_solver(u_sat, k, fixed):
     i0 = np.full(12, 2.6)
     fix = np.full(12, fixed)
     batched = forward.fit_forward(v, spot0, i0, cfg, fix)       # 12 rows: array code
-    # Clipped rows with a free intensity are near-singular (cov ~1e10): rounding differences
-    # are amplified there, so only well-conditioned rows are compared.
-    rows = [i for i in range(12) if np.abs(batched.cov[i]).max() < 1e4]
-    assert len(rows) >= 6
-    for i in rows:
+    # Bit for bit: the scalar twin repeats the array code's operations in its order.
+    for i in range(12):
         one = forward.fit_forward(v[i:i + 1], spot0[i:i + 1], i0[i:i + 1], cfg, fix[i:i + 1])
-        assert np.allclose(one.spot_mm, batched.spot_mm[i], atol=1e-12, rtol=0)
-        assert np.allclose(one.intensity_v, batched.intensity_v[i], atol=1e-12, rtol=0)
-        assert np.allclose(one.cov, batched.cov[i], rtol=1e-9, atol=1e-12)
-        assert np.allclose(one.rms_v, batched.rms_v[i], atol=1e-12)
+        assert np.array_equal(one.spot_mm[0], batched.spot_mm[i])
+        assert np.array_equal(one.intensity_v[0], batched.intensity_v[i])
+        assert np.array_equal(one.cov[0], batched.cov[i], equal_nan=True)
+        assert np.array_equal(one.rms_v[0], batched.rms_v[i])
     # Single-sample decode equals the same sample decoded inside a batch.
     res = decode_quadrant(v, cfg)
-    assert np.allclose(decode_quadrant(v[3], cfg).vector, res.vector[3], atol=1e-12,
-                       equal_nan=True)
+    assert np.array_equal(decode_quadrant(v[3], cfg).vector[0], res.vector[3], equal_nan=True)

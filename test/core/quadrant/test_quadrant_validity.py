@@ -1,0 +1,182 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Validity of decoded quadrant samples over wide sun cones, the checks one by one, and
+the batch independence / scalar-path agreement of decode_quadrant."""
+
+import math
+import os
+
+import numpy as np
+import pytest
+
+from sun_sensor_ros.calibration.common import load_sensor_params
+from sun_sensor_ros.core.flags import Flag
+from sun_sensor_ros.core.frames import angles_to_vector, angular_error_deg
+from sun_sensor_ros.core.quadrant import decode as decode_mod
+from sun_sensor_ros.core.quadrant.config import QuadrantConfig
+from sun_sensor_ros.core.quadrant.decode import decode_quadrant
+from sun_sensor_ros.core.quadrant.fit_nominal import fit_nominal
+from sun_sensor_ros.sim.quadrant import QuadrantSimParams, simulate_quadrant
+
+_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(
+    os.path.abspath(__file__)))))
+FS_V = 3.3
+
+
+@pytest.fixture(scope='module')
+def shipped():
+    """The shipped YAML per decoder method; polynomial gets a plain-ratio refit (the YAML's
+    coefficients map the gap-corrected ratio, which the polynomial method flags)."""
+    values, _ = load_sensor_params(os.path.join(_ROOT, 'config', 'horyu4_quadrant.yaml'),
+                                   'quadrant')
+    cfg = QuadrantConfig.from_params(values)
+    plain, _ = fit_nominal(cfg.replace(decoder_method='polynomial', poly_ratio='plain'),
+                           samples=6000, method='polynomial')
+    return {'forward': cfg, 'polynomial_gaps': cfg.replace(decoder_method='polynomial_gaps'),
+            'polynomial': plain}
+
+
+def _cone(n, rng, max_deg, min_deg=0.0):
+    c = rng.uniform(math.cos(math.radians(max_deg)), math.cos(math.radians(min_deg)), n)
+    s = np.sqrt(1.0 - c * c)
+    phi = rng.uniform(0.0, 2.0 * math.pi, n)
+    return np.stack([s * np.cos(phi), s * np.sin(phi), c], axis=-1)
+
+
+def _box(n, rng, lim_deg):
+    a = np.radians(rng.uniform(-lim_deg, lim_deg, (n, 2)))
+    return angles_to_vector(a[:, 0], a[:, 1])
+
+
+def _bad_valid(cfg, sun, seed):
+    sim = QuadrantSimParams.from_config(cfg)
+    res = decode_quadrant(simulate_quadrant(sun, sim, np.random.default_rng(seed)), cfg)
+    err = angular_error_deg(res.vector, sun)
+    bad = res.valid & (err > np.maximum(0.5, 5.0 * res.sigma_deg))
+    return res, int(bad.sum())
+
+
+@pytest.mark.parametrize('noise', [0.002, 0.0005])
+@pytest.mark.parametrize('method', ['polynomial', 'polynomial_gaps', 'forward'])
+def test_no_valid_output_is_far_off_in_wide_cones(shipped, method, noise):
+    cfg = shipped[method].replace(noise_sigma_v=noise * FS_V)
+    rng = np.random.default_rng(31)
+    for max_deg, min_deg, n in ((20.0, 0.0, 6000), (60.0, 0.0, 3000), (90.0, 80.0, 1000)):
+        sun = _cone(n, rng, max_deg, min_deg)
+        res, bad = _bad_valid(cfg, sun, 7)
+        assert bad == 0, (max_deg, min_deg)
+    # The fine region itself stays valid.
+    res, bad = _bad_valid(cfg, _box(4000, rng, 4.5), 8)
+    assert bad == 0 and res.valid.mean() >= 0.99
+
+
+@pytest.mark.parametrize('sat_method', ['none', 'paper', 'censored'])
+@pytest.mark.parametrize('method', ['polynomial_gaps', 'forward'])
+def test_clipped_channels_and_crosstalk_do_not_fake_a_lit_side(shipped, method, sat_method):
+    # U_sat well below a single element's full signal: far off the fine region one
+    # element clips and its crosstalk leak lights the neighbours.
+    cfg = shipped[method].replace(u_sat_v=0.945, crosstalk_k=0.2, saturation_method=sat_method)
+    rng = np.random.default_rng(32)
+    res, bad = _bad_valid(cfg, _cone(5000, rng, 20.0), 9)
+    assert bad == 0
+    if sat_method != 'none':
+        assert res.valid.sum() > 100           # clipped samples inside are still decoded
+
+
+def _one(cfg, s):
+    return decode_quadrant(np.asarray(s, dtype=np.float64), cfg)
+
+
+@pytest.mark.parametrize('method', ['polynomial', 'polynomial_gaps', 'forward'])
+def test_spot_beyond_a_gap_line_is_out_of_fine_fov(shipped, method):
+    cfg = shipped[method]
+    sim = QuadrantSimParams.from_config(cfg, noise_sigma_v=0.0, adc_bits=0)
+    # 7 deg: the spot centre 0.61 mm off, A and D dark (zero up to rounding without noise).
+    sun = angles_to_vector(np.radians([-7.0, -7.0, 0.0]), np.radians([0.0, 2.0, 0.0]))
+    sig = simulate_quadrant(sun, sim)
+    assert np.all(np.abs(sig[:2, [0, 3]]) < 1e-12)
+    res = decode_quadrant(sig, cfg)
+    assert np.all(res.flags[:2] & (Flag.OUT_OF_FINE_FOV | Flag.TOO_FEW_LIT))
+    assert not res.valid[:2].any()
+    assert res.valid[2]
+    # A dark side that reads 4 sigma of noise is still dark; 8 sigma of the right light
+    # pattern (both elements of that side) is lit.
+    sigma = cfg.effective_sigma_v
+    for level, valid in ((4.0, False), (8.0, True)):
+        s = sig[0].copy()
+        s[[0, 3]] = level * sigma / math.sqrt(2.0)
+        assert _one(cfg, s).valid[0] == valid
+
+
+def test_residual_intensity_and_sigma_checks(shipped):
+    cfg = shipped['forward']
+    centre = np.array([0.5, 0.5, 0.5, 0.5])
+    assert _one(cfg, centre).valid[0]
+    # No disc gives this saddle: the fit lands at the centre with a residual of 0.1 V.
+    saddle = _one(cfg, [0.6, 0.4, 0.6, 0.4])
+    assert not saddle.valid[0] and saddle.flags[0] & Flag.OUT_OF_FINE_FOV
+    # Half the light of U_max: implausible (tolerance 30 %); 10 % more is fine.
+    assert not _one(cfg, 0.5 * centre).valid[0]
+    assert _one(cfg, 1.1 * centre).valid[0]
+    assert _one(cfg.replace(intensity_tolerance=0.6), 0.5 * centre).valid[0]
+    # The sigma limit.
+    assert not _one(cfg.replace(max_sigma_deg=1e-3), centre).valid[0]
+    assert not _one(cfg.replace(max_chi2=0.0), [0.51, 0.5, 0.5, 0.5]).valid[0]
+
+
+def _mixed_signals(cfg, n, seed):
+    """Valid, out-of-FOV, saturated, no-sun, negative, non-finite and over-range rows."""
+    rng = np.random.default_rng(seed)
+    sun = _box(n, rng, 6.0)
+    v = simulate_quadrant(sun, QuadrantSimParams.from_config(cfg), rng)
+    kind = rng.integers(0, 10, n)
+    v[kind == 0] = np.nan
+    v[kind == 1] *= 0.05                               # no sun
+    v[kind == 2, 1] = -1.0                             # impossible negative
+    v[kind == 3, 2] = 5.0                              # above the ADC full scale
+    v[kind == 4, 0] = np.inf
+    return v
+
+
+@pytest.mark.parametrize('sat_method', ['none', 'paper', 'censored'])
+@pytest.mark.parametrize('method', ['polynomial', 'polynomial_gaps', 'forward'])
+def test_batch_result_equals_one_by_one_bit_for_bit(shipped, method, sat_method):
+    cfg = shipped[method].replace(saturation_method=sat_method, u_sat_v=1.3, crosstalk_k=0.2,
+                                  channel_gain=(1.02, 0.98, 1.0, 1.01),
+                                  dark_offset_v=(0.01, 0.0, 0.02, 0.0))
+    v = _mixed_signals(cfg, 150, 40 + len(method) + len(sat_method))
+    batch = decode_quadrant(v, cfg)
+    assert 10 < batch.valid.sum() < 140
+    assert (batch.extras['saturated_channel'] >= 0).any()
+    pieces = [decode_quadrant(v[i], cfg) for i in range(len(v))]
+    pieces += [decode_quadrant(v[i:i + 3], cfg) for i in range(0, 9, 3)]   # 3-row batches
+    for i, one in enumerate(pieces[:len(v)]):
+        assert np.array_equal(one.vector[0], batch.vector[i], equal_nan=True), i
+        assert one.flags[0] == batch.flags[i], i
+        assert np.array_equal(one.sigma_deg[0], batch.sigma_deg[i], equal_nan=True), i
+        for key, col in batch.extras.items():
+            assert np.array_equal(one.extras[key][0], col[i], equal_nan=True), (i, key)
+    for j, three in enumerate(pieces[len(v):]):
+        sl = slice(3 * j, 3 * j + 3)
+        assert np.array_equal(three.vector, batch.vector[sl], equal_nan=True)
+        assert np.array_equal(three.sigma_deg, batch.sigma_deg[sl], equal_nan=True)
+
+
+def test_single_samples_take_the_scalar_path(shipped, monkeypatch):
+    cfg = shipped['forward']
+    calls = []
+    real = decode_mod._decode_chunk
+
+    def spy(raw, c):
+        calls.append(raw.shape[0])
+        return real(raw, c)
+
+    monkeypatch.setattr(decode_mod, '_decode_chunk', spy)
+    v = simulate_quadrant(_box(20, np.random.default_rng(5), 4.0),
+                          QuadrantSimParams.from_config(cfg), np.random.default_rng(6))
+    for method in ('polynomial', 'polynomial_gaps', 'forward'):
+        for row in v:
+            assert decode_quadrant(row, cfg.replace(decoder_method=method)).valid[0]
+    assert calls == []
+    decode_quadrant(np.array([np.nan, 1.0, 1.0, 1.0]), cfg)     # flagged by the array code
+    assert calls == [1]
