@@ -273,11 +273,9 @@ def speed_table(setup: Setup, checks: List[Tuple[str, bool, str]], n_poly: int =
                            f'{rate_cpu:,.0f}/s per CPU-second, {rate_wall:,.0f}/s wall'))
 
 
-
 def cone_draws(n: int, rng: np.random.Generator, max_deg: float,
                min_deg: float = 0.0) -> np.ndarray:
-    """Sun vectors (n, 3) uniform on the sphere between ``min_deg`` and ``max_deg`` off
-    the boresight."""
+    """Return sun vectors (n, 3) uniform on the sphere, ``min_deg``..``max_deg`` off axis."""
     c = rng.uniform(math.cos(math.radians(max_deg)), math.cos(math.radians(min_deg)), n)
     s = np.sqrt(np.maximum(1.0 - c * c, 0.0))
     phi = rng.uniform(0.0, 2.0 * math.pi, n)
@@ -288,7 +286,7 @@ WIDE_CONES = ((0.0, 5.5), (0.0, 8.0), (0.0, 12.0), (0.0, 20.0), (0.0, 60.0), (80
 
 
 def _shipped_configs() -> Dict[str, QuadrantConfig]:
-    """The shipped YAML per decoder method (polynomial: its plain-ratio refit)."""
+    """Return the shipped YAML per decoder method (polynomial: its plain-ratio refit)."""
     from sun_sensor_ros.calibration.common import load_sensor_params
     from sun_sensor_ros.core.quadrant.fit_nominal import fit_nominal
 
@@ -366,6 +364,7 @@ def single_sample_table(setup: Setup, n_calls: int = 2000) -> None:
             decode_quadrant(r, cfg)
         per = (time.process_time() - t0) / len(rows)
         print(f'  {name:<18s} {1e3 * per:7.3f} ms per call (target <= 0.15 ms on a quiet core)')
+
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run all quadrant tables and print the target summary; returns 0."""

@@ -135,7 +135,7 @@ _TABLE = (
     _row('thresholds.max_chi2', 'max_chi2',
          default=30.0, min=0.0, max=1e9,
          description='largest residual chi-square of the signals against the model at the '
-                     'decoded spot (noise plus the decoder\'s systematic allowance)'),
+                     "decoded spot (noise plus the decoder's systematic allowance)"),
     _row('thresholds.intensity_tolerance', 'intensity_tolerance',
          default=0.3, min=0.0, max=100.0,
          description='largest relative deviation of the fitted intensity from the one '

@@ -41,9 +41,9 @@ from sun_sensor_ros.core.quadrant.forward import (fit_forward, FULL_MODEL_ITERAT
                                                   model_signals, SCALAR_MAX_ROWS,
                                                   source_offsets_mm)
 from sun_sensor_ros.core.quadrant.geometry import fine_fov_half_width_mm
-from sun_sensor_ros.core.quadrant.polynomial import (GAP_ITERATIONS, GAP_RELAXATION,
-                                                     eval_odd_polynomial,
+from sun_sensor_ros.core.quadrant.polynomial import (eval_odd_polynomial,
                                                      eval_odd_polynomial_derivative,
+                                                     GAP_ITERATIONS, GAP_RELAXATION,
                                                      polynomial_spot)
 from sun_sensor_ros.core.quadrant.ratios import ratios
 from sun_sensor_ros.core.quadrant.saturation import (detect_saturation, NEIGHBOURS,
@@ -68,8 +68,11 @@ _CHUNK = 32768
 
 
 def saturation_margin_v(cfg: QuadrantConfig) -> float:
-    """Distance below U_sat (V) from which a channel counts as clipped: 5 sigma + 1 LSB
-    (a clipped channel read 3 sigma low must not pass for an unclipped one: 3e-7)."""
+    """Return the distance below U_sat (V) from which a channel counts as clipped.
+
+    5 sigma + 1 LSB: a clipped channel read 3 sigma low must not pass for an unclipped
+    one (its crosstalk would then look like light); 5 sigma leaves 3e-7.
+    """
     return 5.0 * cfg.effective_sigma_v + cfg.lsb_v + 1e-9
 
 

@@ -27,12 +27,12 @@ _NEXT = (1, 2, 3, 0)
 
 
 def _dot4(t0: float, t1: float, t2: float, t3: float) -> float:
-    """Sum of four terms in the fixed order ((t0 + t1) + t2) + t3 (as the array code)."""
+    """Return the sum of four terms in the fixed order ((t0 + t1) + t2) + t3 (array code)."""
     return ((t0 + t1) + t2) + t3
 
 
 def _lines(cx: float, cy: float, r: float, rr: float, half_gap: float) -> Tuple[float, ...]:
-    """The four gap lines of ``_inner_areas`` (x: h + cx, h - cx; y: h - cy, h + cy).
+    """Return the four gap lines of ``_inner_areas`` (x: h + cx, h - cx; y: h - cy, h + cy).
 
     For each: ``a = min(|U|, r)``, ``q = sqrt(r^2 - a^2)``, the strip integral ``S`` and
     ``sign(U)``; inlined (one call instead of four: this is the scalar hot spot).
@@ -332,9 +332,12 @@ def _side_ok(m: List[float], u: Sequence[float], leak: Sequence[float], i: int, 
 def fit_checks_row(u: Sequence[float], x: float, y: float, sigma_deg: float, censored: bool,
                    cfg, tolerance: float, i_ref: float, leak_v: Sequence[float],
                    leak_uncertainty: float) -> bool:
-    """Twin of ``validity.fit_checks`` for one sample (``tolerance`` = MODEL_TOLERANCE of
-    the method, ``i_ref`` = ``forward.intensity_from_u_max(cfg)``, ``leak_v`` the
-    removed crosstalk (4,), ``leak_uncertainty`` = ``validity.LEAK_UNCERTAINTY``)."""
+    """Twin of ``validity.fit_checks`` for one sample.
+
+    ``tolerance`` = MODEL_TOLERANCE of the method, ``i_ref`` =
+    ``forward.intensity_from_u_max(cfg)``, ``leak_v`` the removed crosstalk (4,),
+    ``leak_uncertainty`` = ``validity.LEAK_UNCERTAINTY``.
+    """
     g = geom(cfg)
     half = g.r - g.half_gap
     if not (abs(x) <= half and abs(y) <= half):

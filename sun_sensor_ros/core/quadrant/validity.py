@@ -1,6 +1,6 @@
 # Copyright 2026 sun_sensor_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Trust checks of a decoded spot: is it in the fine region, and do the signals agree?
+"""Trust checks of a decoded spot: in the fine region, and do the signals agree.
 
 Outside the fine region (spot centre beyond ``r - g/2`` of a gap line) the elements on
 one side of that gap are dark: their signal is noise, the ratio saturates near +-1, the
@@ -63,8 +63,11 @@ def _sum4(a0: np.ndarray, a1: np.ndarray, a2: np.ndarray, a3: np.ndarray) -> np.
 
 
 def unit_model(spot_mm: np.ndarray, cfg: QuadrantConfig) -> np.ndarray:
-    """Unsaturated point-source signals (N, 4) at unit intensity for spots inside the fine
-    region (N, 2) mm: ``gain_i * area_i * cos(theta) / (pi r^2)`` (V per V of intensity)."""
+    """Return the unsaturated point-source signals (N, 4) at unit intensity.
+
+    For spots (N, 2) mm inside the fine region: ``gain_i * area_i * cos(theta) / (pi r^2)``
+    (V per V of intensity).
+    """
     r = cfg.radius_mm
     a, _, _ = _inner_areas(spot_mm, r, cfg.gap_mm, False)
     h = cfg.pinhole_height_mm

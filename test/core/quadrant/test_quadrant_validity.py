@@ -1,7 +1,10 @@
 # Copyright 2026 sun_sensor_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Validity of decoded quadrant samples over wide sun cones, the checks one by one, and
-the batch independence / scalar-path agreement of decode_quadrant."""
+"""Quadrant validity over wide sun cones, the checks one by one, batch independence.
+
+Batch independence: decode_quadrant gives each sample the same bits alone or in a batch
+(the scalar path of single samples and the array path of batches agree exactly).
+"""
 
 import math
 import os
@@ -25,8 +28,11 @@ FS_V = 3.3
 
 @pytest.fixture(scope='module')
 def shipped():
-    """The shipped YAML per decoder method; polynomial gets a plain-ratio refit (the YAML's
-    coefficients map the gap-corrected ratio, which the polynomial method flags)."""
+    """Return the shipped YAML per decoder method.
+
+    The polynomial method gets a plain-ratio refit: the YAML's coefficients map the
+    gap-corrected ratio, which the polynomial method flags NOT_CALIBRATED.
+    """
     values, _ = load_sensor_params(os.path.join(_ROOT, 'config', 'horyu4_quadrant.yaml'),
                                    'quadrant')
     cfg = QuadrantConfig.from_params(values)
@@ -125,7 +131,7 @@ def test_residual_intensity_and_sigma_checks(shipped):
 
 
 def _mixed_signals(cfg, n, seed):
-    """Valid, out-of-FOV, saturated, no-sun, negative, non-finite and over-range rows."""
+    """Return a mix of valid, out-of-FOV, clipped, no-sun, negative, NaN, inf rows."""
     rng = np.random.default_rng(seed)
     sun = _box(n, rng, 6.0)
     v = simulate_quadrant(sun, QuadrantSimParams.from_config(cfg), rng)
