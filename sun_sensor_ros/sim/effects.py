@@ -357,7 +357,7 @@ ARRAY_EFFECTS: Dict[str, Effect] = {e.name: e for e in (
            _a_source),
     Effect('stray_light', 'array',
            'diffuse stray light and reflections lift the dark pixels',
-           (EffectParam('stray_light', 'fraction of full scale', 0.0, -0.3, 0.9, 0.15, 0.35,
+           (EffectParam('stray_light', 'fraction of full scale', 0.0, 0.0, 0.9, 0.15, 0.35,
                         False, 0.05, (0.2,)),),
            _a_stray),
     Effect('dead_pixels', 'array', 'pixels that never read lit',

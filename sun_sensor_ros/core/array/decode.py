@@ -52,6 +52,12 @@ __all__ = [
 _CHUNK = 2048
 _SIGMA_FLOOR_DEG = 0.003
 _INV = np.uint32(int(INVALID))
+_READOUT = np.uint32(Flag.READOUT_ERROR)
+_AMBIGUOUS = np.uint32(Flag.AMBIGUOUS)
+_REJECTED = np.uint32(Flag.EDGES_REJECTED)
+_DISAGREE = np.uint32(Flag.EDGES_DISAGREE)
+_OUT_OF_FOV = np.uint32(Flag.OUT_OF_FOV)
+_DEAD_MASKED = np.uint32(Flag.DEAD_PIXELS_MASKED)
 
 
 @dataclass
@@ -245,26 +251,26 @@ def _decode_uncalibrated(codes: object, geom: AxisGeometry, cfg: ArrayConfig,
         idx = work[s:s + _CHUNK]
         vals = values[idx] if cfg.readout_bits > 1 else None
         es = find_edges(lit[idx], geom, max_e, dead, vals, fixed_width=fixed)
-        f = np.zeros(idx.size, np.uint32)
-        f[es.count == 0] |= np.uint32(Flag.READOUT_ERROR)
-        f[es.count > max_e] |= np.uint32(Flag.READOUT_ERROR)
+        # flags as sums of condition * bit (one operation per condition)
+        f = ((es.count == 0) | (es.count > max_e)) * _READOUT
         labels, cost, amb = identify_edges(geom, es.kind, es.est_mm, es.count,
                                            cfg.match_tolerance_mm)
-        n_match = (labels >= 0).sum(axis=1)
-        f[amb] |= np.uint32(Flag.AMBIGUOUS)
-        f[(cost > 2) | (n_match < cfg.min_edges)] |= np.uint32(Flag.READOUT_ERROR)
-        f[cost > 0] |= np.uint32(Flag.EDGES_REJECTED)
+        matched = labels >= 0
+        n_match = matched.sum(axis=1)
+        f |= amb * _AMBIGUOUS
+        f |= ((cost > 2) | (n_match < cfg.min_edges)) * _READOUT
         tan, sig, used, rejected, disagree = _combine(geom, cfg, labels, es.lo_mm, es.hi_mm,
                                                       es.est_mm, es.subpix)
-        f[rejected] |= np.uint32(Flag.EDGES_REJECTED)
-        f[disagree] |= np.uint32(Flag.EDGES_DISAGREE)
-        if cfg.method == 'center_slit':
-            f[used == 0] |= np.uint32(Flag.OUT_OF_FOV)
-        dead_used = (es.near_dead & (labels >= 0)).any(axis=1)
-        f[dead_used] |= np.uint32(Flag.DEAD_PIXELS_MASKED)
+        f |= ((cost > 0) | rejected) * _REJECTED
+        f |= disagree * _DISAGREE
         a = np.degrees(np.arctan(tan))
-        f[np.isfinite(a) & (np.abs(a) > cfg.fov_deg)] |= np.uint32(Flag.OUT_OF_FOV)
-        f[~np.isfinite(a)] |= np.uint32(Flag.READOUT_ERROR)
+        finite = np.isfinite(a)
+        out_fov = finite & (np.abs(a) > cfg.fov_deg)
+        if cfg.method == 'center_slit':
+            out_fov |= used == 0
+        f |= out_fov * _OUT_OF_FOV
+        f |= (es.near_dead & matched).any(axis=1) * _DEAD_MASKED
+        f |= ~finite * _READOUT
         good = (f & _INV) == 0
         angle[idx] = np.where(good, a, np.nan)
         sigma[idx] = np.where(good, sig, np.nan)

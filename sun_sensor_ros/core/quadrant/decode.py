@@ -18,8 +18,11 @@ Pipeline per sample (vectorised over the batch):
    (SATURATED_COMPENSATED); three or four -> uncorrectable.
 4. Spot centre by the configured decoder: ``polynomial`` (eq. 1-2, 13-14),
    ``polynomial_gaps`` (eq. 3-14), ``forward`` (Gauss-Newton on the exact model,
-   initialised by the polynomial). Spot outside ``|x|, |y| <= r - g/2`` (fewer than three
-   lit elements, the paper's fine mode) -> OUT_OF_FINE_FOV.
+   initialised by the polynomial). Then the trust checks of
+   :mod:`sun_sensor_ros.core.quadrant.validity` (spot inside ``|x|, |y| <= r - g/2``, the
+   dimmer side of each gap lit well above the noise, residual chi-square, intensity vs
+   U_max, sigma) -> else OUT_OF_FINE_FOV: outside the fine region one side is dark and
+   every decoder's answer there is arbitrary.
 5. Sun vector from the spot with the pinhole offset removed and the height h
    (:func:`sun_sensor_ros.core.frames.spot_to_vector`); NaN for invalid samples.
    ``sigma_deg``: forward fits from the fit covariance; polynomial methods from the ratio
@@ -27,6 +30,11 @@ Pipeline per sample (vectorised over the batch):
    ADC rounding). The polynomial methods add NOT_CALIBRATED while
    ``calibration.status`` is 'uncalibrated' or ``calibration.poly_ratio`` does not match
    the method ('plain' for polynomial, 'gap_corrected' for polynomial_gaps).
+
+Batches of up to :data:`ROW_MAX` rows (the node's one message at a time) run row by row
+through the plain-Python twin (:mod:`sun_sensor_ros.core.quadrant.scalar`), larger ones
+through numpy; both do the same floating-point operations in the same order, so a
+sample's result is bit for bit the same alone or in any batch (live == offline).
 """
 
 import math
