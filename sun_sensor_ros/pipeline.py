@@ -546,14 +546,19 @@ def output_batch(decoded: Decoded, stamps: Sequence[Tuple[int, int]],
     res = decoded.result
     check = checker.check
     anomalies = [check(sec, nanosec) for sec, nanosec in stamps]
-    if any(anomalies):
-        res.flags[np.array([bool(a) for a in anomalies])] |= np.uint32(_STAMP_ANOMALY)
-    invalid = (res.flags & np.uint32(_INVALID)) != 0
+    flags = res.flags.tolist()
+    # plain Python over the n flags: a node's message is a batch of one, where numpy
+    # calls cost more than the work
+    marked = [i for i, a in enumerate(anomalies) if a]
+    if marked:
+        res.flags[marked] |= np.uint32(_STAMP_ANOMALY)
+        for i in marked:
+            flags[i] |= _STAMP_ANOMALY
     vec = res.vector
-    if invalid.any():
+    invalid = [i for i, f in enumerate(flags) if f & _INVALID]
+    if invalid:
         vec = vec.copy()
         vec[invalid] = np.nan
-    flags = res.flags.tolist()
     return Outputs(flags, anomalies, vec.tolist(), status_columns(res, decoded.errors, flags))
 
 

@@ -111,6 +111,11 @@ class ArrayGapModel:
     nuisance_names = ('log_intensity', 'log_noise_sigma')
     raw_unit = 'px'
     max_nfev = 25   # least-squares budget per start (the likelihood is costly)
+    # The expected deviance of 1-bit codes rests on the few pixels within a noise sigma of
+    # the threshold, so it is sensitive to the fitted sigma and to the quadrature; a
+    # higher bar keeps effect-free data at "no significant gap" (catalogue effects are
+    # caught by the held-out tests).
+    z_gof = 8.0
 
     def __init__(self, ms: MeasurementSet, values: Mapping[str, Any]) -> None:
         """Build the nominal model from resolved parameter ``values`` (full dotted names)."""

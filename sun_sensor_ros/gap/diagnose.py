@@ -271,7 +271,8 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
             pool.remove(name)
     bar.close()
 
-    significant = bool((entries and entries[0]['significant']) or gof['z'] > Z_GOF)
+    z_gof = float(getattr(model, 'z_gof', Z_GOF))
+    significant = bool((entries and entries[0]['significant']) or gof['z'] > z_gof)
     final_ev = evaluate(model, sel_fit.params, sel_fit.nuisance, test) if sel_fit else base_ev
     unexplained = _unexplained(model, base_fit, base_ev, sel_fit, final_ev, test) \
         if significant else 0.0
@@ -313,7 +314,7 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
         'significant_gap': significant,
         'verdict': verdict,
         'thresholds': {'t_significant': T_SIGNIFICANT, 'gain_significant': GAIN_SIGNIFICANT,
-                       'z_gof': Z_GOF},
+                       'z_gof': z_gof},
     }
     if localise_gap:
         report['where'] = _where(model, base_fit, sel_fit)
