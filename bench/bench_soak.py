@@ -330,6 +330,9 @@ def _summarise(sensor: str, stamps: np.ndarray, kinds: np.ndarray, vec, stat, di
     got_v = Counter(s for s, _ in vec)
     got_s = Counter(s for s, _ in stat)
     missing = sum((sent - got_v).values()) + sum((sent - got_s).values())
+    lost = [i for i, s in enumerate(stamps.tolist()) if got_v[s] < sent[s] or got_s[s] < sent[s]]
+    where = (f'inputs {lost[0]}..{lost[-1]} (vector {sum((sent - got_v).values())}, status '
+             f'{sum((sent - got_s).values())})' if lost else 'none')
     extra = sum((got_v - sent).values()) + sum((got_s - sent).values())
     # Per input kind: was its answer right? Unique stamps only (zero / repeated stamps share
     # theirs with another input: they are checked through the multiset counts above).
@@ -355,7 +358,7 @@ def _summarise(sensor: str, stamps: np.ndarray, kinds: np.ndarray, vec, stat, di
     return {
         'inputs': float(stamps.size), 'good': float(good), 'bad': float(stamps.size - good),
         'outputs_v': float(len(vec)), 'outputs_s': float(len(stat)),
-        'missing': float(missing), 'extra': float(extra),
+        'missing': float(missing), 'extra': float(extra), 'missing_where': where,
         'node_count': float(diag['inputs_total']),
         'good_invalid': float(wrong['good']),
         'bad_wrong_flag': float(sum(v for k, v in wrong.items() if k != 'good')),
@@ -400,6 +403,7 @@ def _table(rows: Dict[str, Dict[str, float]], rate_hz: float, bad_fraction: floa
     lines.append('')
     for name, r in rows.items():
         lines.append(f"{name} VmRSS (run time: MB): {r['rss_trace']}")
+        lines.append(f"{name} missing outputs: {r['missing_where']}")
     lines.append('')
     lines.append('node handled: the inputs_total of its /diagnostics; missing / extra: '
                  'input stamps without their output pair / outputs no input asked for; '

@@ -4,8 +4,8 @@
 
 from pathlib import Path
 
-from ament_flake8.main import main_with_errors
 import ament_flake8.main
+from ament_flake8.main import main_with_errors
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]

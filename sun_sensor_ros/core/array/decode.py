@@ -35,6 +35,7 @@ from sun_sensor_ros.core.array.config import ArrayConfig, SideCalibration
 from sun_sensor_ros.core.array.edges import codes_to_values, find_edges, threshold_lit
 from sun_sensor_ros.core.array.identify import identify_edges
 from sun_sensor_ros.core.array.mask import AxisGeometry, edge_tan
+from sun_sensor_ros.core.array.single import FastPath
 from sun_sensor_ros.core.flags import Flag, INVALID
 from sun_sensor_ros.core.frames import angles_to_vector
 from sun_sensor_ros.core.result import DecodeResult
@@ -411,9 +412,22 @@ class ArrayDecoder:
         """Create a decoder for ``cfg`` with an empty history."""
         self.cfg = cfg
         self.history = JumpHistory()
+        self._fast = FastPath(cfg) if FastPath.supported(cfg) else None
 
     def decode(self, codes_x: object, codes_y: object) -> DecodeResult:
-        """Decode N frames (see :func:`decode_array`) and keep the history."""
+        """Decode N frames (see :func:`decode_array`) and keep the history.
+
+        Calls of at most ``single.ROW_MAX`` frames in a configuration the plain-Python
+        twin supports run through it (same bits, a fraction of the per-call cost); it
+        hands anything else back to the batch path.
+        """
+        if self._fast is not None:
+            out = self._fast.decode(codes_x, codes_y, self.history.last_deg,
+                                    self.history.pending)
+            if out is not None:
+                result, (last, pending) = out
+                self.history = JumpHistory(last, pending)
+                return result
         result, self.history = decode_array(codes_x, codes_y, self.cfg, self.history)
         return result
 
