@@ -34,15 +34,17 @@ def make_executor(kind: str, context: Any = None) -> Any:
 
 
 def spin_node(node: Node) -> None:
-    """Spin ``node`` until shutdown (SIGINT/SIGTERM shut the context down).
+    """Spin ``node`` until shutdown, or until the node sets its ``finished`` attribute.
 
-    ``EventsExecutor.spin()`` was seen to busy-loop and ignore SIGTERM; a loop of
-    ``spin_once`` with a timeout checks ``rclpy.ok()`` ten times a second instead.
+    SIGINT/SIGTERM shut the context down. ``EventsExecutor.spin()`` was seen to busy-loop
+    and ignore SIGTERM; a loop of ``spin_once`` with a timeout checks ``rclpy.ok()`` ten
+    times a second instead. A node with a planned end (the simulator's ``duration_s``) sets
+    ``finished = True``.
     """
     executor = make_executor(getattr(node, 'executor_kind', 'events'), node.context)
     executor.add_node(node)
     try:
-        while rclpy.ok():
+        while rclpy.ok() and not getattr(node, 'finished', False):
             executor.spin_once(timeout_sec=0.1)
     finally:
         executor.remove_node(node)
@@ -65,6 +67,8 @@ def run_node(factory: Callable[[], Node], args: Optional[List[str]] = None,
     try:
         node = factory()
         spin_node(node)
+        if getattr(node, 'finished', False) and hasattr(node, 'on_finished'):
+            node.on_finished()  # a planned end: let the node flush before it is destroyed
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except ParameterError as exc:

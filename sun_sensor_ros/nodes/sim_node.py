@@ -23,14 +23,10 @@ simulator is the time source: it publishes ``/clock`` at every step, starting at
 much simulated time and exits 0 (SIGINT also exits 0).
 """
 
-import sys
 from typing import Any, Dict, List, Mapping, Optional, Tuple
 
 from geometry_msgs.msg import Vector3Stamped
 import numpy as np
-import rclpy
-from rclpy._rclpy_pybind11 import RCLError
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -39,6 +35,7 @@ from sensor_msgs.msg import Image
 from sun_sensor_ros.errors import ParameterError
 from sun_sensor_ros.io.params import load_params_file, ParamSpec, resolve_params
 from sun_sensor_ros.nodes.parameters import declare_specs, read_overrides, resolve_node_params
+from sun_sensor_ros.nodes.process import run_node
 from sun_sensor_ros.sim.motion import Motion, MOTION_PARAMS, MotionParams
 
 __all__ = ['NODE_NAME', 'SIM_PARAMS', 'SunSensorSimNode', 'main']
@@ -218,6 +215,7 @@ class SunSensorSimNode(Node):
             else None
         self._clock_msg = Clock()
         self.finished = False
+        self.executor_kind = 'single_threaded'
         self.published = 0
         self._started = False
         self._created = self.get_clock().now()
@@ -226,6 +224,11 @@ class SunSensorSimNode(Node):
             f"simulating {', '.join(n for n, *_ in self._sims)} at {values['rate_hz']:g} Hz, "
             f"motion '{self.motion.params.kind}' (period {self.motion.period_s:g} s), seed "
             f"{values['seed']}{', publishing /clock' if self._own_clock else ''}")
+
+    def on_finished(self) -> None:
+        """Deliver what is still queued and log the count (called by run_node at the end)."""
+        self.flush()
+        self.get_logger().info(f'done: {self.published} steps published')
 
     def flush(self, timeout_s: float = 2.0) -> None:
         """Wait until reliable subscribers acknowledged everything (before exiting)."""
@@ -280,32 +283,7 @@ class SunSensorSimNode(Node):
 
 def main(args: Optional[List[str]] = None) -> int:
     """Entry point of ``sun_sensor_sim``; returns the exit code (0 after SIGINT)."""
-    try:
-        rclpy.init(args=args)
-    except RCLError as exc:
-        print(f'{NODE_NAME}: error: cannot start: {exc}', file=sys.stderr)
-        return 2
-    node = None
-    code = 0
-    try:
-        node = SunSensorSimNode()
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        while rclpy.ok() and not node.finished:
-            executor.spin_once(timeout_sec=0.1)
-        if node.finished:
-            node.flush()
-            node.get_logger().info(f'done: {node.published} steps published')
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ParameterError as exc:
-        print(f'{NODE_NAME}: error: {exc}', file=sys.stderr)
-        code = 1
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return code
+    return run_node(SunSensorSimNode, args, prog=NODE_NAME)
 
 
 if __name__ == '__main__':

@@ -327,11 +327,9 @@ class FastPath:
             obs = range(start, count, 2)
             # every match distance of this parity in one float32 rounding
             flat = _f32([abs(pos32[i] - v) for i in obs for v in p32])
-            rd = [math.inf] * s
             for k, i in enumerate(obs):
                 d = flat[k * s:(k + 1) * s]
                 od = min(d)
-                rd = list(map(min, rd, d))
                 if od <= tol:
                     labels[i] = 2 * d.index(od) + off
                     dist[i] = od
@@ -340,7 +338,8 @@ class FastPath:
                 else:
                     cost += 1
             for j in range(s):
-                if req[j] and rd[j] > tol:
+                # no observed edge of this kind: the batch path's padding is ~1e3 away
+                if req[j] and (min(flat[j::s]) if flat else _BIG) > tol:
                     cost += 1
         score = cost + 0.5 * resid / max(n_ok, 1) / tol
         return score, cost, labels, dist
