@@ -33,7 +33,8 @@ from typing import Any, Dict, Mapping, Tuple
 import numpy as np
 from scipy.special import log_ndtr
 
-from sun_sensor_ros.core.frames import angular_error_deg, vector_to_angles
+from sun_sensor_ros.core.frames import vector_to_angles
+from sun_sensor_ros.gap.models import compare_decoded
 from sun_sensor_ros.io.measurements import MeasurementSet
 
 __all__ = ['ArrayGapModel', 'EDGE_CAP_PX', 'LOG_FLOOR', 'edge_distances', 'model_source_order']
@@ -370,16 +371,9 @@ class ArrayGapModel:
             np.clip(np.rint(self.analog(params, idx)[1] * self.max_code), 0,
                     self.max_code).astype(np.uint8)
         res = ArrayDecoder(self.cfg).decode(cx, cy)
-        vs, oks = np.asarray(res.vector), np.asarray(res.valid, dtype=bool)
         vm, okm = self.decoded_measured()
-        vm, okm = vm[idx], okm[idx]
-        both = okm & oks
-        err = np.full(len(idx), np.nan)
-        d = np.full((len(idx), 2), np.nan)
-        if both.any():
-            err[both] = angular_error_deg(vm[both], vs[both])
-            d[both] = np.degrees(vector_to_angles(vm[both]) - vector_to_angles(vs[both]))
-        return {'err_deg': err, 'd_deg': d, 'valid_meas': okm, 'valid_sim': oks}
+        return compare_decoded(vm[idx], okm[idx], np.asarray(res.vector),
+                               np.asarray(res.valid, dtype=bool))
 
     def gap_power(self, params: Any, nu: np.ndarray, idx: np.ndarray
                   ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, float]:

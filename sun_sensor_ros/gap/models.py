@@ -25,7 +25,7 @@ from scipy.special import ndtr
 from sun_sensor_ros.core.frames import angular_error_deg, vector_to_angles
 from sun_sensor_ros.io.measurements import MeasurementSet
 
-__all__ = ['QuadrantGapModel', 'nn_noise_sigma', 'nn_pairs']
+__all__ = ['QuadrantGapModel', 'compare_decoded', 'nn_noise_sigma', 'nn_pairs']
 
 _CHI2_1_MEDIAN = 0.454936423119572  # median of a chi-square variable with 1 dof
 
@@ -74,6 +74,23 @@ def nn_noise_sigma(raw: np.ndarray, pred: np.ndarray, points: np.ndarray, k: int
     if ee.size < 10:
         return float('nan')
     return float(np.sqrt(np.median(ee) / _CHI2_1_MEDIAN))
+
+
+def compare_decoded(vm: np.ndarray, okm: np.ndarray, vs: np.ndarray, oks: np.ndarray
+                    ) -> Dict[str, np.ndarray]:
+    """Compare measured and simulated decodes of the same n samples.
+
+    ``vm``/``vs`` (n, 3) decoded unit vectors, ``okm``/``oks`` (n,) their validity. Returns
+    'err_deg' (n,) the angle between them (NaN where either is invalid), 'd_deg' (n, 2) the
+    per-axis differences alpha_meas - alpha_sim in deg, 'valid_meas', 'valid_sim'.
+    """
+    both = okm & oks
+    err = np.full(len(okm), np.nan)
+    d = np.full((len(okm), 2), np.nan)
+    if both.any():
+        err[both] = angular_error_deg(vm[both], vs[both])
+        d[both] = np.degrees(vector_to_angles(vm[both]) - vector_to_angles(vs[both]))
+    return {'err_deg': err, 'd_deg': d, 'valid_meas': okm, 'valid_sim': oks}
 
 
 class QuadrantGapModel:
@@ -199,14 +216,7 @@ class QuadrantGapModel:
         """
         vm, okm = self.decoded_measured()
         vs, oks = self._decode(self.predict(params, idx))
-        vm, okm = vm[idx], okm[idx]
-        both = okm & oks
-        err = np.full(len(idx), np.nan)
-        d = np.full((len(idx), 2), np.nan)
-        if both.any():
-            err[both] = angular_error_deg(vm[both], vs[both])
-            d[both] = np.degrees(vector_to_angles(vm[both]) - vector_to_angles(vs[both]))
-        return {'err_deg': err, 'd_deg': d, 'valid_meas': okm, 'valid_sim': oks}
+        return compare_decoded(vm[idx], okm[idx], vs, oks)
 
     def signal_level(self) -> np.ndarray:
         """Per-sample signal level (N,): the four-channel sum in V."""

@@ -108,6 +108,10 @@ class FastPath:
         self.ax = _Axis(cfg.x, cfg, cfg.calibration_x)
         self.ay = _Axis(cfg.y, cfg, cfg.calibration_y)
         self.thr_deg = float(cfg.edge_disagreement_deg)
+        scale = 1.0 / cfg.max_code
+        lit0 = 1 if 0 * scale >= cfg.threshold else 0
+        lit1 = 1 if 1 * scale >= cfg.threshold else 0
+        self._table = bytes([lit0, lit1] + [0] * 254)
 
     @staticmethod
     def supported(cfg: ArrayConfig) -> bool:
@@ -131,6 +135,34 @@ class FastPath:
                 or codes_y.shape[-1] != p or 0 in codes_x.shape or 0 in codes_y.shape):
             return None
         cfg = self.cfg
+        if codes_x.ndim == 3 and codes_x.shape[1] == 1:
+            codes_x = codes_x[:, 0, :]
+        if codes_y.ndim == 3 and codes_y.shape[1] == 1:
+            codes_y = codes_y[:, 0, :]
+        if codes_x.ndim == 2 and codes_y.ndim == 2:
+            rows = self._rows_bytes(codes_x, codes_y, n, p)
+        else:
+            rows = self._rows_numpy(codes_x, codes_y, n)
+        if rows is None:
+            return None
+        bad, n_lit, per_row = rows
+        axes = []
+        for r in range(2 * n):
+            ax = self.ax if r < n else self.ay
+            if bad[r]:
+                row = (math.nan, math.nan, math.nan, _BAD_INPUT, 0, 0)
+            elif n_lit[r] < cfg.min_lit_pixels:
+                row = (math.nan, math.nan, math.nan, 0, 0, n_lit[r])
+            else:
+                row = self._axis(ax, per_row[r], n_lit[r])
+                if row is None:
+                    return None
+            axes.append(row)
+        return self._assemble(axes[:n], axes[n:], last, pending)
+
+    def _rows_numpy(self, codes_x: np.ndarray, codes_y: np.ndarray, n: int):
+        """Bad rows, lit counts and edges ``[(col, kind)]`` of the 2N rows (multi-read)."""
+        cfg = self.cfg
         vx, bx = _values(codes_x, cfg.max_code)
         vy, by = _values(codes_y, cfg.max_code)
         bad = bx + by
@@ -147,33 +179,69 @@ class FastPath:
         n_lit = lit.sum(axis=1).tolist()
         rows, cols = np.nonzero(lit[:, 1:] != lit[:, :-1])
         rising = lit[rows, cols + 1].tolist()
-        rows = rows.tolist()
-        cols = cols.tolist()
         per_row: List[List[Tuple[int, int]]] = [[] for _ in range(2 * n)]
-        for r, c, k in zip(rows, cols, rising):
+        for r, c, k in zip(rows.tolist(), cols.tolist(), rising):
             per_row[r].append((c, 1 if k else -1))
-        # the batch path pads the edges to the most any frame of the batch holds
-        e_pad = min(max(max((len(v) for v in per_row), default=0), 1), self.ax.max_e)
-        axes = []
-        for r in range(2 * n):
-            ax = self.ax if r < n else self.ay
-            if bad[r]:
-                row = (math.nan, math.nan, math.nan, _BAD_INPUT, 0, 0)
-            elif n_lit[r] < cfg.min_lit_pixels:
-                row = (math.nan, math.nan, math.nan, 0, 0, n_lit[r])
-            else:
-                row = self._axis(ax, per_row[r], e_pad, n_lit[r])
-                if row is None:
-                    return None
-            axes.append(row)
-        return self._assemble(axes[:n], axes[n:], last, pending)
+        return bad, n_lit, per_row
 
-    def _axis(self, ax: _Axis, edges: List[Tuple[int, int]], e_pad: int,
+    def _rows_bytes(self, codes_x: np.ndarray, codes_y: np.ndarray, n: int, p: int):
+        """:meth:`_rows_numpy` for single reads, on bytes (1-bit codes are 0 / 1)."""
+        cfg = self.cfg
+        raw = codes_x.tobytes() + codes_y.tobytes()
+        # code * (1 / max_code) >= threshold for the two valid codes (max_code = 1)
+        table = self._table
+        max_e = self.ax.max_e
+        bad = []
+        n_lit = []
+        per_row = []
+        for r in range(2 * n):
+            row = raw[r * p:(r + 1) * p]
+            if row.translate(None, b'\x00\x01'):
+                bad.append(True)
+                n_lit.append(0)
+                per_row.append([])
+                continue
+            bad.append(False)
+            lit = row.translate(table)
+            if cfg.remove_single_pixel:
+                # edges.threshold_lit: pixels unlike both neighbours flip, judged on the
+                # thresholded row before any change; the ends against the next two
+                flips = []
+                for pat in (b'\x00\x01\x00', b'\x01\x00\x01'):
+                    j = lit.find(pat)
+                    while j >= 0:
+                        flips.append(j + 1)
+                        j = lit.find(pat, j + 1)
+                if lit[0] != lit[1] and lit[1] == lit[2]:
+                    flips.append(0)
+                if lit[p - 1] != lit[p - 2] and lit[p - 2] == lit[p - 3]:
+                    flips.append(p - 1)
+                if flips:
+                    buf = bytearray(lit)
+                    for j in flips:
+                        buf[j] ^= 1
+                    lit = bytes(buf)
+            n_lit.append(lit.count(1))
+            edges = []
+            cur = lit[0]
+            j = 0
+            while True:
+                j = lit.find(b'\x00' if cur else b'\x01', j + 1)
+                if j < 0:
+                    break
+                cur = lit[j]
+                edges.append((j - 1, 1 if cur else -1))
+                if len(edges) > max_e:
+                    return None                       # READOUT_ERROR: batch path
+            per_row.append(edges)
+        return bad, n_lit, per_row
+
+    def _axis(self, ax: _Axis, edges: List[Tuple[int, int]],
               n_lit: int) -> Optional[AxisRow]:
         """One lit axis of one frame (decode._decode_uncalibrated + _calibrated)."""
         cfg = self.cfg
         count = len(edges)
-        if count < 1 or count > ax.max_e or count > e_pad:
+        if count < 1 or count > ax.max_e:
             return None
         x = ax.x
         lo_mm = [x[c] for c, _ in edges]
