@@ -107,12 +107,10 @@ def test_batch_equals_one_at_a_time(sensor):
         assert (d.problems[i], d.errors[i]) == (one.problems[0], one.errors[0])
         assert row.flags == rows[i].flags and row.anomaly == rows[i].anomaly
         assert row.values == rows[i].values and row.message == rows[i].message
-        # The array decoder is bitwise batch-invariant; the quadrant forward decoder runs
-        # single rows through its plain-Python twin (core/quadrant/scalar.py), equal to
-        # about 1e-15 but not bit for bit.
-        tol = 0.0 if sensor == 'array' else 1e-12
-        assert np.allclose([row.x, row.y, row.z], [rows[i].x, rows[i].y, rows[i].z],
-                           rtol=0.0, atol=tol, equal_nan=True)
+        # Both decoders are bitwise batch-invariant (the quadrant's plain-Python twin for
+        # small batches does the batch path's operations in the same order).
+        assert np.array_equal([row.x, row.y, row.z], [rows[i].x, rows[i].y, rows[i].z],
+                              equal_nan=True)
         # status_fields of the row (the single-sample API) agrees too
         f = status_fields(one.result, 'n', 'h', one.errors[0])
         if not row.anomaly:

@@ -47,14 +47,13 @@ def status_key(msg: Any) -> Tuple:
 
 
 def assert_same_outputs(live: Dict[str, List], offline: Dict[str, List],
-                        topics: Sequence[str], atol: float = 1e-12) -> int:
+                        topics: Sequence[str], atol: float = 0.0) -> int:
     """Assert equal outputs, message for message, in order (stamps included).
 
     Status messages must be identical (every key and value string). Vector components must
-    be identical or differ by rounding only (``atol`` on unit-vector components): the
-    quadrant decoder's result for a sample depends in the last bits on the batch it is
-    decoded in (the node decodes one message at a time, or its backlog; ``process`` decodes
-    chunks of 4096). Returns the number of vectors that were not bit-identical.
+    be identical (``atol`` 0): both decoders give a sample the same bits whatever batch it
+    is decoded in (the node decodes one message at a time, or its backlog; ``process``
+    decodes chunks of 4096). Returns the number of vectors that were not bit-identical.
     """
     inexact = 0
     for topic in topics:

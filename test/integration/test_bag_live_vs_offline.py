@@ -8,9 +8,8 @@
    ``sun_sensor_bag play --clock`` replays the bag into them while ``sun_sensor_bag record``
    captures their outputs.
 3. ``sun_sensor_bag process`` decodes the same bag offline; both output bags must be equal
-   message for message (header stamps, frame_id, every status field; vector components
-   equal up to rounding, 1e-12, as the quadrant decoder rounds a sample differently
-   depending on the batch it is decoded in).
+   message for message (header stamps, frame_id, every status field, and every vector
+   component bit for bit: both decoders are independent of the batch a sample is in).
 4. Every process exits 0 on SIGINT (or by itself).
 """
 

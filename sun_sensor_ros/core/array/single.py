@@ -5,15 +5,19 @@
 A single frame through the vectorised decoder (:mod:`sun_sensor_ros.core.array.decode`)
 costs ~1 ms of numpy per-call overhead. For batches of at most :data:`ROW_MAX` frames
 :class:`FastPath` decodes the common case in plain Python floats instead: 1-bit readout,
-``decoder.method`` 'auto' / 'intersect', no dead pixels, mono8 codes (N, P) or (N, 1, P).
+``decoder.method`` 'auto' / 'intersect', uint8 codes (N, P) or (N, R, P), dead pixels.
 Per frame it runs exactly the batch path's steps with the same IEEE operations in the
-same order (threshold, single-pixel removal and edge detection in a few numpy calls on the
-stacked rows; identification by the batch path's first-edge fast hypothesis with its
-float32 match distances; the interval intersection of eq. 1-2 in Python floats; the
-calibration of eq. 3-4; the jump rejection), so a frame decodes to the same bits as in any
-batch (test/core/array/test_array_batch_invariance.py). Anything else (other
-configurations, frames the first-edge hypothesis does not settle, disagreeing edges,
-unusual inputs) returns ``None`` and the caller runs the batch path on the whole call.
+same order: dead-pixel fill, threshold, single-pixel removal and edge detection on the
+bytes of the rows (a few numpy calls for multi-read frames); identification as
+:func:`~sun_sensor_ros.core.array.identify.identify_edges` (the first-edge fast hypothesis,
+else the full search anchored on the first and then the last edge, with the batch path's
+float32 match distances and residual sum order); the interval intersection of eq. 1-2 in
+Python floats; the calibration of eq. 3-4; the jump rejection; the vector as
+:func:`~sun_sensor_ros.core.frames.angles_to_vector`. A frame therefore decodes to the same
+bits as in any batch (test/core/array/test_array_batch_invariance.py). Anything else
+(other configurations or dtypes, more than ``2S + 4`` edges, edges whose intervals
+disagree, non-finite results) returns ``None`` and the caller runs the batch path on the
+whole call.
 """
 
 from array import array
@@ -38,6 +42,7 @@ _READOUT = int(Flag.READOUT_ERROR)
 _OUT_OF_FOV = int(Flag.OUT_OF_FOV)
 _AMBIGUOUS = int(Flag.AMBIGUOUS)
 _REJECTED = int(Flag.EDGES_REJECTED)
+_DEAD_MASKED = int(Flag.DEAD_PIXELS_MASKED)
 _BAD_INPUT = int(Flag.BAD_INPUT)
 _NO_SUN = int(Flag.NO_SUN)
 _NOT_CAL = int(Flag.NOT_CALIBRATED)
@@ -72,7 +77,7 @@ class _Axis:
     """Per-geometry tables of one array (Python floats), computed once."""
 
     def __init__(self, geom: AxisGeometry, cfg: ArrayConfig,
-                 cal: Optional[SideCalibration]) -> None:
+                 cal: Optional[SideCalibration], dead: Tuple[int, ...]) -> None:
         self.edges = [float(v) for v in geom.edges_mm.tolist()]
         self.n_edges = len(self.edges)
         self.s = geom.n_slits
@@ -88,6 +93,37 @@ class _Axis:
         self.allow_lim = self.half + self.tol
         self.req_lim = self.half - self.tol
         self.cal = None if (cal is None or cal.is_identity) else cal
+        # wall of each edge for T >= 0 and T < 0 (mask.edge_walls_mm)
+        self.walls_pos = [self.h if i % 2 == 0 else self.ht for i in range(self.n_edges)]
+        self.walls_neg = [self.ht if i % 2 == 0 else self.h for i in range(self.n_edges)]
+        # dead pixels (edges._fill_dead, find_edges): source of each filled pixel, and
+        # the live pixels left / right of each pixel that bound an edge's interval
+        p = geom.pixel_count
+        dead_set = {int(i) for i in dead}
+        self.fill = []
+        for i in sorted(dead_set):
+            j = i - 1
+            while j >= 0 and j in dead_set:
+                j -= 1
+            if j < 0:
+                j = i + 1
+                while j < p and j in dead_set:
+                    j += 1
+            if 0 <= j < p:
+                self.fill.append((i, j))
+        left = []
+        cur = -1
+        for i in range(p):
+            cur = max(cur, -1 if i in dead_set else i)
+            left.append(max(cur, 0))
+        right = [0] * p
+        cur = p
+        for i in range(p - 1, -1, -1):
+            cur = min(cur, p if i in dead_set else i)
+            right[i] = min(cur, p - 1)
+        self.live_left = left
+        self.live_right = right
+        self.has_dead = bool(dead_set)
 
     def tan(self, i: int, u: float) -> float:
         """:func:`~sun_sensor_ros.core.array.mask.edge_tan` for one edge."""
@@ -105,8 +141,8 @@ class FastPath:
     def __init__(self, cfg: ArrayConfig) -> None:
         """Precompute the tables of ``cfg`` (see :meth:`supported`)."""
         self.cfg = cfg
-        self.ax = _Axis(cfg.x, cfg, cfg.calibration_x)
-        self.ay = _Axis(cfg.y, cfg, cfg.calibration_y)
+        self.ax = _Axis(cfg.x, cfg, cfg.calibration_x, tuple(cfg.dead_pixels_x))
+        self.ay = _Axis(cfg.y, cfg, cfg.calibration_y, tuple(cfg.dead_pixels_y))
         self.thr_deg = float(cfg.edge_disagreement_deg)
         scale = 1.0 / cfg.max_code
         lit0 = 1 if 0 * scale >= cfg.threshold else 0
@@ -117,7 +153,8 @@ class FastPath:
     def supported(cfg: ArrayConfig) -> bool:
         """Return True when ``cfg`` is a configuration the fast path reproduces exactly."""
         return (cfg.readout_bits == 1 and cfg.method in ('auto', 'intersect')
-                and not len(cfg.dead_pixels_x) and not len(cfg.dead_pixels_y)
+                and all(0 <= int(i) < cfg.x.pixel_count for i in cfg.dead_pixels_x)
+                and all(0 <= int(i) < cfg.y.pixel_count for i in cfg.dead_pixels_y)
                 and cfg.x.pixel_count == cfg.y.pixel_count and cfg.x.pixel_count >= 3
                 and 0.0 <= cfg.match_tolerance_mm < 100.0)
 
@@ -166,6 +203,11 @@ class FastPath:
         vx, bx = _values(codes_x, cfg.max_code)
         vy, by = _values(codes_y, cfg.max_code)
         bad = bx + by
+        for v, ax in ((vx, self.ax), (vy, self.ay)):
+            if ax.fill:
+                orig = v.copy()
+                for i, j in ax.fill:
+                    v[:, i] = orig[:, j]
         lit = np.concatenate([vx, vy]) >= cfg.threshold                  # (2N, P)
         if cfg.remove_single_pixel:
             # as edges.threshold_lit: anomalies judged on the thresholded frame
@@ -203,6 +245,12 @@ class FastPath:
                 continue
             bad.append(False)
             lit = row.translate(table)
+            fill = (self.ax if r < n else self.ay).fill
+            if fill:
+                buf = bytearray(lit)
+                for i, j in fill:
+                    buf[i] = lit[j]
+                lit = bytes(buf)
             if cfg.remove_single_pixel:
                 # edges.threshold_lit: pixels unlike both neighbours flip, judged on the
                 # thresholded row before any change; the ends against the next two
@@ -244,8 +292,16 @@ class FastPath:
         if count < 1 or count > ax.max_e:
             return None
         x = ax.x
-        lo_mm = [x[c] for c, _ in edges]
-        hi_mm = [x[c + 1] for c, _ in edges]
+        if ax.has_dead:
+            left = ax.live_left
+            right = ax.live_right
+            lo_mm = [x[left[c]] for c, _ in edges]
+            hi_mm = [x[right[c + 1]] for c, _ in edges]
+            near = [left[c] != c or right[c + 1] != c + 1 for c, _ in edges]
+        else:
+            lo_mm = [x[c] for c, _ in edges]
+            hi_mm = [x[c + 1] for c, _ in edges]
+            near = None
         pos = [0.5 * (a + b) for a, b in zip(lo_mm, hi_mm)]
         kind = [k for _, k in edges]
         labels, cost, amb = self._identify(ax, kind, pos, count)
@@ -257,15 +313,25 @@ class FastPath:
             f |= _READOUT
         if cost > 0:
             f |= _REJECTED
+        if near is not None and any(nd and lab >= 0 for nd, lab in zip(near, labels)):
+            f |= _DEAD_MASKED
         # interval intersection (decode._intersect): max / min are order-free
         lo = -math.inf
         hi = math.inf
+        edges_mm = ax.edges
+        h = ax.h
+        ht = ax.ht
         for i in range(count):
             lab = labels[i]
             if lab < 0:
                 continue
-            t_lo = ax.tan(lab, hi_mm[i])
-            t_hi = ax.tan(lab, lo_mm[i])
+            # mask.edge_tan, inlined
+            e = edges_mm[lab]
+            rise = lab % 2 == 0
+            d = e - hi_mm[i]
+            t_lo = d / (h if (d >= 0.0) == rise else ht)
+            d = e - lo_mm[i]
+            t_hi = d / (h if (d >= 0.0) == rise else ht)
             if t_lo > lo:
                 lo = t_lo
             if t_hi < hi:
@@ -369,12 +435,11 @@ class FastPath:
         distances and its residual sum order.
         """
         s = ax.s
-        n_e = ax.n_edges
         tol = ax.tol
         th = ax.tan(cand, pos[anchor])
-        pos_t = th >= 0.0
-        pred = [ax.edges[i] - (ax.h if pos_t == (i % 2 == 0) else ax.ht) * th
-                for i in range(n_e)]
+        # mask.predicted_edges_mm: e_i - H_i(T) * T
+        pred = [e - w * th for e, w in zip(ax.edges, ax.walls_pos if th >= 0.0
+                                           else ax.walls_neg)]
         labels = [-1] * count
         dist = [_BIG] * count
         cost = 0
@@ -468,19 +533,50 @@ class FastPath:
                 vecs.append((math.nan, math.nan, math.nan))
                 sigma.append(math.nan)
         vec = np.array(vecs)
-        sigma = np.array(sigma)
-        angle_x = np.array([a[0] for a in rx])
-        angle_y = np.array([b[0] for b in ry])
-        sig_x = np.array([a[2] for a in rx])
-        sig_y = np.array([b[2] for b in ry])
+        # one array for the float extras (rows are contiguous, independent of each other)
+        cols = np.array([[a[0] for a in rx], [b[0] for b in ry], [a[1] for a in rx],
+                         [b[1] for b in ry], [a[2] for a in rx], [b[2] for b in ry], sigma])
+        edges = np.array([[a[4] if ok else 0 for a, ok in zip(rx, valid)],
+                          [b[4] if ok else 0 for b, ok in zip(ry, valid)]], np.int64)
         extras = {
-            'edges_x': np.array([a[4] if ok else 0 for a, ok in zip(rx, valid)], np.int64),
-            'edges_y': np.array([b[4] if ok else 0 for b, ok in zip(ry, valid)], np.int64),
-            'angle_x_deg': angle_x, 'angle_y_deg': angle_y,
-            'raw_angle_x_deg': np.array([a[1] for a in rx]),
-            'raw_angle_y_deg': np.array([b[1] for b in ry]),
-            'sigma_x_deg': sig_x, 'sigma_y_deg': sig_y,
+            'edges_x': edges[0], 'edges_y': edges[1],
+            'angle_x_deg': cols[0], 'angle_y_deg': cols[1],
+            'raw_angle_x_deg': cols[2], 'raw_angle_y_deg': cols[3],
+            'sigma_x_deg': cols[4], 'sigma_y_deg': cols[5],
         }
+        sigma = cols[6]
         result = DecodeResult(vector=vec, flags=np.array(flags, np.uint32), sigma_deg=sigma,
                               extras=extras)
         return result, (last, tuple(pend))
+
+
+def _bench(n: int = 2000) -> None:
+    """Print the CPU time per single-frame call, fast path vs batch path, and batch rate."""
+    import time
+
+    from sun_sensor_ros.core.array.config import ARRAY_PARAMS
+    from sun_sensor_ros.core.array.decode import ArrayDecoder, decode_array
+    from sun_sensor_ros.core.frames import angles_to_vector
+    from sun_sensor_ros.io.params import resolve_params
+    from sun_sensor_ros.sim.array import ArraySimParams, simulate_array
+
+    for overrides in ({}, {'dead_pixels.x': [30, 31, 90]}, {'readout.bits': 8}):
+        cfg = ArrayConfig.from_params(resolve_params(ARRAY_PARAMS, overrides)[0])
+        t = np.linspace(-50.0, 50.0, n)
+        sun = angles_to_vector(np.radians(t), np.radians(0.6 * t[::-1]))
+        cx, cy = simulate_array(sun, ArraySimParams.from_config(cfg),
+                                np.random.default_rng(1))
+        line = [str(overrides or 'default 1-bit')]
+        for fast in (False, True):
+            dec = ArrayDecoder(cfg)
+            if not fast:
+                dec._fast = None
+            t0 = time.process_time()
+            for i in range(n):
+                dec.decode(cx[i:i + 1], cy[i:i + 1])
+            ms = (time.process_time() - t0) / n * 1e3
+            line.append(f'{"fast" if fast else "batch"} path {ms:.3f} ms/call')
+        t0 = time.process_time()
+        decode_array(cx, cy, cfg)
+        line.append(f'batch {n / (time.process_time() - t0):.0f} frames/s')
+        print(', '.join(line))

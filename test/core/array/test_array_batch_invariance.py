@@ -99,8 +99,10 @@ FAST_CASES = [
     ({'decoder.match_tolerance_mm': 0.3, 'thresholds.min_edges': 3},
      {'mask_offset_mm': (0.05, -0.04), 'mask_rotation_deg': 0.5}),
     ({'geometry.y.mask_height_mm': 2.2}, {'hot_pixels_x': (10, 77)}),
-    # configurations the fast path hands back to the batch path (must still be equal)
     ({'dead_pixels.x': [30, 31, 90], 'dead_pixels.y': [5]}, {'dead_pixels_x': (30, 31, 90)}),
+    ({'dead_pixels.x': [0, 1, 70, 143], 'dead_pixels.y': [60, 61, 62, 142, 143]},
+     {'dead_pixels_y': (61,), 'n_reads': 2, 'noise_sigma': 0.03}),
+    # configurations the fast path hands back to the batch path (must still be equal)
     ({'readout.bits': 8}, {'noise_sigma': 0.01}),
     ({'readout.bits': 2, 'decoder.method': 'average'}, {}),
     ({'readout.bits': 4, 'decoder.method': 'center_slit'}, {}),
