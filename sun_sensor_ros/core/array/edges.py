@@ -17,7 +17,7 @@ Pipeline per axis, over a batch of N frames (paper, section 4.2):
 """
 
 from dataclasses import dataclass
-from typing import Sequence, Tuple
+from typing import List, Sequence, Tuple
 
 import numpy as np
 
@@ -26,6 +26,7 @@ from sun_sensor_ros.core.array.mask import AxisGeometry
 __all__ = [
     'EdgeSet',
     'codes_to_values',
+    'dead_pixel_sources',
     'find_edges',
     'subpixel_positions',
     'threshold_lit',
@@ -78,23 +79,34 @@ def codes_to_values(codes: object, pixel_count: int, max_code: int
     return values, bad, r
 
 
-def _fill_dead(values: np.ndarray, dead: Sequence[int]) -> np.ndarray:
-    """Replace dead pixels by their nearest live left neighbour (right one at index 0)."""
-    p = values.shape[1]
+def dead_pixel_sources(dead: Sequence[int], pixel_count: int) -> List[Tuple[int, int]]:
+    """Return ``(dead_index, source_index)`` pairs, dead pixels in increasing order.
+
+    Each dead pixel takes the value of its nearest live left neighbour (the nearest live
+    right one when none is left of it); a dead pixel with no live pixel at all is omitted.
+    """
     dead_set = {int(i) for i in dead}
-    if not dead_set:
-        return values
-    out = values.copy()
+    pairs = []
     for i in sorted(dead_set):
         j = i - 1
         while j >= 0 and j in dead_set:
             j -= 1
         if j < 0:
             j = i + 1
-            while j < p and j in dead_set:
+            while j < pixel_count and j in dead_set:
                 j += 1
-        if 0 <= j < p:
-            out[:, i] = values[:, j]
+        if 0 <= j < pixel_count:
+            pairs.append((i, j))
+    return pairs
+
+
+def _fill_dead(values: np.ndarray, dead: Sequence[int]) -> np.ndarray:
+    """Replace dead pixels by their nearest live left neighbour (right one at index 0)."""
+    if not len(dead):
+        return values
+    out = values.copy()
+    for i, j in dead_pixel_sources(dead, values.shape[1]):
+        out[:, i] = values[:, j]
     return out
 
 

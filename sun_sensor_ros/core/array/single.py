@@ -27,6 +27,7 @@ from typing import List, Optional, Tuple
 import numpy as np
 
 from sun_sensor_ros.core.array.config import ArrayConfig, SideCalibration
+from sun_sensor_ros.core.array.edges import dead_pixel_sources
 from sun_sensor_ros.core.array.mask import AxisGeometry
 from sun_sensor_ros.core.flags import Flag, INVALID
 from sun_sensor_ros.core.result import DecodeResult
@@ -100,17 +101,7 @@ class _Axis:
         # the live pixels left / right of each pixel that bound an edge's interval
         p = geom.pixel_count
         dead_set = {int(i) for i in dead}
-        self.fill = []
-        for i in sorted(dead_set):
-            j = i - 1
-            while j >= 0 and j in dead_set:
-                j -= 1
-            if j < 0:
-                j = i + 1
-                while j < p and j in dead_set:
-                    j += 1
-            if 0 <= j < p:
-                self.fill.append((i, j))
+        self.fill = dead_pixel_sources(dead, p)
         left = []
         cur = -1
         for i in range(p):
