@@ -29,7 +29,7 @@ from typing import Any, Callable, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from sun_sensor_ros.calibration.common import make_config
+from sun_sensor_ros.calibration.common import make_config, require_angle_span
 from sun_sensor_ros.calibration.fitting import (
     find_unconstrained, FitParam, jackknife_sigma, robust_least_squares)
 from sun_sensor_ros.calibration.quadrant import QuadrantFit as ArrayFit
@@ -180,12 +180,8 @@ def fit_array(ms: MeasurementSet, base: Mapping[str, Any],
                      + f'; written: {merged}')
     # Stage 2: readout threshold from the code levels, then the decode-space fit.
     ang = ms.angles_deg()
-    span = ang.max(axis=0) - ang.min(axis=0)
-    if (span < MIN_AXIS_SPAN_DEG).all():
-        raise CalibrationError(
-            'coverage cannot constrain calibration.x.*, calibration.y.* or the mask geometry: '
-            f'the truth angles span only {span[0]:.3g} x {span[1]:.3g} deg (all samples at '
-            'one angle?)')
+    span = require_angle_span(ms, MIN_AXIS_SPAN_DEG,
+                              'calibration.x.*, calibration.y.* or the mask geometry')
     fit_vals = dict(values, **{'decoder.jump_limit_deg': 0.0})
     first = ArrayDecoder(make_config('array', fit_vals)).decode(ms.codes_x, ms.codes_y)
     use = first.valid

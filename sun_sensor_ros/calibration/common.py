@@ -21,6 +21,7 @@ from sun_sensor_ros.io.measurements import MeasurementSet
 from sun_sensor_ros.io.params import load_params_file, resolve_params
 
 __all__ = [
+    'require_angle_span',
     'ErrorStats',
     'NODE_NAMES',
     'decode_set',
@@ -163,3 +164,18 @@ def check_values(sensor: str, values: Mapping[str, Any]) -> Dict[str, Any]:
     if unknown:
         raise CalibrationError(f"internal: unknown parameter(s) {', '.join(unknown)}")
     return out
+
+
+def require_angle_span(ms: MeasurementSet, min_span_deg: float, what: str) -> np.ndarray:
+    """Return the per-axis span (2,) of the truth angles in deg; raise if both are too small.
+
+    A set whose truth angles span less than ``min_span_deg`` on both axes (all samples at
+    one angle) cannot constrain ``what`` (the parameters named in the error).
+    """
+    ang = ms.angles_deg()
+    span = ang.max(axis=0) - ang.min(axis=0)
+    if (span < min_span_deg).all():
+        raise CalibrationError(
+            f'coverage cannot constrain {what}: the truth angles span only '
+            f'{span[0]:.3g} x {span[1]:.3g} deg (all samples at one angle?)')
+    return span

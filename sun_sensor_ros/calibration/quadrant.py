@@ -30,7 +30,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
 
 import numpy as np
 
-from sun_sensor_ros.calibration.common import make_config
+from sun_sensor_ros.calibration.common import make_config, require_angle_span
 from sun_sensor_ros.calibration.fitting import (
     find_unconstrained, FitParam, robust_least_squares)
 from sun_sensor_ros.core.frames import vector_to_angles
@@ -461,13 +461,8 @@ def fit_quadrant(ms: MeasurementSet, base: Mapping[str, Any],
     if len(ms) < min_samples_quadrant():
         raise CalibrationError(f'too few samples: {len(ms)}, a quadrant calibration needs at '
                                f'least {min_samples_quadrant()}')
-    ang = ms.angles_deg()
-    span = ang.max(axis=0) - ang.min(axis=0)
-    if (span < MIN_AXIS_SPAN_DEG).all():
-        raise CalibrationError(
-            'coverage cannot constrain calibration.poly_x, calibration.poly_y or the geometry: '
-            f'the truth angles span only {span[0]:.3g} x {span[1]:.3g} deg (all samples at '
-            'one angle?)')
+    require_angle_span(ms, MIN_AXIS_SPAN_DEG,
+                       'calibration.poly_x, calibration.poly_y or the geometry')
     sig_names = None
     explicit = fit is not None
     if fit is not None:

@@ -225,10 +225,15 @@ def _q_pinhole(base: Any, th: np.ndarray) -> Any:
     return replace(base, pinhole_offset_mm=_add2(base.pinhole_offset_mm, th))
 
 
-def _q_pinhole_sample(rng: np.random.Generator, base: Any, ctx: Dict[str, float]) -> Theta:
-    r = rng.uniform(0.04, 0.15)
+def _random_offset_mm(rng: np.random.Generator, r_min_mm: float, r_max_mm: float) -> Theta:
+    """Draw an (x, y) offset in mm: length uniform in [r_min, r_max], direction uniform."""
+    r = rng.uniform(r_min_mm, r_max_mm)
     phi = rng.uniform(0.0, 2.0 * math.pi)
     return np.array([r * math.cos(phi), r * math.sin(phi)])
+
+
+def _q_pinhole_sample(rng: np.random.Generator, base: Any, ctx: Dict[str, float]) -> Theta:
+    return _random_offset_mm(rng, 0.04, 0.15)
 
 
 def _q_height(base: Any, th: np.ndarray) -> Any:
@@ -336,9 +341,7 @@ def _a_offset(base: Any, th: np.ndarray) -> Any:
 
 
 def _a_offset_sample(rng: np.random.Generator, base: Any, ctx: Dict[str, float]) -> Theta:
-    r = rng.uniform(0.03, 0.1)
-    phi = rng.uniform(0.0, 2.0 * math.pi)
-    return np.array([r * math.cos(phi), r * math.sin(phi)])
+    return _random_offset_mm(rng, 0.03, 0.1)
 
 
 def _a_height(base: Any, th: np.ndarray) -> Any:
