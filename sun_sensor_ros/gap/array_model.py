@@ -190,28 +190,31 @@ class ArrayGapModel:
     def analog(self, params: Any, idx: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         """Return the simulated analog irradiance (n, P) of both arrays for samples ``idx``.
 
-        The simulator's pattern is linear in ``intensity`` and ``stray_light`` adds a uniform
-        level (sim/array.py), so the pattern is computed by
-        :func:`sun_sensor_ros.sim.array.array_irradiance` once per geometry (intensity 1, no
-        stray light), cached, and scaled: fits of the nuisances and of the readout effects
-        then cost no new ray tracing. The disc quadrature is chosen for fitting speed
+        The simulator's signal is linear in ``intensity`` and in ``stray_light`` (sim/array.py),
+        so the sun pattern (:func:`sun_sensor_ros.sim.array.array_irradiance` at intensity 1,
+        no stray light) and the unit stray-light pattern
+        (:func:`sun_sensor_ros.sim.array.diffuse_irradiance`) are computed once per geometry,
+        cached, and combined: fits of the nuisances, of the stray light and of the readout
+        effects then cost no new ray tracing. The disc quadrature is chosen for fitting speed
         (:func:`model_source_order`); its error is below the pixel noise.
         """
-        from sun_sensor_ros.sim.array import array_irradiance
+        from sun_sensor_ros.sim.array import array_irradiance, diffuse_irradiance
         geo = replace(params, intensity=1.0, stray_light=0.0, noise_sigma=0.0,
                       threshold_offset=0.0, readout_error_rate=0.0, dead_pixels_x=(),
                       dead_pixels_y=(), hot_pixels_x=(), hot_pixels_y=(),
                       source_order=model_source_order(params))
         key = (geo, len(idx), hash(np.asarray(idx).tobytes()))
-        pat = self._cache.get(key)
-        if pat is None:
-            pat = array_irradiance(self.sun[idx], geo)
+        hit = self._cache.get(key)
+        if hit is None:
+            hit = (array_irradiance(self.sun[idx], geo), diffuse_irradiance(self.sun[idx], geo))
             if len(self._cache) >= 24:
                 self._cache.pop(next(iter(self._cache)))
-            self._cache[key] = pat
-        on = (self.sun[idx, 2] > 0)[:, None]
+            self._cache[key] = hit
+        (px, py), (dx, dy) = hit
         i0, s0 = float(params.intensity), float(params.stray_light)
-        return pat[0] * i0 + s0 * on, pat[1] * i0 + s0 * on
+        if s0 == 0.0:
+            return px * i0, py * i0
+        return px * i0 + s0 * dx, py * i0 + s0 * dy
 
     def _logp(self, codes: np.ndarray, a: np.ndarray, params: Any, dead: Tuple[int, ...],
               hot: Tuple[int, ...]) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -34,6 +34,7 @@ __all__ = [
     'Z_GOF',
     'diagnose',
     'evaluate',
+    'heldout_significance',
     'make_model',
 ]
 
@@ -113,7 +114,8 @@ def _score(loss_test: np.ndarray, n_total: int, n_free: int) -> float:
                  + n_free * np.log(max(n_total, 2)))
 
 
-def _significant(loss_before: np.ndarray, loss_after: np.ndarray) -> Tuple[float, float, bool]:
+def heldout_significance(loss_before: np.ndarray, loss_after: np.ndarray
+                         ) -> Tuple[float, float, bool]:
     """Held-out evidence that the second model is better: (t, total gain, significant).
 
     Significant when the paired t of the per-sample losses exceeds T_SIGNIFICANT, or when
@@ -128,7 +130,7 @@ def _significant(loss_before: np.ndarray, loss_after: np.ndarray) -> Tuple[float
 
 def _entry(fit: FitResult, ev: Dict[str, Any], base_ev: Dict[str, Any], n_total: int,
            model: Any) -> Dict[str, Any]:
-    t, gain, sig = _significant(base_ev['loss'], ev['loss'])
+    t, gain, sig = heldout_significance(base_ev['loss'], ev['loss'])
     return {
         'name': '+'.join(fit.names),
         'effects': fit.names,
@@ -258,7 +260,7 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
                 fit = fit_combination(model, combo, fit_idx, warm=warm)
                 ev = evaluate(model, fit.params, fit.nuisance, test)
                 ent = _entry(fit, ev, base_ev, n_total, model)
-                t_add, _, sig_add = _significant(sel_ev['loss'], ev['loss'])
+                t_add, _, sig_add = heldout_significance(sel_ev['loss'], ev['loss'])
                 bar.update(1)
                 if best is None or ent['score'] < best[2]['score']:
                     best = (name, fit, ent, ev, t_add, sig_add)

@@ -18,7 +18,7 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from sun_sensor_ros.core.frames import angles_to_vector
-from sun_sensor_ros.gap.diagnose import diagnose, evaluate
+from sun_sensor_ros.gap.diagnose import diagnose, evaluate, heldout_significance
 from sun_sensor_ros.io.measurements import MeasurementSet
 from sun_sensor_ros.sim.effects import apply_effects, Effect, effects_for
 
@@ -161,6 +161,10 @@ def run_case(sensor: str, values: Mapping[str, Any], true_effects: Sequence[str]
     key = SHRINK_METRIC[sensor]
     ev = evaluate(model, oracle, model.oracle_nuisance(oracle), test)
     oracle_val = ev['raw_rms'] if key == 'raw_rms' else float(np.mean(ev['loss']))
+    # Is the withheld effect observable at all: does the true model beat the baseline on
+    # the held-out samples by the diagnosis's own significance test?
+    base_loss = model.sample_loss(fits['baseline'].params, fits['baseline'].nuisance, test)
+    oracle_observable = heldout_significance(base_loss, ev['loss'])[2]
     before = rep['baseline'][key]
     after = rep['selected']['heldout'][key]
     oracle_shrink = 100.0 * (before - oracle_val) / before if before > 0 else 0.0
@@ -174,7 +178,8 @@ def run_case(sensor: str, values: Mapping[str, Any], true_effects: Sequence[str]
             'shrink_pct': float(shrink) if rep['selected']['effects'] else 0.0,
             'oracle_shrink_pct': float(oracle_shrink),
             'true_params': {e.name: e.describe(t) for e, t in pairs},
-            'fitted_params': rep['selected']['params'], 'seed': int(seed)}
+            'fitted_params': rep['selected']['params'], 'seed': int(seed),
+            'oracle_observable': bool(oracle_observable)}
 
 
 def run_validation(sensor: str, runs: int, seed: int = 0, n_samples: int = 1500,
@@ -227,6 +232,11 @@ def summarise(sensor: str, names: Sequence[str], records: Sequence[Mapping[str, 
     top1_eq = float(np.mean([r['predicted'] == r['true'][0]
                              or r['true'][0] in r.get('equivalent', []) for r in singles])) \
         if singles else float('nan')
+    # The same rate over runs whose withheld effect the true model itself shows to be
+    # significant on held-out data (a diagnostic: the bar is the strict rate above).
+    obs = [r for r in singles if r.get('oracle_observable', True)]
+    top1_obs = float(np.mean([r['predicted'] == r['true'][0] for r in obs])) if obs \
+        else float('nan')
     per_effect = {n: float(np.mean([r['predicted'] == n for r in singles if r['true'][0] == n]))
                   for n in names if any(r['true'][0] == n for r in singles)}
     no_gap = float(np.mean([r['predicted'] == NONE for r in clean])) if clean else float('nan')
@@ -241,6 +251,7 @@ def summarise(sensor: str, names: Sequence[str], records: Sequence[Mapping[str, 
     return {
         'sensor': sensor, 'labels': labels, 'confusion': conf,
         'top1_rate': top1, 'top1_rate_with_equivalents': top1_eq,
+        'top1_rate_observable': top1_obs, 'n_observable': len(obs),
         'per_effect_top1': per_effect, 'no_gap_rate': no_gap,
         'shrink_mean_pct': float(np.mean(shr)) if shr.size else float('nan'),
         'oracle_shrink_mean_pct': float(np.mean(orc)) if orc.size else float('nan'),
@@ -274,6 +285,8 @@ def format_summary(s: Mapping[str, Any]) -> str:
         f"runs (bar {100 * BARS['top1']:.0f}%)",
         'top-1 counting observationally equivalent effects as one: '
         f"{100 * s['top1_rate_with_equivalents']:.1f}%",
+        f"top-1 over the {s['n_observable']} runs whose effect the true model shows on "
+        f"held-out data: {100 * s['top1_rate_observable']:.1f}%",
         'per effect: ' + ', '.join(f'{k} {100 * v:.0f}%'
                                    for k, v in s['per_effect_top1'].items()),
         f"effect-free data, 'no significant gap': {100 * s['no_gap_rate']:.1f}% of "

@@ -82,8 +82,9 @@ SIM_PARAMS: Tuple[ParamSpec, ...] = (
               read_only=True),
     ParamSpec('array.readout_error_rate', 0.0, 'probability of a flipped pixel code',
               min=0.0, max=1.0, read_only=True),
-    ParamSpec('array.stray_light', 0.0, 'stray light (fraction of full scale)', min=0.0,
-              max=1.0, read_only=True),
+    ParamSpec('array.stray_light', 0.0, 'diffuse background seen through the slits (fraction '
+              'of full scale a pixel would get with the mask removed)', min=0.0,
+              max=3.0, read_only=True),
 ) + tuple(ParamSpec(s.name, s.default, s.description, min=s.min, max=s.max, read_only=True,
                     choices=s.choices, length=s.length, min_length=s.min_length, kind=s.kind)
           for s in MOTION_PARAMS)

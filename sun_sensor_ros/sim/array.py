@@ -19,8 +19,13 @@ Optics (per array, exact ray geometry, no paraxial approximation):
   (times ``cos`` of the incidence when ``cosine_factor``; off by default, modelling the
   sensor's exposure control that keeps lit pixels at full scale, so that the 1-bit 0.5
   threshold sits at half the lit level at every angle).
-* Stray light adds a uniform level; a reflection adds a weak ghost of the pattern
-  displaced by ``reflection_shift_mm``.
+* Stray light is a uniform diffuse background (Earth albedo, lab walls) seen through the
+  slits: each pixel receives ``stray_light`` times its view factor of the open slits
+  (:func:`diffuse_view_factor`, 0.27-0.40 for the default mask; 1 = the mask removed), and,
+  under exposure control, times the exposure gain ``1 / cos`` of the sun's incidence
+  (capped at ``exposure_gain_max``): the background does not fall off with the sun's
+  incidence, so relative to the sun-lit level it grows towards the edge of the FOV. A
+  reflection adds a weak ghost of the pattern displaced by ``reflection_shift_mm``.
 
 Detector: per read, Gaussian noise (``noise_sigma``, fraction of full scale), dead pixels
 read 0, hot pixels full scale, then the readout: 1 bit = comparator at ``threshold +
@@ -42,6 +47,8 @@ from sun_sensor_ros.sim.source import source_directions
 __all__ = [
     'ArraySimParams',
     'array_irradiance',
+    'diffuse_irradiance',
+    'diffuse_view_factor',
     'simulate_array',
 ]
 
@@ -87,6 +94,7 @@ class ArraySimParams:
     readout_error_burst: int = 4
     cosine_factor: bool = False
     source_order: Tuple[int, int] = (0, 0)
+    exposure_gain_max: float = 4.0
 
     def __post_init__(self) -> None:
         """Reject impossible values (names the field)."""
@@ -102,6 +110,8 @@ class ArraySimParams:
             raise ValueError(f'n_reads: {self.n_reads} < 1')
         if self.pixel_count < 3:
             raise ValueError(f'pixel_count: {self.pixel_count} < 3')
+        if not self.exposure_gain_max >= 1.0:
+            raise ValueError(f'exposure_gain_max: {self.exposure_gain_max} < 1')
 
     @classmethod
     def from_config(cls, cfg: ArrayConfig, **overrides: Any) -> 'ArraySimParams':
@@ -185,6 +195,57 @@ def _axis_pattern(dirs: np.ndarray, w: np.ndarray, p: ArraySimParams, axis: str,
     return out
 
 
+def diffuse_view_factor(p: ArraySimParams, axis: str) -> np.ndarray:
+    """(P,) fraction of a uniform diffuse background each pixel of one array sees.
+
+    Every slit is a long strip parallel to the pixel columns; the view factor of such a
+    strip from a point at lateral distances ``d0 < d1`` and height ``z`` is
+    ``(sin(atan(d1 / z)) - sin(atan(d0 / z))) / 2`` (Lambertian radiance, the 2-D strip
+    form), with the ray required to pass both faces of the mask (bottom at ``h + dh``, top
+    at ``h + dh + t``). 1 would be the open half-space. Distances are across the slits in
+    the rotated mask frame (pixel at mask coordinate ``u cos(phi)``), evaluated at the pixel
+    centre (the view factor varies by < 1 % over one pixel).
+    """
+    if axis not in ('x', 'y'):
+        raise ValueError(f"axis: expected 'x' or 'y', got {axis!r}")
+    e = p.axis_edges(axis)
+    z0, z1 = p.axis_height(axis)
+    u = p.pixel_centres_mm() * math.cos(math.radians(p.mask_rotation_deg))
+    out = np.zeros_like(u)
+    for a, b in zip(e[0::2], e[1::2]):
+        # tan of the ray angle, limited by both faces of the mask
+        k_lo = np.maximum((a - u) / z0, (a - u) / z1)
+        k_hi = np.minimum((b - u) / z0, (b - u) / z1)
+        s_lo = k_lo / np.sqrt(1.0 + k_lo * k_lo)
+        s_hi = k_hi / np.sqrt(1.0 + k_hi * k_hi)
+        out += np.where(k_hi > k_lo, 0.5 * (s_hi - s_lo), 0.0)
+    return out
+
+
+def diffuse_irradiance(sun: np.ndarray, p: ArraySimParams) -> Tuple[np.ndarray, np.ndarray]:
+    """Stray-light signals ``(sx, sy)`` (N, P) of a unit diffuse background.
+
+    ``sun`` (N, 3), sensor frame. The level is the view factor (:func:`diffuse_view_factor`)
+    times the exposure gain ``min(1 / cos(theta_sun), exposure_gain_max)`` when the
+    exposure control holds the sun-lit level (``cosine_factor`` off), 1 otherwise; 0 when
+    the sun is not in front of the sensor (``s_z <= 0``, a dark frame). Multiply by
+    ``stray_light`` for the simulator's signal.
+    """
+    s = np.atleast_2d(np.asarray(sun, dtype=np.float64))
+    norm = np.linalg.norm(s, axis=1)
+    with np.errstate(invalid='ignore', divide='ignore'):
+        cos_t = np.where(norm > 0, s[:, 2] / norm, 0.0)
+    on = cos_t > 0
+    if p.cosine_factor:
+        gain = on.astype(np.float64)
+    else:
+        with np.errstate(divide='ignore'):
+            gain = np.where(on, np.minimum(1.0 / np.where(on, cos_t, 1.0),
+                                           float(p.exposure_gain_max)), 0.0)
+    return (gain[:, None] * diffuse_view_factor(p, 'x')[None, :],
+            gain[:, None] * diffuse_view_factor(p, 'y')[None, :])
+
+
 def array_irradiance(sun: np.ndarray, p: ArraySimParams) -> Tuple[np.ndarray, np.ndarray]:
     """Analog pixel signals ``(ix, iy)``, each (N, P), as fractions of full scale.
 
@@ -196,14 +257,14 @@ def array_irradiance(sun: np.ndarray, p: ArraySimParams) -> Tuple[np.ndarray, np
         raise ValueError(f'sun: expected shape (N, 3), got {np.shape(sun)}')
     n_r, n_a = p.source_order
     dirs, w = source_directions(s, p.source_diameter_deg, n_r, n_a)
+    stray = diffuse_irradiance(s, p) if p.stray_light else (0.0, 0.0)
     out = []
-    for axis in ('x', 'y'):
+    for k, axis in enumerate(('x', 'y')):
         sig = p.intensity * _axis_pattern(dirs, w, p, axis, 0.0)
         if p.reflection:
             sig = sig + p.reflection * p.intensity * _axis_pattern(
                 dirs, w, p, axis, p.reflection_shift_mm)
-        sig = sig + p.stray_light * (s[:, 2:3] > 0)
-        out.append(sig)
+        out.append(sig + p.stray_light * stray[k])
     return out[0], out[1]
 
 

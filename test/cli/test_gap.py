@@ -169,3 +169,32 @@ def test_failed_write_keeps_the_previous_report(tmp_path, qcsv, monkeypatch):
 def test_validate_arguments(capsys):
     assert main(['validate', '--runs', '0']) == 2
     assert '--runs' in capsys.readouterr().err
+
+
+def test_bag_input_gives_the_same_diagnosis_as_csv(tmp_path, capsys):
+    # An array set with stray light, written once as CSV and once as a rosbag2 (mcap).
+    from sun_sensor_ros.gap.validate import default_values
+    from sun_sensor_ros.io.measurements import write_measurements_bag
+    ms, _, _ = simulate_case('array', default_values('array'), ['stray_light'], 300,
+                             np.random.default_rng(9))
+    csv = tmp_path / 'measured.csv'
+    bag = tmp_path / 'measured_bag'
+    write_measurements_csv(csv, ms)
+    write_measurements_bag(bag, ms, raw_topic='/sun/raw', truth_topic='/sun/truth',
+                           storage='mcap')
+    common = ['--params', str(AYAML), '--effects', 'stray_light,threshold_offset',
+              '--no-plots', '--quiet']
+    assert main(common + ['--data', str(csv), '--report', str(tmp_path / 'r_csv')]) == 0
+    assert main(common + ['--data', str(bag), '--raw-topic', '/sun/raw', '--truth-topic',
+                          '/sun/truth', '--report', str(tmp_path / 'r_bag')]) == 0
+    a = json.loads((tmp_path / 'r_csv' / 'report.json').read_text())
+    b = json.loads((tmp_path / 'r_bag' / 'report.json').read_text())
+    assert a['effects'][0]['name'] == b['effects'][0]['name'] == 'stray_light'
+    assert a['n_samples'] == b['n_samples'] == 300
+    assert b['effects'][0]['heldout']['loss_after'] == pytest.approx(
+        a['effects'][0]['heldout']['loss_after'], rel=1e-9)
+    # A wrong topic name is an error naming the topic, and no report is written.
+    rc = main(common + ['--data', str(bag), '--raw-topic', '/nope', '--report',
+                        str(tmp_path / 'r_bad')])
+    assert rc == 2 and '/nope' in capsys.readouterr().err
+    assert not (tmp_path / 'r_bad').exists()

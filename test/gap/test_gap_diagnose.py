@@ -45,6 +45,24 @@ def test_array_effect_free_and_mask_offset(avalues):
     assert r['shrink_pct'] >= 0.9 * r['oracle_shrink_pct']
     s = summarise('array', ARRAY_SUBSET, [clean, r])
     assert s['no_gap_rate'] == 1.0 and s['top1_rate'] == 1.0
+    # The true model beats the baseline on held-out data: the effect is observable.
+    assert r['oracle_observable'] and s['n_observable'] == 1
+    assert s['top1_rate_observable'] == 1.0
+    # A run whose effect even the true model cannot show is left out of that rate only.
+    hidden = dict(r, predicted=NONE, oracle_observable=False)
+    s2 = summarise('array', ARRAY_SUBSET, [clean, r, hidden])
+    assert s2['top1_rate'] == 0.5 and s2['top1_rate_observable'] == 1.0
     assert s['confusion']['mask_offset']['mask_offset'] == 1
     text = format_summary(s)
     assert 'confusion matrix' in text and 'top-1 identification: 100.0%' in text
+
+
+@pytest.mark.parametrize('effect', ['stray_light', 'threshold_offset'])
+def test_array_stray_light_and_threshold_offset_are_told_apart(avalues, effect):
+    # The background grows as 1 / cos of the sun's incidence and follows the slits' view
+    # factor; a threshold offset is the same at every pixel and angle.
+    pair = ['stray_light', 'threshold_offset']
+    r = run_case('array', avalues, [effect], 400, seed=25, effect_names=pair)
+    assert r['predicted'] == effect
+    assert r['equivalent'] == []
+    assert r['shrink_pct'] >= 0.9 * r['oracle_shrink_pct'] > 30

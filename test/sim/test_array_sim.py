@@ -11,7 +11,8 @@ import pytest
 from sun_sensor_ros.core.array import ArrayConfig, AxisGeometry
 from sun_sensor_ros.core.array.mask import lit_intervals_mm
 from sun_sensor_ros.core.frames import angles_to_vector
-from sun_sensor_ros.sim.array import array_irradiance, ArraySimParams, simulate_array
+from sun_sensor_ros.sim.array import (array_irradiance, ArraySimParams, diffuse_irradiance,
+                                      diffuse_view_factor, simulate_array)
 
 # one slit [-0.5, 0.5], h = 2, t = 1, point source, no noise
 ONE = ArraySimParams(slit_edges_mm=(-0.5, 0.5), mask_height_mm=2.0, mask_thickness_mm=1.0,
@@ -99,7 +100,8 @@ def test_rotation_couples_the_other_axis():
 def test_stray_light_reflection_and_cosine():
     base, _ = array_irradiance(_sun(20.0), ONE)
     stray, _ = array_irradiance(_sun(20.0), replace(ONE, stray_light=0.07))
-    assert stray[0] == pytest.approx(base[0] + 0.07)
+    gain = 1.0 / math.cos(math.radians(20.0))            # exposure control holds the lit level
+    assert stray[0] == pytest.approx(base[0] + 0.07 * gain * diffuse_view_factor(ONE, 'x'))
     ghost, _ = array_irradiance(_sun(20.0), replace(ONE, reflection=0.1,
                                                     reflection_shift_mm=0.5))
     shifted, _ = array_irradiance(_sun(20.0), replace(ONE, mask_offset_mm=(0.5, 0.0)))
@@ -167,3 +169,46 @@ def test_from_config_and_overrides():
 def test_sun_behind_the_sensor_is_dark():
     ix, iy = array_irradiance(np.array([[0.0, 0.0, -1.0]]), ONE)
     assert ix.sum() == 0 and iy.sum() == 0
+
+
+def _view_factor_by_quadrature(u_mm, a_mm, b_mm, z0, z1, n=200001):
+    """Lambertian strip view factor: integral of cos(theta) / 2 over the open ray angles."""
+    th = np.linspace(-math.pi / 2, math.pi / 2, n)[1:-1]
+    k = np.tan(th)
+    ok = ((u_mm + z0 * k >= a_mm) & (u_mm + z0 * k <= b_mm)
+          & (u_mm + z1 * k >= a_mm) & (u_mm + z1 * k <= b_mm))
+    return float(np.sum(0.5 * np.cos(th) * ok) * (th[1] - th[0]))
+
+
+def test_diffuse_view_factor_against_quadrature():
+    vf = diffuse_view_factor(ONE, 'x')
+    for i in (0, 40, 71, 72, 100, 143):
+        assert vf[i] == pytest.approx(_view_factor_by_quadrature(X[i], -0.5, 0.5, 2.0, 3.0),
+                                      abs=2e-5)
+    # Default 5-slit mask: more background under the central slits than at the array ends.
+    d = ArraySimParams()
+    v = diffuse_view_factor(d, 'x')
+    assert 0.25 < v[0] < v[72] and v.max() > 1.3 * v.min() and v.max() < 0.5
+    # A very wide, thin slit is the open half-space.
+    wide = replace(ONE, slit_edges_mm=(-1e4, 1e4), mask_thickness_mm=1e-9)
+    assert diffuse_view_factor(wide, 'y') == pytest.approx(1.0, abs=1e-3)
+    # The mask offset moves the background pattern with the slits.
+    moved = diffuse_view_factor(replace(d, mask_offset_mm=(0.2, 0.0)), 'x')
+    assert moved[4:] == pytest.approx(v[:-4], abs=1e-12)
+    with pytest.raises(ValueError, match='axis'):
+        diffuse_view_factor(d, 'z')
+
+
+def test_diffuse_background_gain_over_the_fov():
+    sun = _sun([0.0, 30.0, 60.0, 85.0])
+    sx, sy = diffuse_irradiance(np.vstack([sun, [[0.0, 0.0, -1.0]]]), ONE)
+    vf = diffuse_view_factor(ONE, 'x')
+    gain = np.minimum(1.0 / np.cos(np.radians([0.0, 30.0, 60.0, 85.0])), 4.0)
+    assert gain[-1] == 4.0                                  # capped exposure gain
+    assert sx[:4] == pytest.approx(gain[:, None] * vf[None, :], abs=1e-12)
+    assert np.all(sx[4] == 0.0) and np.all(sy[4] == 0.0)   # sun behind: a dark frame
+    # Without exposure control the lit level falls with cos and the background does not.
+    fx, _ = diffuse_irradiance(sun, replace(ONE, cosine_factor=True))
+    assert fx == pytest.approx(np.broadcast_to(vf, fx.shape), abs=1e-12)
+    with pytest.raises(ValueError, match='exposure_gain_max'):
+        ArraySimParams(exposure_gain_max=0.5)
