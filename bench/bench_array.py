@@ -100,7 +100,7 @@ ROBUSTNESS = (
     ('2 dead px, not configured', {}, {'dead_pixels_x': (70, 71)}),
     ('2 dead px, configured', {'dead_pixels_x': (70, 71)}, {}),
     ('hot pixel', {}, {'hot_pixels_x': (10,)}),
-    ('stray light 0.3 (~10 % at the pixels)', {}, {'stray_light': 0.3}),
+    ('stray light 0.3 diffuse', {}, {'stray_light': 0.3}),
     ('reflection ghost 20 %', {}, {'reflection': 0.2}),
     ('mask rotation 1 deg', {}, {'mask_rotation_deg': 1.0}),
     ('mask offset 50 um', {}, {'mask_offset_mm': (0.05, 0.0)}),
