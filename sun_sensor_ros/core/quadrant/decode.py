@@ -60,7 +60,10 @@ from sun_sensor_ros.core.quadrant.saturation import (detect_saturation, NEIGHBOU
 from sun_sensor_ros.core.quadrant.scalar import (angle_sigma_row, fit_checks_row, fit_row,
                                                  poly_slope_row, polynomial_spot_row,
                                                  ratios_row, unit_sum_row)
-from sun_sensor_ros.core.quadrant.validity import fit_checks, LEAK_UNCERTAINTY, MODEL_TOLERANCE
+from sun_sensor_ros.core.quadrant.validity import (CORNER_SIGNS, FAR_SIDES,
+                                                  FAR_TOTAL_TOLERANCE, fit_checks,
+                                                  LEAK_UNCERTAINTY, MODEL_TOLERANCE,
+                                                  PAPER_LEAK_UNCERTAINTY)
 from sun_sensor_ros.core.result import DecodeResult
 from sun_sensor_ros.errors import InputError
 
@@ -290,7 +293,7 @@ def _decode_chunk(raw: np.ndarray, cfg: QuadrantConfig) -> DecodeResult:
                                                    np.ones(censored.sum(), bool), cfg.u_sat_v)
 
     if todo.any():
-        trusted = fit_checks(u, spot, sigma, censored, cfg, leak)
+        trusted = fit_checks(u, spot, sigma, censored, cfg, leak, sat)
         flags[todo & ~trusted] |= np.uint32(Flag.OUT_OF_FINE_FOV)
     valid = (flags & np.uint32(int(INVALID))) == 0
     vec = _spot_vectors(spot, cfg)
@@ -400,7 +403,9 @@ def _decode_row(raw: list, cfg: QuadrantConfig):
         return None
     x, y, sigma = out
     if not fit_checks_row(u, x, y, sigma, censored, cfg, MODEL_TOLERANCE[cfg.decoder_method],
-                          intensity_from_u_max(cfg), leak, LEAK_UNCERTAINTY):
+                          intensity_from_u_max(cfg), leak,
+                          LEAK_UNCERTAINTY if censored else PAPER_LEAK_UNCERTAINTY, sat, FAR_SIDES,
+                          FAR_TOTAL_TOLERANCE, CORNER_SIGNS):
         flags |= int(Flag.OUT_OF_FINE_FOV)
     if flags & int(INVALID):
         return nan3, flags, math.nan, lit, code, x, y

@@ -329,14 +329,82 @@ def _side_ok(m: List[float], u: Sequence[float], leak: Sequence[float], i: int, 
     return num > 0.0 and num * num >= t2 * (s2 * den + (li * li + lj * lj))
 
 
+def _beyond_excluded_row(u: Sequence[float], clipped: Sequence[bool], x: float, y: float,
+                         axis: int, g: _Geom, u_sat: float, i_ref: float, t2: float, s2: float,
+                         sides, far_tolerance: float) -> bool:
+    """Twin of ``validity._beyond_excluded`` for one sample."""
+    k = g.k
+    if not k > 0.0:
+        return True
+    inv = 2.0 / k
+    edge = g.r + g.half_gap
+    side = (x if axis == 0 else y) >= 0.0
+    (_, _), (b0, b1), (n0, n1) = sides[(axis, side)]
+    fx, fy = (edge if side else -edge, y) if axis == 0 else (x, edge if side else -edge)
+    res = _areas(fx, fy, g.r, g.half_gap, g.lim, False)
+    if res is None:
+        return False
+    px, py = fx - g.ox, fy - g.oy
+    cos = g.h / math.sqrt(g.h * g.h + px * px + py * py)
+    mf = [(g.gain[j] * res[0][j]) * cos for j in range(4)]
+    t_max = i_ref * _dot4(mf[0], mf[1], mf[2], mf[3])
+    c0, c1 = clipped[b0], clipped[b1]
+    v0, v1 = u[n0], u[n1]
+    e0 = (v0 if v0 > 0.0 else 0.0) * inv if c0 else 0.0
+    e1 = (v1 if v1 > 0.0 else 0.0) * inv if c1 else 0.0
+    if not (c0 or c1):
+        return True
+    if not c0 and v0 > 0.0 and v0 * v0 >= t2 * s2:
+        return True
+    if not c1 and v1 > 0.0 and v1 * v1 >= t2 * s2:
+        return True
+    t0 = u_sat + e0 if c0 else u[b0] - (0.5 * k) * e1
+    t1 = u_sat + e1 if c1 else u[b1] - (0.5 * k) * e0
+    var = s2 * ((float(c0) + float(c1)) * (inv * inv) + 2.0)
+    return not (t0 + t1) <= t_max * (1.0 + far_tolerance) + math.sqrt(t2 * var)
+
+
+def _corner_excluded_row(u: Sequence[float], clipped: Sequence[bool], g: _Geom, u_sat: float,
+                         i_ref: float, t2: float, s2: float, corner_signs,
+                         far_tolerance: float) -> bool:
+    """Twin of ``validity._corner_excluded`` for one sample."""
+    k = g.k
+    if not k > 0.0 or sum(1 for c in clipped if c) != 1:
+        return True
+    c = list(clipped).index(True)
+    edge = g.r + g.half_gap
+    sx, sy = corner_signs[c]
+    fx, fy = sx * edge, sy * edge
+    res = _areas(fx, fy, g.r, g.half_gap, g.lim, False)
+    if res is None:
+        return False
+    px, py = fx - g.ox, fy - g.oy
+    cos = g.h / math.sqrt(g.h * g.h + px * px + py * py)
+    mf = [(g.gain[j] * res[0][j]) * cos for j in range(4)]
+    t_max = i_ref * _dot4(mf[0], mf[1], mf[2], mf[3])
+    va, vb, vo = u[_PREV[c]], u[_NEXT[c]], u[(c + 2) % 4]
+    e = ((va if va > 0.0 else 0.0) + (vb if vb > 0.0 else 0.0)) * (1.0 / k)
+    d = va - vb
+    if not d * d <= t2 * (2.0 * s2):
+        return True
+    if vo > 0.0 and vo * vo >= t2 * s2:
+        return True
+    return not (u_sat + e) <= t_max * (1.0 + far_tolerance) + math.sqrt(
+        t2 * (s2 * (2.0 / (k * k))))
+
+
 def fit_checks_row(u: Sequence[float], x: float, y: float, sigma_deg: float, censored: bool,
                    cfg, tolerance: float, i_ref: float, leak_v: Sequence[float],
-                   leak_uncertainty: float) -> bool:
+                   leak_uncertainty: float, clipped: Optional[Sequence[bool]] = None,
+                   far_sides=None, far_tolerance: float = 0.0, corner_signs=None) -> bool:
     """Twin of ``validity.fit_checks`` for one sample.
 
     ``tolerance`` = MODEL_TOLERANCE of the method, ``i_ref`` =
     ``forward.intensity_from_u_max(cfg)``, ``leak_v`` the removed crosstalk (4,),
-    ``leak_uncertainty`` = ``validity.LEAK_UNCERTAINTY``.
+    ``leak_uncertainty`` = ``validity.LEAK_UNCERTAINTY``; ``clipped`` the channels detected
+    as clipped, ``far_sides`` = ``validity.FAR_SIDES`` and ``far_tolerance`` =
+    ``validity.FAR_TOTAL_TOLERANCE``, ``corner_signs`` = ``validity.CORNER_SIGNS`` (check 6
+    of censored rows; ``clipped`` None: skipped).
     """
     g = geom(cfg)
     half = g.r - g.half_gap
@@ -377,4 +445,13 @@ def fit_checks_row(u: Sequence[float], x: float, y: float, sigma_deg: float, cen
     if math.isfinite(i_ref) and i_ref > 0.0:
         if not abs(inten / i_ref - 1.0) <= cfg.intensity_tolerance:
             return False
-    return sigma_deg <= cfg.max_sigma_deg
+    if not sigma_deg <= cfg.max_sigma_deg:
+        return False
+    if censored and clipped is not None and math.isfinite(i_ref):
+        for axis in (0, 1):
+            if not _beyond_excluded_row(u, clipped, x, y, axis, g, cfg.u_sat_v, i_ref, t2, s2,
+                                        far_sides, far_tolerance):
+                return False
+        return _corner_excluded_row(u, clipped, g, cfg.u_sat_v, i_ref, t2, s2, corner_signs,
+                                    far_tolerance)
+    return True

@@ -30,6 +30,20 @@ Rows decoded by the censored fit use the intensity from U_max and the clip-and-c
 chain in the model (3), and the dark side is judged after removing the crosstalk leak
 that the model predicts from the clipped neighbours (2). Paper-compensated rows are
 checked as unsaturated rows on their compensated signals.
+
+6. **Beyond the edge** (censored rows): with a clipped element the dim side's signal may
+   be crosstalk leak alone, from a spot beyond the fine region whose clipped excess is
+   unknown. Per axis, the alternative "the spot lies beyond the edge on the bright side"
+   explains every dim element next to a clipped bright one as leak (excess
+   ``e = 2 u_dim / k``), needs the other dim elements dark (below ``dark_side_sigma``
+   sigma), and then implies a total light ``T = sum(U_sat + e) + sum(u_b - k e_n / 2)``
+   over the bright elements. A spot beyond the edge cannot hold more light than one just
+   beyond it, ``T_max = I_umax sum(m(spot at +-(r + g/2)))``; the decode is trusted only
+   where the alternative is excluded: a lit opposite element or
+   ``T > T_max (1 + FAR_TOTAL_TOLERANCE) + dark_side_sigma sigma_T``. The corner case
+   (one clipped element holding the whole spot, beyond the edge on both axes, so no gap
+   crosses it) is tested alike: both neighbours carry the same leak ``k e / 2``, the
+   opposite element is dark, and ``U_sat + e`` fits under the light of a whole spot.
 Every sum runs in a fixed order so that a sample's result never depends on its batch; the
 plain-Python twin is :func:`sun_sensor_ros.core.quadrant.scalar.fit_checks_row`.
 """
@@ -43,15 +57,31 @@ from sun_sensor_ros.core.quadrant.config import QuadrantConfig
 from sun_sensor_ros.core.quadrant.forward import intensity_from_u_max
 from sun_sensor_ros.core.quadrant.geometry import _inner_areas, fine_fov_half_width_mm
 
-__all__ = ['LEAK_UNCERTAINTY', 'MODEL_TOLERANCE', 'fit_checks', 'unit_model']
+__all__ = ['CORNER_SIGNS', 'FAR_SIDES', 'FAR_TOTAL_TOLERANCE', 'LEAK_UNCERTAINTY',
+           'MODEL_TOLERANCE', 'PAPER_LEAK_UNCERTAINTY', 'fit_checks', 'unit_model']
 
 # A crosstalk leak removed from a dim channel (predicted by the censored model or taken
-# out by the paper's compensation) is trusted to this fraction: with one element clipped,
-# leak + a little light near the fine region's edge and leak alone far beyond it look
-# alike, and only k and U_max tell them apart.
-LEAK_UNCERTAINTY = 0.5
+# out by the paper's compensation) is trusted to this fraction: the calibration error of
+# k. (With one element clipped, leak alone from a spot beyond the fine region and leak
+# plus a little light near its edge look alike; check 6 tells them apart by the light a
+# spot can hold, instead of distrusting every leak.)
+LEAK_UNCERTAINTY = 0.1
+#: The same for paper-compensated rows, which have no check 6 (their clipped signals are
+#: replaced by the compensation): there every removed leak is distrusted by half.
+PAPER_LEAK_UNCERTAINTY = 0.5
 _PREV = [3, 0, 1, 2]
 _NEXT = [1, 2, 3, 0]
+# Detector-plane signs (x, y) of a spot lying wholly on element A, B, C, D.
+CORNER_SIGNS = ((-1.0, 1.0), (1.0, 1.0), (1.0, -1.0), (-1.0, -1.0))
+#: Relative error of the total light of a spot allowed by the beyond-the-edge test (check
+#: 6): U_max calibration, the disc against the point source, and the +-3.4 % yearly change
+#: of the solar irradiance. A U_max more than about 4 % low lets wrong vectors through
+#: (measured: bench_quadrant's heavy-clipping cones); rescale U_max with the sun distance.
+FAR_TOTAL_TOLERANCE = 0.04
+# Per (axis, decoded side >= 0): the dim pair, the bright pair, and the dim neighbour of
+# each bright element (elements A..D = 0..3 in the cycle A-B-C-D).
+FAR_SIDES = {(0, True): ((0, 3), (1, 2), (0, 3)), (0, False): ((1, 2), (0, 3), (1, 2)),
+             (1, True): ((2, 3), (0, 1), (3, 2)), (1, False): ((0, 1), (2, 3), (1, 0))}
 
 # Systematic signal error of each decoder as a fraction of the intensity (measured on the
 # nominal simulator: noise-free chi-square p99.9 below 1 with these allowances).
@@ -79,33 +109,96 @@ def unit_model(spot_mm: np.ndarray, cfg: QuadrantConfig) -> np.ndarray:
 
 
 def _side_ok(m: np.ndarray, u: np.ndarray, leak: np.ndarray, pos: np.ndarray, i: int,
-             j: int, k: int, l_: int, t2: float, s2: float) -> np.ndarray:
+             j: int, k: int, l_: int, t2: float, s2: float, c: np.ndarray) -> np.ndarray:
     """Dark-side test on channels (i, j) where ``pos`` else (k, l_).
 
     ``num^2 >= T^2 (sigma^2 den + c^2 (m_i^2 L_i^2 + m_j^2 L_j^2))``: the noise of the
-    projection plus the uncertainty of a removed crosstalk leak ``L``.
+    projection plus the uncertainty ``c`` (N,) of a removed crosstalk leak ``L``.
     """
     mi = np.where(pos, m[:, i], m[:, k])
     mj = np.where(pos, m[:, j], m[:, l_])
     ui = np.where(pos, u[:, i], u[:, k])
     uj = np.where(pos, u[:, j], u[:, l_])
-    li = np.where(pos, leak[:, i], leak[:, k]) * (LEAK_UNCERTAINTY * mi)
-    lj = np.where(pos, leak[:, j], leak[:, l_]) * (LEAK_UNCERTAINTY * mj)
+    li = np.where(pos, leak[:, i], leak[:, k]) * (c * mi)
+    lj = np.where(pos, leak[:, j], leak[:, l_]) * (c * mj)
     num = mi * ui + mj * uj
     den = mi * mi + mj * mj
     return (num > 0.0) & (num * num >= t2 * (s2 * den + (li * li + lj * lj)))
 
 
+def _beyond_excluded(u: np.ndarray, clipped: np.ndarray, sp: np.ndarray, axis: int,
+                     cfg: QuadrantConfig, i_ref: float, t2: float, s2: float) -> np.ndarray:
+    """(N,) True where "the spot lies beyond the edge along ``axis``" is excluded (check 6)."""
+    k = cfg.crosstalk_k
+    out = np.ones(u.shape[0], dtype=bool)
+    if not k > 0.0:
+        return out       # no leak: a lit dim side is light, which check 2 tests
+    inv = 2.0 / k
+    u_sat = cfg.u_sat_v
+    edge = cfg.radius_mm + 0.5 * cfg.gap_mm
+    pos = sp[:, axis] >= 0.0
+    for side in (True, False):
+        (_, _), (b0, b1), (n0, n1) = FAR_SIDES[(axis, side)]
+        far = sp.copy()
+        far[:, axis] = edge if side else -edge
+        mf = unit_model(far, cfg)
+        t_max = i_ref * _sum4(mf[:, 0], mf[:, 1], mf[:, 2], mf[:, 3])
+        c0, c1 = clipped[:, b0], clipped[:, b1]
+        v0, v1 = u[:, n0], u[:, n1]
+        e0 = np.where(c0, np.maximum(v0, 0.0) * inv, 0.0)
+        e1 = np.where(c1, np.maximum(v1, 0.0) * inv, 0.0)
+        # a dim element next to an unclipped bright one gets no leak: lit means light
+        dark0 = c0 | ~((v0 > 0.0) & (v0 * v0 >= t2 * s2))
+        dark1 = c1 | ~((v1 > 0.0) & (v1 * v1 >= t2 * s2))
+        t0 = np.where(c0, u_sat + e0, u[:, b0] - (0.5 * k) * e1)
+        t1 = np.where(c1, u_sat + e1, u[:, b1] - (0.5 * k) * e0)
+        var = s2 * ((c0.astype(np.float64) + c1) * (inv * inv) + 2.0)
+        fits = (t0 + t1) <= t_max * (1.0 + FAR_TOTAL_TOLERANCE) + np.sqrt(t2 * var)
+        possible = (c0 | c1) & dark0 & dark1 & fits
+        rows = pos if side else ~pos
+        out[rows] = ~possible[rows]
+    return out
+
+
+def _corner_excluded(u: np.ndarray, clipped: np.ndarray, cfg: QuadrantConfig, i_ref: float,
+                     t2: float, s2: float) -> np.ndarray:
+    """(N,) True where "the whole spot lies on the one clipped element" is excluded."""
+    k = cfg.crosstalk_k
+    out = np.ones(u.shape[0], dtype=bool)
+    if not k > 0.0:
+        return out
+    edge = cfg.radius_mm + 0.5 * cfg.gap_mm
+    n_clip = (clipped[:, 0].astype(np.int64) + clipped[:, 1]) + (clipped[:, 2].astype(np.int64)
+                                                                 + clipped[:, 3])
+    for c in range(4):
+        one = clipped[:, c] & (n_clip == 1)
+        if not one.any():
+            continue
+        sx, sy = CORNER_SIGNS[c]
+        mf = unit_model(np.array([[sx * edge, sy * edge]]), cfg)
+        t_max = i_ref * float(_sum4(mf[:, 0], mf[:, 1], mf[:, 2], mf[:, 3])[0])
+        va, vb, vo = u[:, _PREV[c]], u[:, _NEXT[c]], u[:, (c + 2) % 4]
+        e = (np.maximum(va, 0.0) + np.maximum(vb, 0.0)) * (1.0 / k)
+        d = va - vb
+        equal = d * d <= t2 * (2.0 * s2)
+        dark = ~((vo > 0.0) & (vo * vo >= t2 * s2))
+        fits = (cfg.u_sat_v + e) <= t_max * (1.0 + FAR_TOTAL_TOLERANCE) + np.sqrt(
+            t2 * (s2 * (2.0 / (k * k))))
+        out &= ~(one & equal & dark & fits)
+    return out
+
+
 def fit_checks(u: np.ndarray, spot_mm: np.ndarray, sigma_deg: np.ndarray,
-               censored: np.ndarray, cfg: QuadrantConfig, leak_v: Optional[np.ndarray] = None
-               ) -> np.ndarray:
+               censored: np.ndarray, cfg: QuadrantConfig, leak_v: Optional[np.ndarray] = None,
+               clipped: Optional[np.ndarray] = None) -> np.ndarray:
     """Return (N,) bool: True where the decoded spot passes every check (module doc).
 
     ``u`` (N, 4) V are the signals the decoder used (dark-subtracted; paper-compensated
     rows compensated), ``spot_mm`` (N, 2) the decoded spots (NaN allowed: fails),
     ``sigma_deg`` (N,) their 1-sigma, ``censored`` (N,) bool rows decoded with clipped
     channels in the model (the censored fit); ``leak_v`` (N, 4) the crosstalk a
-    compensation already removed (paper method), None for none.
+    compensation already removed (paper method), None for none; ``clipped`` (N, 4) bool the
+    channels detected as clipped (check 6 of censored rows; None: none).
     """
     half = fine_fov_half_width_mm(cfg.radius_mm, cfg.gap_mm)
     x, y = spot_mm[:, 0], spot_mm[:, 1]
@@ -130,13 +223,14 @@ def fit_checks(u: np.ndarray, spot_mm: np.ndarray, sigma_deg: np.ndarray,
         over = raw > u_sat
         excess = np.where(over, raw - u_sat, 0.0)
         leak = 0.5 * cfg.crosstalk_k * (excess[:, _PREV] + excess[:, _NEXT])
-        clipped = np.minimum(np.where(over, u_sat, raw) + leak, u_sat)
-        pred = np.where(censored[:, None], clipped, pred)
+        chain = np.minimum(np.where(over, u_sat, raw) + leak, u_sat)
+        pred = np.where(censored[:, None], chain, pred)
         u_side = np.where(censored[:, None], u - leak, u)
         leak_all = np.where(censored[:, None], leak, leak_all)
     t2, s2 = cfg.dark_side_sigma ** 2, sig * sig
-    ok = inside & _side_ok(m, u_side, leak_all, sp[:, 0] >= 0.0, 0, 3, 1, 2, t2, s2)
-    ok &= _side_ok(m, u_side, leak_all, sp[:, 1] >= 0.0, 2, 3, 0, 1, t2, s2)
+    c = np.where(censored, LEAK_UNCERTAINTY, PAPER_LEAK_UNCERTAINTY)
+    ok = inside & _side_ok(m, u_side, leak_all, sp[:, 0] >= 0.0, 0, 3, 1, 2, t2, s2, c)
+    ok &= _side_ok(m, u_side, leak_all, sp[:, 1] >= 0.0, 2, 3, 0, 1, t2, s2, c)
     res = u - pred
     chi = _sum4(res[:, 0] * res[:, 0], res[:, 1] * res[:, 1], res[:, 2] * res[:, 2],
                 res[:, 3] * res[:, 3])
@@ -145,4 +239,9 @@ def fit_checks(u: np.ndarray, spot_mm: np.ndarray, sigma_deg: np.ndarray,
     if math.isfinite(i_ref) and i_ref > 0.0:
         ok &= np.abs(inten / i_ref - 1.0) <= cfg.intensity_tolerance
     ok &= sigma_deg <= cfg.max_sigma_deg
+    if clipped is not None and censored.any() and math.isfinite(i_ref):
+        far_ok = (_beyond_excluded(u, clipped, sp, 0, cfg, i_ref, t2, s2)
+                  & _beyond_excluded(u, clipped, sp, 1, cfg, i_ref, t2, s2)
+                  & _corner_excluded(u, clipped, cfg, i_ref, t2, s2))
+        ok &= ~censored | far_ok
     return ok

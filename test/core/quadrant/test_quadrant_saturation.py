@@ -87,9 +87,8 @@ def test_censored_handles_one_and_two_saturated_channels_noise_free():
     assert one.sum() > 100 and two.sum() > 10
     assert np.all(res.flags[one | two] & Flag.SATURATED_COMPENSATED)
     # Unclipped samples all valid. Clipped ones are trusted only where the dimmer side's
-    # light stands out of the crosstalk leak (validity.LEAK_UNCERTAINTY): with one element
-    # clipped, leak alone (spot far beyond the fine region) and leak plus a little light
-    # near its edge look alike (measured: about half of the clipped samples here).
+    # light cannot be crosstalk leak from a spot beyond the fine region (validity check 6:
+    # that spot could not hold the light the leak implies).
     assert res.valid[code == -1].all()
     assert res.valid[one].mean() > 0.45 and res.valid[two].mean() > 0.45
     assert np.sqrt(np.mean(err[one & res.valid] ** 2)) < 0.01

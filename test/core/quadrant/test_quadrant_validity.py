@@ -186,3 +186,33 @@ def test_single_samples_take_the_scalar_path(shipped, monkeypatch):
     assert calls == []
     decode_quadrant(np.array([np.nan, 1.0, 1.0, 1.0]), cfg)     # flagged by the array code
     assert calls == [1]
+
+
+@pytest.mark.parametrize('noise', [0.002, 0.0005])
+def test_leak_from_a_spot_beyond_the_edge_is_not_trusted(shipped, noise):
+    # The bench's heavy-clipping case: U_sat at 60 % of the peak channel, k = 0.2. Beyond
+    # the fine region one element clips and its crosstalk leak alone lights the dim side,
+    # which looks like a little light near the edge (check 6 of validity.py).
+    base = shipped['forward'].replace(noise_sigma_v=noise * FS_V)
+    rng = np.random.default_rng(33)
+    clean = QuadrantSimParams.from_config(base, noise_sigma_v=0.0, adc_bits=0)
+    peak = float(simulate_quadrant(_box(4000, rng, 5.0), clean).max())
+    cfg = base.replace(u_sat_v=0.6 * peak, crosstalk_k=0.2, saturation_method='censored')
+    for max_deg in (8.0, 12.0, 20.0):
+        res, bad = _bad_valid(cfg, _cone(4000, rng, max_deg), 10)
+        assert bad == 0, max_deg
+    sun = _box(4000, rng, 4.5)
+    v = simulate_quadrant(sun, QuadrantSimParams.from_config(cfg), rng)
+    res = decode_quadrant(v, cfg)
+    clipped = res.extras['saturated_channel'] >= 0
+    assert clipped.mean() > 0.2
+    assert res.valid[~clipped].mean() > 0.99
+    # Measured 0.84 (0.2 % FS) and 1.00 (0.05 %) of the clipped draws inside +-4.5 deg.
+    assert res.valid[clipped].mean() > 0.75
+    err = angular_error_deg(res.vector, sun)
+    assert np.all(err[res.valid] < np.maximum(0.5, 5.0 * res.sigma_deg[res.valid]))
+    # The node's one-sample path agrees bit for bit on these draws.
+    for i in range(0, 4000, 50):
+        one = decode_quadrant(v[i], cfg)
+        assert one.flags[0] == res.flags[i], i
+        assert np.array_equal(one.vector[0], res.vector[i], equal_nan=True), i
