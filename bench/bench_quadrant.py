@@ -308,8 +308,21 @@ def validity_table(checks: List[Tuple[str, bool, str]], n: int) -> None:
     max(0.5 deg, 5 sigma_deg); inside +-4.5 deg per axis >= 99 % valid.
     """
     cfgs = _shipped_configs()
+    # Heavy clipping: U_sat at 60 % of the peak channel, k = 0.2 (the saturation table's
+    # case); beyond the fine region the clipped element's leak alone lights the dim side.
+    fwd = cfgs['forward']
+    clean = QuadrantSimParams.from_config(fwd, noise_sigma_v=0.0, adc_bits=0)
+    peak = float(simulate_quadrant(uniform_fov_draws(4000, np.random.default_rng(7), FOV_DEG),
+                                   clean).max())
+    heavy = {'u_sat_v': 0.6 * peak, 'crosstalk_k': 0.2}
+    clipped_names = ('censored U60%', 'paper U60%')
+    cfgs[clipped_names[0]] = fwd.replace(saturation_method='censored', **heavy)
+    cfgs[clipped_names[1]] = cfgs['polynomial_gaps'].replace(saturation_method='paper',
+                                                             **heavy)
     print(f'\nValidity over wide sun cones (shipped YAML, {n} draws per cone, uniform on the '
-          'sphere;\n  "bad" = valid outputs with error > max(0.5 deg, 5 sigma_deg))')
+          'sphere;\n  "bad" = valid outputs with error > max(0.5 deg, 5 sigma_deg); '
+          '"U60%": U_sat at 60 % of the\n  peak channel, k = 0.2, forward + censored and '
+          'polynomial_gaps + paper)')
     print(f'  {"method":<16s} {"noise":>6s} {"cone (deg)":>11s} {"valid":>8s} {"max":>8s} '
           f'{"p99.9":>8s} {"bad":>5s}')
     worst = 0
@@ -335,7 +348,7 @@ def validity_table(checks: List[Tuple[str, bool, str]], n: int) -> None:
                 print(f'  {name:<16s} {100 * frac:5.2f}% {label:>11s} {100 * ok.mean():7.2f}% '
                       f'{mx:8.3f} {p999:8.3f} {bad:5d}')
                 worst += bad
-                if cone is None:
+                if cone is None and name not in clipped_names:
                     inner_min = min(inner_min, float(ok.mean()))
     checks.append(('no valid output beyond max(0.5 deg, 5 sigma) in wide cones', worst == 0,
                    f'{worst} bad outputs'))

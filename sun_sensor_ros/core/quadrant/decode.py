@@ -62,8 +62,7 @@ from sun_sensor_ros.core.quadrant.scalar import (angle_sigma_row, fit_checks_row
                                                  ratios_row, unit_sum_row)
 from sun_sensor_ros.core.quadrant.validity import (CORNER_SIGNS, FAR_SIDES,
                                                   FAR_TOTAL_TOLERANCE, fit_checks,
-                                                  LEAK_UNCERTAINTY, MODEL_TOLERANCE,
-                                                  PAPER_LEAK_UNCERTAINTY)
+                                                  LEAK_UNCERTAINTY, MODEL_TOLERANCE)
 from sun_sensor_ros.core.result import DecodeResult
 from sun_sensor_ros.errors import InputError
 
@@ -264,6 +263,7 @@ def _decode_chunk(raw: np.ndarray, cfg: QuadrantConfig) -> DecodeResult:
     sigma = np.full(n, np.nan)
     sat_rows = todo & (n_sat > 0) if any_sat else np.zeros(n, bool)
     leak = None
+    u_read = u        # the signals as read (clipped), for validity check 6
     if method == 'paper' and sat_rows.any():
         u = u.copy()
         comp = paper_compensation(u[sat_rows], code[sat_rows], cfg.crosstalk_k, cfg.u_max_v)
@@ -293,7 +293,7 @@ def _decode_chunk(raw: np.ndarray, cfg: QuadrantConfig) -> DecodeResult:
                                                    np.ones(censored.sum(), bool), cfg.u_sat_v)
 
     if todo.any():
-        trusted = fit_checks(u, spot, sigma, censored, cfg, leak, sat)
+        trusted = fit_checks(u, spot, sigma, censored, cfg, leak, sat, u_read)
         flags[todo & ~trusted] |= np.uint32(Flag.OUT_OF_FINE_FOV)
     valid = (flags & np.uint32(int(INVALID))) == 0
     vec = _spot_vectors(spot, cfg)
@@ -388,9 +388,11 @@ def _decode_row(raw: list, cfg: QuadrantConfig):
         for j in NEIGHBOURS[code]:
             comp[j] -= 0.5 * k * lost
         leak = [max(u[j] - comp[j], 0.0) for j in range(4)]
+        u_read = u
         u = comp
     else:
         leak = [0.0, 0.0, 0.0, 0.0]
+        u_read = u
     censored = method == 'censored' and n_sat > 0
     if cfg.decoder_method == 'forward' or censored:
         u_sat = math.inf if (method == 'paper' and not censored) else cfg.u_sat_v
@@ -403,9 +405,8 @@ def _decode_row(raw: list, cfg: QuadrantConfig):
         return None
     x, y, sigma = out
     if not fit_checks_row(u, x, y, sigma, censored, cfg, MODEL_TOLERANCE[cfg.decoder_method],
-                          intensity_from_u_max(cfg), leak,
-                          LEAK_UNCERTAINTY if censored else PAPER_LEAK_UNCERTAINTY, sat, FAR_SIDES,
-                          FAR_TOTAL_TOLERANCE, CORNER_SIGNS):
+                          intensity_from_u_max(cfg), leak, LEAK_UNCERTAINTY, sat, FAR_SIDES,
+                          FAR_TOTAL_TOLERANCE, CORNER_SIGNS, u_read):
         flags |= int(Flag.OUT_OF_FINE_FOV)
     if flags & int(INVALID):
         return nan3, flags, math.nan, lit, code, x, y

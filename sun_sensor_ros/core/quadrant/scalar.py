@@ -396,15 +396,17 @@ def _corner_excluded_row(u: Sequence[float], clipped: Sequence[bool], g: _Geom, 
 def fit_checks_row(u: Sequence[float], x: float, y: float, sigma_deg: float, censored: bool,
                    cfg, tolerance: float, i_ref: float, leak_v: Sequence[float],
                    leak_uncertainty: float, clipped: Optional[Sequence[bool]] = None,
-                   far_sides=None, far_tolerance: float = 0.0, corner_signs=None) -> bool:
+                   far_sides=None, far_tolerance: float = 0.0, corner_signs=None,
+                   u_read: Optional[Sequence[float]] = None) -> bool:
     """Twin of ``validity.fit_checks`` for one sample.
 
     ``tolerance`` = MODEL_TOLERANCE of the method, ``i_ref`` =
     ``forward.intensity_from_u_max(cfg)``, ``leak_v`` the removed crosstalk (4,),
     ``leak_uncertainty`` = ``validity.LEAK_UNCERTAINTY``; ``clipped`` the channels detected
     as clipped, ``far_sides`` = ``validity.FAR_SIDES`` and ``far_tolerance`` =
-    ``validity.FAR_TOTAL_TOLERANCE``, ``corner_signs`` = ``validity.CORNER_SIGNS`` (check 6
-    of censored rows; ``clipped`` None: skipped).
+    ``validity.FAR_TOTAL_TOLERANCE``, ``corner_signs`` = ``validity.CORNER_SIGNS``, ``u_read``
+    the signals before any compensation (check 6 of rows with a clipped channel;
+    ``clipped`` None: skipped).
     """
     g = geom(cfg)
     half = g.r - g.half_gap
@@ -447,11 +449,12 @@ def fit_checks_row(u: Sequence[float], x: float, y: float, sigma_deg: float, cen
             return False
     if not sigma_deg <= cfg.max_sigma_deg:
         return False
-    if censored and clipped is not None and math.isfinite(i_ref):
+    if clipped is not None and any(clipped) and math.isfinite(i_ref):
+        ur = u if u_read is None else u_read
         for axis in (0, 1):
-            if not _beyond_excluded_row(u, clipped, x, y, axis, g, cfg.u_sat_v, i_ref, t2, s2,
-                                        far_sides, far_tolerance):
+            if not _beyond_excluded_row(ur, clipped, x, y, axis, g, cfg.u_sat_v, i_ref, t2,
+                                        s2, far_sides, far_tolerance):
                 return False
-        return _corner_excluded_row(u, clipped, g, cfg.u_sat_v, i_ref, t2, s2, corner_signs,
+        return _corner_excluded_row(ur, clipped, g, cfg.u_sat_v, i_ref, t2, s2, corner_signs,
                                     far_tolerance)
     return True

@@ -31,7 +31,8 @@ chain in the model (3), and the dark side is judged after removing the crosstalk
 that the model predicts from the clipped neighbours (2). Paper-compensated rows are
 checked as unsaturated rows on their compensated signals.
 
-6. **Beyond the edge** (censored rows): with a clipped element the dim side's signal may
+6. **Beyond the edge** (rows with a clipped channel, on the signals as read, before any
+   compensation): with a clipped element the dim side's signal may
    be crosstalk leak alone, from a spot beyond the fine region whose clipped excess is
    unknown. Per axis, the alternative "the spot lies beyond the edge on the bright side"
    explains every dim element next to a clipped bright one as leak (excess
@@ -58,17 +59,15 @@ from sun_sensor_ros.core.quadrant.forward import intensity_from_u_max
 from sun_sensor_ros.core.quadrant.geometry import _inner_areas, fine_fov_half_width_mm
 
 __all__ = ['CORNER_SIGNS', 'FAR_SIDES', 'FAR_TOTAL_TOLERANCE', 'LEAK_UNCERTAINTY',
-           'MODEL_TOLERANCE', 'PAPER_LEAK_UNCERTAINTY', 'fit_checks', 'unit_model']
+           'MODEL_TOLERANCE', 'fit_checks', 'unit_model']
 
 # A crosstalk leak removed from a dim channel (predicted by the censored model or taken
 # out by the paper's compensation) is trusted to this fraction: the calibration error of
 # k. (With one element clipped, leak alone from a spot beyond the fine region and leak
 # plus a little light near its edge look alike; check 6 tells them apart by the light a
-# spot can hold, instead of distrusting every leak.)
+# spot can hold, instead of distrusting every leak by half as before: that still let
+# wrong vectors through under heavy clipping and rejected good ones.)
 LEAK_UNCERTAINTY = 0.1
-#: The same for paper-compensated rows, which have no check 6 (their clipped signals are
-#: replaced by the compensation): there every removed leak is distrusted by half.
-PAPER_LEAK_UNCERTAINTY = 0.5
 _PREV = [3, 0, 1, 2]
 _NEXT = [1, 2, 3, 0]
 # Detector-plane signs (x, y) of a spot lying wholly on element A, B, C, D.
@@ -109,18 +108,18 @@ def unit_model(spot_mm: np.ndarray, cfg: QuadrantConfig) -> np.ndarray:
 
 
 def _side_ok(m: np.ndarray, u: np.ndarray, leak: np.ndarray, pos: np.ndarray, i: int,
-             j: int, k: int, l_: int, t2: float, s2: float, c: np.ndarray) -> np.ndarray:
+             j: int, k: int, l_: int, t2: float, s2: float) -> np.ndarray:
     """Dark-side test on channels (i, j) where ``pos`` else (k, l_).
 
     ``num^2 >= T^2 (sigma^2 den + c^2 (m_i^2 L_i^2 + m_j^2 L_j^2))``: the noise of the
-    projection plus the uncertainty ``c`` (N,) of a removed crosstalk leak ``L``.
+    projection plus the uncertainty of a removed crosstalk leak ``L``.
     """
     mi = np.where(pos, m[:, i], m[:, k])
     mj = np.where(pos, m[:, j], m[:, l_])
     ui = np.where(pos, u[:, i], u[:, k])
     uj = np.where(pos, u[:, j], u[:, l_])
-    li = np.where(pos, leak[:, i], leak[:, k]) * (c * mi)
-    lj = np.where(pos, leak[:, j], leak[:, l_]) * (c * mj)
+    li = np.where(pos, leak[:, i], leak[:, k]) * (LEAK_UNCERTAINTY * mi)
+    lj = np.where(pos, leak[:, j], leak[:, l_]) * (LEAK_UNCERTAINTY * mj)
     num = mi * ui + mj * uj
     den = mi * mi + mj * mj
     return (num > 0.0) & (num * num >= t2 * (s2 * den + (li * li + lj * lj)))
@@ -190,7 +189,8 @@ def _corner_excluded(u: np.ndarray, clipped: np.ndarray, cfg: QuadrantConfig, i_
 
 def fit_checks(u: np.ndarray, spot_mm: np.ndarray, sigma_deg: np.ndarray,
                censored: np.ndarray, cfg: QuadrantConfig, leak_v: Optional[np.ndarray] = None,
-               clipped: Optional[np.ndarray] = None) -> np.ndarray:
+               clipped: Optional[np.ndarray] = None, u_read: Optional[np.ndarray] = None
+               ) -> np.ndarray:
     """Return (N,) bool: True where the decoded spot passes every check (module doc).
 
     ``u`` (N, 4) V are the signals the decoder used (dark-subtracted; paper-compensated
@@ -198,7 +198,8 @@ def fit_checks(u: np.ndarray, spot_mm: np.ndarray, sigma_deg: np.ndarray,
     ``sigma_deg`` (N,) their 1-sigma, ``censored`` (N,) bool rows decoded with clipped
     channels in the model (the censored fit); ``leak_v`` (N, 4) the crosstalk a
     compensation already removed (paper method), None for none; ``clipped`` (N, 4) bool the
-    channels detected as clipped (check 6 of censored rows; None: none).
+    channels detected as clipped and ``u_read`` (N, 4) the signals as read, before any
+    compensation (check 6 of every row with a clipped channel; None: skipped / ``u``).
     """
     half = fine_fov_half_width_mm(cfg.radius_mm, cfg.gap_mm)
     x, y = spot_mm[:, 0], spot_mm[:, 1]
@@ -228,9 +229,8 @@ def fit_checks(u: np.ndarray, spot_mm: np.ndarray, sigma_deg: np.ndarray,
         u_side = np.where(censored[:, None], u - leak, u)
         leak_all = np.where(censored[:, None], leak, leak_all)
     t2, s2 = cfg.dark_side_sigma ** 2, sig * sig
-    c = np.where(censored, LEAK_UNCERTAINTY, PAPER_LEAK_UNCERTAINTY)
-    ok = inside & _side_ok(m, u_side, leak_all, sp[:, 0] >= 0.0, 0, 3, 1, 2, t2, s2, c)
-    ok &= _side_ok(m, u_side, leak_all, sp[:, 1] >= 0.0, 2, 3, 0, 1, t2, s2, c)
+    ok = inside & _side_ok(m, u_side, leak_all, sp[:, 0] >= 0.0, 0, 3, 1, 2, t2, s2)
+    ok &= _side_ok(m, u_side, leak_all, sp[:, 1] >= 0.0, 2, 3, 0, 1, t2, s2)
     res = u - pred
     chi = _sum4(res[:, 0] * res[:, 0], res[:, 1] * res[:, 1], res[:, 2] * res[:, 2],
                 res[:, 3] * res[:, 3])
@@ -239,9 +239,12 @@ def fit_checks(u: np.ndarray, spot_mm: np.ndarray, sigma_deg: np.ndarray,
     if math.isfinite(i_ref) and i_ref > 0.0:
         ok &= np.abs(inten / i_ref - 1.0) <= cfg.intensity_tolerance
     ok &= sigma_deg <= cfg.max_sigma_deg
-    if clipped is not None and censored.any() and math.isfinite(i_ref):
-        far_ok = (_beyond_excluded(u, clipped, sp, 0, cfg, i_ref, t2, s2)
-                  & _beyond_excluded(u, clipped, sp, 1, cfg, i_ref, t2, s2)
-                  & _corner_excluded(u, clipped, cfg, i_ref, t2, s2))
-        ok &= ~censored | far_ok
+    if clipped is not None and math.isfinite(i_ref):
+        any_clip = clipped[:, 0] | clipped[:, 1] | clipped[:, 2] | clipped[:, 3]
+        if any_clip.any():
+            ur = u if u_read is None else u_read
+            far_ok = (_beyond_excluded(ur, clipped, sp, 0, cfg, i_ref, t2, s2)
+                      & _beyond_excluded(ur, clipped, sp, 1, cfg, i_ref, t2, s2)
+                      & _corner_excluded(ur, clipped, cfg, i_ref, t2, s2))
+            ok &= ~any_clip | far_ok
     return ok

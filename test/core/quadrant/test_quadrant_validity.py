@@ -216,3 +216,15 @@ def test_leak_from_a_spot_beyond_the_edge_is_not_trusted(shipped, noise):
         one = decode_quadrant(v[i], cfg)
         assert one.flags[0] == res.flags[i], i
         assert np.array_equal(one.vector[0], res.vector[i], equal_nan=True), i
+
+
+def test_paper_compensation_under_heavy_clipping_is_checked_on_the_signals_as_read(shipped):
+    base = shipped['polynomial_gaps'].replace(noise_sigma_v=0.0005 * FS_V)
+    rng = np.random.default_rng(34)
+    clean = QuadrantSimParams.from_config(base, noise_sigma_v=0.0, adc_bits=0)
+    peak = float(simulate_quadrant(_box(4000, rng, 5.0), clean).max())
+    cfg = base.replace(u_sat_v=0.6 * peak, crosstalk_k=0.2, saturation_method='paper')
+    for max_deg in (8.0, 12.0):
+        res, bad = _bad_valid(cfg, _cone(4000, rng, max_deg), 11)
+        assert bad == 0, max_deg       # before check 6 on the read signals: ~2 % bad
+        assert res.valid.sum() > 400
