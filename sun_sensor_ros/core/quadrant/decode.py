@@ -61,8 +61,8 @@ from sun_sensor_ros.core.quadrant.scalar import (angle_sigma_row, fit_checks_row
                                                  poly_slope_row, polynomial_spot_row,
                                                  ratios_row, unit_sum_row)
 from sun_sensor_ros.core.quadrant.validity import (CORNER_SIGNS, FAR_SIDES,
-                                                  FAR_TOTAL_TOLERANCE, fit_checks,
-                                                  LEAK_UNCERTAINTY, MODEL_TOLERANCE)
+                                                   FAR_TOTAL_TOLERANCE, fit_checks,
+                                                   LEAK_UNCERTAINTY, MODEL_TOLERANCE)
 from sun_sensor_ros.core.result import DecodeResult
 from sun_sensor_ros.errors import InputError
 
