@@ -45,12 +45,27 @@ class SensorStats:
         self.last: Optional[Dict[str, Any]] = None
         self.flag_counts: Dict[str, int] = {}
         self._pending: Dict[int, Dict[str, Any]] = {}
+        # valid outputs whose truth had not arrived yet (the executor may take the node's
+        # output before the simulator's truth of the same stamp)
+        self._awaiting_truth: Dict[int, np.ndarray] = {}
 
     def on_truth(self, msg: Any) -> None:
-        """Store a truth vector by its stamp."""
+        """Store a truth vector by its stamp; score an output that came before it."""
         v = msg.vector
-        self.truth[msg.header.stamp.sec * _NS + msg.header.stamp.nanosec] = np.array(
-            [v.x, v.y, v.z])
+        stamp = msg.header.stamp.sec * _NS + msg.header.stamp.nanosec
+        self.truth[stamp] = np.array([v.x, v.y, v.z])
+        out = self._awaiting_truth.pop(stamp, None)
+        if out is not None:
+            err = self._score(out, self.truth[stamp])
+            for row in (self._pending.get(stamp), self.last):
+                if row is not None and row.get('stamp') == stamp:
+                    row['error_deg'] = err
+
+    def _score(self, v: np.ndarray, truth: np.ndarray) -> float:
+        from sun_sensor_ros.core.frames import angular_error_deg
+        err = float(angular_error_deg(v, truth))
+        self.errors_deg.append(err)
+        return err
 
     def on_vector(self, msg: Any) -> None:
         """Record a decoded sun vector and its error against the truth of the same stamp."""
@@ -62,9 +77,12 @@ class SensorStats:
         if np.isfinite(v).all():
             self.valid += 1
             if truth is not None:
-                from sun_sensor_ros.core.frames import angular_error_deg
-                err = float(angular_error_deg(v, truth))
-                self.errors_deg.append(err)
+                err = self._score(v, truth)
+            else:
+                self._awaiting_truth[stamp] = v
+                if len(self._awaiting_truth) > 1000:    # truth that never came
+                    for old in sorted(self._awaiting_truth)[:500]:
+                        del self._awaiting_truth[old]
         self._merge(stamp, vector=v, error_deg=err)
 
     def _merge(self, stamp: int, **fields: Any) -> None:
