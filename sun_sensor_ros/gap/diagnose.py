@@ -330,8 +330,8 @@ def _mark_equivalents(entries: List[Dict[str, Any]], base_loss: np.ndarray) -> N
 
     Two effects are observationally equivalent here when their held-out losses differ by
     less than 2 % of the improvement they bring and the per-sample difference is not
-    significant (|t| < 3). Example: in 1-bit array data a uniform stray light and a lower
-    comparator threshold move every edge identically.
+    significant (|t| < 3): for example two effects that shift every edge of a 1-bit readout
+    in the same way over the sampled directions.
     """
     total0 = float(np.sum(base_loss))
     for e in entries:

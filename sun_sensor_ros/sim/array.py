@@ -23,7 +23,8 @@ Optics (per array, exact ray geometry, no paraxial approximation):
   slits: each pixel receives ``stray_light`` times its view factor of the open slits
   (:func:`diffuse_view_factor`, 0.27-0.40 for the default mask; 1 = the mask removed), and,
   under exposure control, times the exposure gain ``1 / cos`` of the sun's incidence
-  (capped at ``exposure_gain_max``): the background does not fall off with the sun's
+  (capped at ``exposure_gain_max``; beyond the cap the sun-lit level itself falls as
+  ``exposure_gain_max cos``): the background does not fall off with the sun's
   incidence, so relative to the sun-lit level it grows towards the edge of the FOV. A
   reflection adds a weak ghost of the pattern displaced by ``reflection_shift_mm``.
 
@@ -222,6 +223,21 @@ def diffuse_view_factor(p: ArraySimParams, axis: str) -> np.ndarray:
     return out
 
 
+def _cos_sun(s: np.ndarray) -> np.ndarray:
+    """(N,) cosine of the sun's incidence for sun vectors (N, 3), 0 for a zero vector."""
+    norm = np.linalg.norm(s, axis=1)
+    with np.errstate(invalid='ignore', divide='ignore'):
+        return np.where(norm > 0, s[:, 2] / np.where(norm > 0, norm, 1.0), 0.0)
+
+
+def _exposure_gain(s: np.ndarray, p: ArraySimParams) -> np.ndarray:
+    """(N,) exposure gain ``min(1 / cos, exposure_gain_max)`` of the sun, 0 behind."""
+    c = _cos_sun(s)
+    on = c > 0
+    return np.where(on, np.minimum(1.0 / np.where(on, c, 1.0), float(p.exposure_gain_max)),
+                    0.0)
+
+
 def diffuse_irradiance(sun: np.ndarray, p: ArraySimParams) -> Tuple[np.ndarray, np.ndarray]:
     """Stray-light signals ``(sx, sy)`` (N, P) of a unit diffuse background.
 
@@ -232,16 +248,7 @@ def diffuse_irradiance(sun: np.ndarray, p: ArraySimParams) -> Tuple[np.ndarray, 
     ``stray_light`` for the simulator's signal.
     """
     s = np.atleast_2d(np.asarray(sun, dtype=np.float64))
-    norm = np.linalg.norm(s, axis=1)
-    with np.errstate(invalid='ignore', divide='ignore'):
-        cos_t = np.where(norm > 0, s[:, 2] / norm, 0.0)
-    on = cos_t > 0
-    if p.cosine_factor:
-        gain = on.astype(np.float64)
-    else:
-        with np.errstate(divide='ignore'):
-            gain = np.where(on, np.minimum(1.0 / np.where(on, cos_t, 1.0),
-                                           float(p.exposure_gain_max)), 0.0)
+    gain = (_cos_sun(s) > 0).astype(np.float64) if p.cosine_factor else _exposure_gain(s, p)
     return (gain[:, None] * diffuse_view_factor(p, 'x')[None, :],
             gain[:, None] * diffuse_view_factor(p, 'y')[None, :])
 
@@ -258,12 +265,17 @@ def array_irradiance(sun: np.ndarray, p: ArraySimParams) -> Tuple[np.ndarray, np
     n_r, n_a = p.source_order
     dirs, w = source_directions(s, p.source_diameter_deg, n_r, n_a)
     stray = diffuse_irradiance(s, p) if p.stray_light else (0.0, 0.0)
+    # The exposure control holds the sun-lit level up to its longest exposure: beyond
+    # 1 / cos = exposure_gain_max the lit level falls as exposure_gain_max * cos.
+    held = None if p.cosine_factor else _exposure_gain(s, p) * _cos_sun(s)
     out = []
     for k, axis in enumerate(('x', 'y')):
         sig = p.intensity * _axis_pattern(dirs, w, p, axis, 0.0)
         if p.reflection:
             sig = sig + p.reflection * p.intensity * _axis_pattern(
                 dirs, w, p, axis, p.reflection_shift_mm)
+        if held is not None and np.any(held < 1.0):
+            sig = sig * np.minimum(held, 1.0)[:, None]
         out.append(sig + p.stray_light * stray[k])
     return out[0], out[1]
 

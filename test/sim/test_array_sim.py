@@ -212,3 +212,8 @@ def test_diffuse_background_gain_over_the_fov():
     assert fx == pytest.approx(np.broadcast_to(vf, fx.shape), abs=1e-12)
     with pytest.raises(ValueError, match='exposure_gain_max'):
         ArraySimParams(exposure_gain_max=0.5)
+    # Beyond the cap (1 / cos > 4, 75.5 deg) the exposure no longer holds the lit level.
+    wide = replace(ONE, slit_edges_mm=(-50.0, 50.0), mask_thickness_mm=0.0)
+    lit, _ = array_irradiance(_sun([60.0, 80.0]), wide)
+    assert lit[0, 72] == pytest.approx(1.0, abs=1e-12)
+    assert lit[1, 72] == pytest.approx(4.0 * math.cos(math.radians(80.0)), abs=1e-12)

@@ -94,6 +94,7 @@ class _Geom:
         self.r = cfg.radius_mm
         self.half_gap = 0.5 * cfg.gap_mm
         self.lim = self.half_gap + cfg.element_size_mm - self.r
+        self.element_mm = cfg.element_size_mm
         self.h = cfg.pinhole_height_mm
         self.ox, self.oy = cfg.pinhole_offset_x_mm, cfg.pinhole_offset_y_mm
         norm = 1.0 / (math.pi * self.r * self.r)
@@ -336,6 +337,8 @@ def _beyond_excluded_row(u: Sequence[float], clipped: Sequence[bool], x: float, 
     k = g.k
     if not k > 0.0:
         return True
+    if not 2.0 * g.r <= g.element_mm:     # validity._whole_spot_fits
+        return not any(clipped)
     inv = 2.0 / k
     edge = g.r + g.half_gap
     side = (x if axis == 0 else y) >= 0.0
@@ -350,8 +353,8 @@ def _beyond_excluded_row(u: Sequence[float], clipped: Sequence[bool], x: float, 
     t_max = i_ref * _dot4(mf[0], mf[1], mf[2], mf[3])
     c0, c1 = clipped[b0], clipped[b1]
     v0, v1 = u[n0], u[n1]
-    e0 = (v0 if v0 > 0.0 else 0.0) * inv if c0 else 0.0
-    e1 = (v1 if v1 > 0.0 else 0.0) * inv if c1 else 0.0
+    e0 = max(v0, 0.0) * inv if c0 else 0.0     # max keeps a NaN, as np.maximum does
+    e1 = max(v1, 0.0) * inv if c1 else 0.0
     if not (c0 or c1):
         return True
     if not c0 and v0 > 0.0 and v0 * v0 >= t2 * s2:
@@ -369,7 +372,11 @@ def _corner_excluded_row(u: Sequence[float], clipped: Sequence[bool], g: _Geom, 
                          far_tolerance: float) -> bool:
     """Twin of ``validity._corner_excluded`` for one sample."""
     k = g.k
-    if not k > 0.0 or sum(1 for c in clipped if c) != 1:
+    if not k > 0.0:
+        return True
+    if not 2.0 * g.r <= g.element_mm:     # validity._whole_spot_fits
+        return not any(clipped)
+    if sum(1 for c in clipped if c) != 1:
         return True
     c = list(clipped).index(True)
     edge = g.r + g.half_gap
@@ -383,7 +390,7 @@ def _corner_excluded_row(u: Sequence[float], clipped: Sequence[bool], g: _Geom, 
     mf = [(g.gain[j] * res[0][j]) * cos for j in range(4)]
     t_max = i_ref * _dot4(mf[0], mf[1], mf[2], mf[3])
     va, vb, vo = u[_PREV[c]], u[_NEXT[c]], u[(c + 2) % 4]
-    e = ((va if va > 0.0 else 0.0) + (vb if vb > 0.0 else 0.0)) * (1.0 / k)
+    e = (max(va, 0.0) + max(vb, 0.0)) * (1.0 / k)
     d = va - vb
     if not d * d <= t2 * (2.0 * s2):
         return True

@@ -125,6 +125,16 @@ def _side_ok(m: np.ndarray, u: np.ndarray, leak: np.ndarray, pos: np.ndarray, i:
     return (num > 0.0) & (num * num >= t2 * (s2 * den + (li * li + lj * lj)))
 
 
+def _whole_spot_fits(cfg: QuadrantConfig) -> bool:
+    """Return True when a spot clear of the gaps fits on one element (``2 r <= E``).
+
+    Check 6 bounds the light of a spot beyond the edge by the inner-area model at
+    ``+-(r + g/2)``; with a smaller element no such spot exists and the bound is not
+    computed: rows with a clipped channel are then not trusted.
+    """
+    return 2.0 * cfg.radius_mm <= cfg.element_size_mm
+
+
 def _beyond_excluded(u: np.ndarray, clipped: np.ndarray, sp: np.ndarray, axis: int,
                      cfg: QuadrantConfig, i_ref: float, t2: float, s2: float) -> np.ndarray:
     """(N,) True where "the spot lies beyond the edge along ``axis``" is excluded (check 6)."""
@@ -132,6 +142,8 @@ def _beyond_excluded(u: np.ndarray, clipped: np.ndarray, sp: np.ndarray, axis: i
     out = np.ones(u.shape[0], dtype=bool)
     if not k > 0.0:
         return out       # no leak: a lit dim side is light, which check 2 tests
+    if not _whole_spot_fits(cfg):
+        return ~(clipped[:, 0] | clipped[:, 1] | clipped[:, 2] | clipped[:, 3])
     inv = 2.0 / k
     u_sat = cfg.u_sat_v
     edge = cfg.radius_mm + 0.5 * cfg.gap_mm
@@ -166,6 +178,8 @@ def _corner_excluded(u: np.ndarray, clipped: np.ndarray, cfg: QuadrantConfig, i_
     out = np.ones(u.shape[0], dtype=bool)
     if not k > 0.0:
         return out
+    if not _whole_spot_fits(cfg):
+        return ~(clipped[:, 0] | clipped[:, 1] | clipped[:, 2] | clipped[:, 3])
     edge = cfg.radius_mm + 0.5 * cfg.gap_mm
     n_clip = (clipped[:, 0].astype(np.int64) + clipped[:, 1]) + (clipped[:, 2].astype(np.int64)
                                                                  + clipped[:, 3])

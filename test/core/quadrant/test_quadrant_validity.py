@@ -228,3 +228,22 @@ def test_paper_compensation_under_heavy_clipping_is_checked_on_the_signals_as_re
         res, bad = _bad_valid(cfg, _cone(4000, rng, max_deg), 11)
         assert bad == 0, max_deg       # before check 6 on the read signals: ~2 % bad
         assert res.valid.sum() > 400
+
+
+def test_check_6_with_elements_smaller_than_the_spot(shipped):
+    # element_size < 2 r: no spot beyond the edge fits on one element, so check 6 has no
+    # light bound and clipped rows are not trusted, in the batch and one-sample paths alike.
+    base = shipped['forward'].replace(element_size_mm=0.95, noise_sigma_v=0.0005 * FS_V)
+    rng = np.random.default_rng(35)
+    clean = QuadrantSimParams.from_config(base, noise_sigma_v=0.0, adc_bits=0)
+    peak = float(simulate_quadrant(_box(2000, rng, 5.0), clean).max())
+    cfg = base.replace(u_sat_v=0.6 * peak, crosstalk_k=0.2, saturation_method='censored')
+    v = simulate_quadrant(_cone(600, rng, 8.0), QuadrantSimParams.from_config(cfg), rng)
+    res = decode_quadrant(v, cfg)
+    clipped = res.extras['saturated_channel'] >= 0
+    assert clipped.sum() > 50 and not res.valid[clipped].any()
+    assert res.valid[~clipped].any()
+    for i in range(0, 600, 7):
+        one = decode_quadrant(v[i], cfg)
+        assert one.flags[0] == res.flags[i], i
+        assert np.array_equal(one.vector[0], res.vector[i], equal_nan=True), i
