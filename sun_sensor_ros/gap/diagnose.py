@@ -50,8 +50,6 @@ Z_GOF = 5.0
 FIT_SUBSAMPLE = {'quadrant': 1500, 'array': 200}
 #: Held-out samples scored (a random subsample of the held-out part beyond this).
 EVAL_SUBSAMPLE = {'quadrant': 100000, 'array': 1200}
-#: Candidates (by rank) tried at each greedy step.
-GREEDY_POOL = 3
 
 
 def make_model(ms: MeasurementSet, values: Mapping[str, Any]) -> Any:
@@ -208,7 +206,8 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
         else train
     n_total = len(ms)
 
-    bar = _progress(len(effects) + 1 + GREEDY_POOL * max(max_combination - 1, 0), progress)
+    n_greedy = sum(max(len(effects) - k, 0) for k in range(1, max(max_combination, 1)))
+    bar = _progress(len(effects) + 1 + n_greedy, progress)
     nominal_ev = evaluate(model, model.base, np.zeros(len(model.nuisance_names)), test)
     base_fit = fit_combination(model, [], fit_idx)
     base_ev = evaluate(model, base_fit.params, base_fit.nuisance, test)
@@ -249,9 +248,10 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
         sel_entry = first
         steps.append({'added': first['name'], 'loss_t': first['heldout']['loss_t'],
                       'score': first['score']})
-        # Only effects that are significant on their own can join (a gain on held-out
-        # data is needed anyway), which also keeps the greedy search short.
-        pool = [e['name'] for e in entries[1:1 + GREEDY_POOL] if e['significant']]
+        # Every other effect is a candidate, also one not significant on its own: a
+        # dominant effect can hide a second one until it is modelled (a dead pixel under a
+        # displaced mask, a threshold offset under a height error).
+        pool = [e['name'] for e in entries[1:]]
         while len(selected) < max_combination and pool:
             best = None
             for name in pool:

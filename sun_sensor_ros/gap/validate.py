@@ -248,6 +248,10 @@ def summarise(sensor: str, names: Sequence[str], records: Sequence[Mapping[str, 
         else float('nan')
     pair_both = float(np.mean([set(r['true']) <= set(r['selected']) for r in double])) \
         if double else float('nan')
+    # Exactly the withheld effects selected, nothing more (single and two-effect runs).
+    exact = [r for r in singles + double]
+    exact_rate = float(np.mean([set(r['selected']) == set(r['true']) for r in exact])) \
+        if exact else float('nan')
     return {
         'sensor': sensor, 'labels': labels, 'confusion': conf,
         'top1_rate': top1, 'top1_rate_with_equivalents': top1_eq,
@@ -260,6 +264,7 @@ def summarise(sensor: str, names: Sequence[str], records: Sequence[Mapping[str, 
         'shrink_vs_oracle_frac_ge_0_8': float(np.mean(np.array(per_case) >= 0.8))
         if per_case else float('nan'),
         'pair_top1_in_truth': pair_top1, 'pair_both_selected': pair_both,
+        'exact_selection_rate': exact_rate,
         'n_single': len(singles), 'n_clean': len(clean), 'n_pairs': len(double),
         'records': list(records),
         'bars_met': {
@@ -301,6 +306,10 @@ def format_summary(s: Mapping[str, Any]) -> str:
         out.append('two-effect runs: top-1 is one of the two in '
                    f"{100 * s['pair_top1_in_truth']:.0f}%, "
                    f"both selected in {100 * s['pair_both_selected']:.0f}% of {s['n_pairs']}")
+    if s['n_single'] or s['n_pairs']:
+        out.append('selection is exactly the withheld effect(s) in '
+                   f"{100 * s['exact_selection_rate']:.0f}% of {s['n_single'] + s['n_pairs']} "
+                   'runs with effects')
     out.append('bars met: ' + ', '.join(f'{k}: {"yes" if v else "NO"}'
                                         for k, v in s['bars_met'].items()))
     return '\n'.join(out)

@@ -330,6 +330,20 @@ def _side_ok(m: List[float], u: Sequence[float], leak: Sequence[float], i: int, 
     return num > 0.0 and num * num >= t2 * (s2 * den + (li * li + lj * lj))
 
 
+def _spot_light(fx: float, fy: float, g: _Geom, i_ref: float) -> Optional[float]:
+    """Light (V) of a point-source spot at (fx, fy) on the four elements, or None.
+
+    Twin of ``i_ref * sum(validity.unit_model(...))`` (same operations, same order).
+    """
+    res = _areas(fx, fy, g.r, g.half_gap, g.lim, False)
+    if res is None:
+        return None
+    px, py = fx - g.ox, fy - g.oy
+    cos = g.h / math.sqrt(g.h * g.h + px * px + py * py)
+    mf = [(g.gain[j] * res[0][j]) * cos for j in range(4)]
+    return i_ref * _dot4(mf[0], mf[1], mf[2], mf[3])
+
+
 def _beyond_excluded_row(u: Sequence[float], clipped: Sequence[bool], x: float, y: float,
                          axis: int, g: _Geom, u_sat: float, i_ref: float, t2: float, s2: float,
                          sides, far_tolerance: float) -> bool:
@@ -344,13 +358,9 @@ def _beyond_excluded_row(u: Sequence[float], clipped: Sequence[bool], x: float, 
     side = (x if axis == 0 else y) >= 0.0
     (_, _), (b0, b1), (n0, n1) = sides[(axis, side)]
     fx, fy = (edge if side else -edge, y) if axis == 0 else (x, edge if side else -edge)
-    res = _areas(fx, fy, g.r, g.half_gap, g.lim, False)
-    if res is None:
+    t_max = _spot_light(fx, fy, g, i_ref)
+    if t_max is None:
         return False
-    px, py = fx - g.ox, fy - g.oy
-    cos = g.h / math.sqrt(g.h * g.h + px * px + py * py)
-    mf = [(g.gain[j] * res[0][j]) * cos for j in range(4)]
-    t_max = i_ref * _dot4(mf[0], mf[1], mf[2], mf[3])
     c0, c1 = clipped[b0], clipped[b1]
     v0, v1 = u[n0], u[n1]
     e0 = max(v0, 0.0) * inv if c0 else 0.0     # max keeps a NaN, as np.maximum does
@@ -382,13 +392,9 @@ def _corner_excluded_row(u: Sequence[float], clipped: Sequence[bool], g: _Geom, 
     edge = g.r + g.half_gap
     sx, sy = corner_signs[c]
     fx, fy = sx * edge, sy * edge
-    res = _areas(fx, fy, g.r, g.half_gap, g.lim, False)
-    if res is None:
+    t_max = _spot_light(fx, fy, g, i_ref)
+    if t_max is None:
         return False
-    px, py = fx - g.ox, fy - g.oy
-    cos = g.h / math.sqrt(g.h * g.h + px * px + py * py)
-    mf = [(g.gain[j] * res[0][j]) * cos for j in range(4)]
-    t_max = i_ref * _dot4(mf[0], mf[1], mf[2], mf[3])
     va, vb, vo = u[_PREV[c]], u[_NEXT[c]], u[(c + 2) % 4]
     e = (max(va, 0.0) + max(vb, 0.0)) * (1.0 / k)
     d = va - vb

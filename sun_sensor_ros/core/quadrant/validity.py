@@ -125,6 +125,12 @@ def _side_ok(m: np.ndarray, u: np.ndarray, leak: np.ndarray, pos: np.ndarray, i:
     return (num > 0.0) & (num * num >= t2 * (s2 * den + (li * li + lj * lj)))
 
 
+def _spot_light(spot_mm: np.ndarray, cfg: QuadrantConfig, i_ref: float) -> np.ndarray:
+    """(N,) light (V) of point-source spots (N, 2) mm on the four elements."""
+    m = unit_model(spot_mm, cfg)
+    return i_ref * _sum4(m[:, 0], m[:, 1], m[:, 2], m[:, 3])
+
+
 def _whole_spot_fits(cfg: QuadrantConfig) -> bool:
     """Return True when a spot clear of the gaps fits on one element (``2 r <= E``).
 
@@ -152,8 +158,7 @@ def _beyond_excluded(u: np.ndarray, clipped: np.ndarray, sp: np.ndarray, axis: i
         (_, _), (b0, b1), (n0, n1) = FAR_SIDES[(axis, side)]
         far = sp.copy()
         far[:, axis] = edge if side else -edge
-        mf = unit_model(far, cfg)
-        t_max = i_ref * _sum4(mf[:, 0], mf[:, 1], mf[:, 2], mf[:, 3])
+        t_max = _spot_light(far, cfg, i_ref)
         c0, c1 = clipped[:, b0], clipped[:, b1]
         v0, v1 = u[:, n0], u[:, n1]
         e0 = np.where(c0, np.maximum(v0, 0.0) * inv, 0.0)
@@ -188,8 +193,7 @@ def _corner_excluded(u: np.ndarray, clipped: np.ndarray, cfg: QuadrantConfig, i_
         if not one.any():
             continue
         sx, sy = CORNER_SIGNS[c]
-        mf = unit_model(np.array([[sx * edge, sy * edge]]), cfg)
-        t_max = i_ref * float(_sum4(mf[:, 0], mf[:, 1], mf[:, 2], mf[:, 3])[0])
+        t_max = float(_spot_light(np.array([[sx * edge, sy * edge]]), cfg, i_ref)[0])
         va, vb, vo = u[:, _PREV[c]], u[:, _NEXT[c]], u[:, (c + 2) % 4]
         e = (np.maximum(va, 0.0) + np.maximum(vb, 0.0)) * (1.0 / k)
         d = va - vb
