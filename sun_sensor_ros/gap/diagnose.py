@@ -271,6 +271,10 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
             sel_fit, sel_ev, sel_entry = fit, ev, ent
             steps.append({'added': name, 'loss_t': t_add, 'score': ent['score']})
             pool.remove(name)
+        if len(selected) > 1:
+            selected, sel_fit, sel_ev, sel_entry = _prune(
+                model, selected, sel_fit, sel_ev, sel_entry, fit_idx, test, base_ev, n_total,
+                steps)
     bar.close()
 
     z_gof = float(getattr(model, 'z_gof', Z_GOF))
@@ -323,6 +327,36 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
     report['_fits'] = {'baseline': base_fit, 'selected': sel_fit, 'single': fits,
                        'model': model, 'train': train, 'test': test}
     return report
+
+
+def _prune(model: Any, selected: List[Effect], sel_fit: FitResult, sel_ev: Dict[str, Any],
+           sel_entry: Dict[str, Any], fit_idx: np.ndarray, test: np.ndarray,
+           base_ev: Dict[str, Any], n_total: int, steps: List[Dict[str, Any]]) -> Tuple:
+    """Drop later additions the held-out data does not need (backward elimination).
+
+    An effect added late can win only because fitting it refined the earlier ones (the
+    array's geometry fits are coarse). Each addition after the first is removed in turn,
+    the rest refitted from the combination's values, and kept only when its removal makes
+    the held-out loss significantly worse; removals are recorded in ``steps``.
+    """
+    changed = True
+    while changed and len(selected) > 1:
+        changed = False
+        warm = {e.name: t for e, t in zip(sel_fit.effects, sel_fit.thetas)}
+        for eff in selected[1:][::-1]:
+            rest = [e for e in selected if e is not eff]
+            fit = fit_combination(model, rest, fit_idx, warm=warm)
+            ev = evaluate(model, fit.params, fit.nuisance, test)
+            t_keep, _, needed = heldout_significance(ev['loss'], sel_ev['loss'])
+            if not needed:
+                selected = rest
+                sel_fit, sel_ev = fit, ev
+                sel_entry = _entry(fit, ev, base_ev, n_total, model)
+                steps.append({'removed': eff.name, 'loss_t': t_keep,
+                              'score': sel_entry['score']})
+                changed = True
+                break
+    return selected, sel_fit, sel_ev, sel_entry
 
 
 def _mark_equivalents(entries: List[Dict[str, Any]], base_loss: np.ndarray) -> None:
