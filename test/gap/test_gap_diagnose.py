@@ -66,3 +66,21 @@ def test_array_stray_light_and_threshold_offset_are_told_apart(avalues, effect):
     assert r['predicted'] == effect
     assert r['equivalent'] == []
     assert r['shrink_pct'] >= 0.9 * r['oracle_shrink_pct'] > 30
+
+
+def test_array_greedy_addition_that_only_refines_the_first_effect_is_pruned(avalues):
+    # A mask height error alone: fitting a rotation together with it refines the coarse
+    # height fit, which wins on held-out data; refitting the height alone from there shows
+    # that the rotation itself is not needed (diagnose._prune).
+    import numpy as np
+    from sun_sensor_ros.gap.diagnose import diagnose
+    from sun_sensor_ros.gap.validate import simulate_case
+    pair = ['mask_height_error', 'mask_rotation']
+    ms, _, _ = simulate_case('array', avalues, ['mask_height_error'], 600,
+                             np.random.default_rng(16000))
+    rep = diagnose(ms, avalues, seed=16000, localise_gap=False, effect_names=pair)
+    steps = rep['selected']['steps']
+    assert [s.get('added') for s in steps[:2]] == pair
+    assert steps[2].get('removed') == 'mask_rotation' and abs(steps[2]['loss_t']) < 4.0
+    assert rep['selected']['effects'] == ['mask_height_error']
+    assert rep['verdict'] == 'gap explained by mask_height_error'
