@@ -249,7 +249,7 @@ def summarise(sensor: str, names: Sequence[str], records: Sequence[Mapping[str, 
     pair_both = float(np.mean([set(r['true']) <= set(r['selected']) for r in double])) \
         if double else float('nan')
     # Exactly the withheld effects selected, nothing more (single and two-effect runs).
-    exact = [r for r in singles + double]
+    exact = list(singles) + list(double)
     exact_rate = float(np.mean([set(r['selected']) == set(r['true']) for r in exact])) \
         if exact else float('nan')
     return {
