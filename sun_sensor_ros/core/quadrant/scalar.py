@@ -330,17 +330,24 @@ def _side_ok(m: List[float], u: Sequence[float], leak: Sequence[float], i: int, 
     return num > 0.0 and num * num >= t2 * (s2 * den + (li * li + lj * lj))
 
 
+def _unit_row(x: float, y: float, g: _Geom) -> Optional[List[float]]:
+    """Twin of ``validity.unit_model`` for one spot (mm): the four signals at unit intensity."""
+    res = _areas(x, y, g.r, g.half_gap, g.lim, False)
+    if res is None:
+        return None
+    px, py = x - g.ox, y - g.oy
+    cos = g.h / math.sqrt(g.h * g.h + px * px + py * py)
+    return [(g.gain[j] * res[0][j]) * cos for j in range(4)]
+
+
 def _spot_light(fx: float, fy: float, g: _Geom, i_ref: float) -> Optional[float]:
     """Light (V) of a point-source spot at (fx, fy) on the four elements, or None.
 
-    Twin of ``i_ref * sum(validity.unit_model(...))`` (same operations, same order).
+    Twin of ``validity._spot_light`` (same operations, same order).
     """
-    res = _areas(fx, fy, g.r, g.half_gap, g.lim, False)
-    if res is None:
+    mf = _unit_row(fx, fy, g)
+    if mf is None:
         return None
-    px, py = fx - g.ox, fy - g.oy
-    cos = g.h / math.sqrt(g.h * g.h + px * px + py * py)
-    mf = [(g.gain[j] * res[0][j]) * cos for j in range(4)]
     return i_ref * _dot4(mf[0], mf[1], mf[2], mf[3])
 
 
@@ -425,12 +432,9 @@ def fit_checks_row(u: Sequence[float], x: float, y: float, sigma_deg: float, cen
     half = g.r - g.half_gap
     if not (abs(x) <= half and abs(y) <= half):
         return False
-    res = _areas(x, y, g.r, g.half_gap, g.lim, False)
-    if res is None:
+    m = _unit_row(x, y, g)
+    if m is None:
         return False
-    px, py = x - g.ox, y - g.oy
-    cos = g.h / math.sqrt(g.h * g.h + px * px + py * py)
-    m = [(g.gain[k] * res[0][k]) * cos for k in range(4)]
     sig = cfg.effective_sigma_v
     if censored:
         inten = i_ref
