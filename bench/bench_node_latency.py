@@ -24,7 +24,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, Iterator, List, Optional, Sequence
 
 import numpy as np
 
@@ -79,6 +79,25 @@ def _image(arr: np.ndarray) -> object:
 
 # -- publisher process -------------------------------------------------------------------
 
+def wait_for_reader(pub: object, timeout_s: float = 20.0) -> None:
+    """Wait until ``pub`` has a matched subscription, then let its reader settle."""
+    deadline = time.monotonic() + timeout_s
+    while pub.get_subscription_count() < 1 and time.monotonic() < deadline:
+        time.sleep(0.01)
+    time.sleep(0.5)  # let the node's data reader see this writer
+
+
+def paced(n: int, rate_hz: float) -> Iterator[int]:
+    """Yield 0..n-1, each at its slot of a fixed-rate schedule (no drift, no catch-up sleep)."""
+    period_ns = int(round(1e9 / rate_hz))
+    start = time.monotonic_ns() + 10_000_000
+    for i in range(n):
+        wait_ns = start + i * period_ns - time.monotonic_ns()
+        if wait_ns > 0:
+            time.sleep(wait_ns * 1e-9)
+        yield i
+
+
 def _publisher(sensor: str, topic: str, rate_hz: float, duration_s: float, out: str) -> int:
     import rclpy
     from rclpy.qos import qos_profile_sensor_data
@@ -87,18 +106,10 @@ def _publisher(sensor: str, topic: str, rate_hz: float, duration_s: float, out: 
     rclpy.init()
     node = rclpy.create_node('latency_publisher')
     pub = node.create_publisher(Image, topic, qos_profile_sensor_data)
-    deadline = time.monotonic() + 20.0
-    while pub.get_subscription_count() < 1 and time.monotonic() < deadline:
-        time.sleep(0.01)
-    time.sleep(0.5)  # let the node's data reader see this writer
+    wait_for_reader(pub)
     n = int(round(rate_hz * duration_s))
     stamps = np.zeros(n, dtype=np.int64)
-    period_ns = int(round(1e9 / rate_hz))
-    start = time.monotonic_ns() + 10_000_000
-    for i in range(n):
-        wait_ns = start + i * period_ns - time.monotonic_ns()
-        if wait_ns > 0:
-            time.sleep(wait_ns * 1e-9)
+    for i in paced(n, rate_hz):
         msg = msgs[i % len(msgs)]
         now = time.time_ns()
         msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(now, 1_000_000_000)

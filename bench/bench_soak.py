@@ -44,7 +44,8 @@ import numpy as np
 from sun_sensor_ros.core.flags import Flag, INVALID
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_node_latency import _image, _telemetry, NODES, ROOT  # noqa: E402, I100
+from bench_node_latency import (_image, _telemetry, NODES, paced, ROOT,  # noqa: E402, I100
+                                wait_for_reader)
 
 BAD_INPUT, NO_SUN = int(Flag.BAD_INPUT), int(Flag.NO_SUN)
 SAT, READOUT = int(Flag.SATURATED_UNCORRECTABLE), int(Flag.READOUT_ERROR)
@@ -140,20 +141,12 @@ def _publisher(sensor: str, topic: str, rate_hz: float, duration_s: float,
     node = rclpy.create_node('soak_publisher')
     pub = node.create_publisher(Image, topic, QoSProfile(
         depth=1000, reliability=ReliabilityPolicy.RELIABLE))
-    deadline = time.monotonic() + 20.0
-    while pub.get_subscription_count() < 1 and time.monotonic() < deadline:
-        time.sleep(0.01)
-    time.sleep(0.5)  # let the node's data reader see this writer
+    wait_for_reader(pub)
     n = int(round(rate_hz * duration_s))
     stamps = np.zeros(n, dtype=np.int64)
     kinds = np.zeros(n, dtype=np.int8)
-    period_ns = int(round(1e9 / rate_hz))
-    start = time.monotonic_ns() + 10_000_000
     last = 0
-    for i in range(n):
-        wait_ns = start + i * period_ns - time.monotonic_ns()
-        if wait_ns > 0:
-            time.sleep(wait_ns * 1e-9)
+    for i in paced(n, rate_hz):
         k = 0 if rng.random() >= bad_fraction else 1 + int(rng.integers(len(bad_kinds)))
         kind = KINDS[k]
         msg = goods[i % len(goods)] if kind in ('good',) or kind.endswith('_stamp') else \
