@@ -356,28 +356,24 @@ def _beyond_excluded_row(u: Sequence[float], clipped: Sequence[bool], x: float, 
                          sides, far_tolerance: float) -> bool:
     """Twin of ``validity._beyond_excluded`` for one sample."""
     k = g.k
-    if not k > 0.0:
-        return True
-    if not 2.0 * g.r <= g.element_mm:     # validity._whole_spot_fits
-        return not any(clipped)
-    inv = 2.0 / k
-    edge = g.r + g.half_gap
     side = (x if axis == 0 else y) >= 0.0
     (_, _), (b0, b1), (n0, n1) = sides[(axis, side)]
-    fx, fy = (edge if side else -edge, y) if axis == 0 else (x, edge if side else -edge)
-    t_max = _spot_light(fx, fy, g, i_ref)
-    if t_max is None:
-        return False
     c0, c1 = clipped[b0], clipped[b1]
     v0, v1 = u[n0], u[n1]
-    e0 = max(v0, 0.0) * inv if c0 else 0.0     # max keeps a NaN, as np.maximum does
-    e1 = max(v1, 0.0) * inv if c1 else 0.0
     if not (c0 or c1):
         return True
     if not c0 and v0 > 0.0 and v0 * v0 >= t2 * s2:
         return True
     if not c1 and v1 > 0.0 and v1 * v1 >= t2 * s2:
         return True
+    inv = 2.0 / k
+    edge = g.r + g.half_gap
+    fx, fy = (edge if side else -edge, y) if axis == 0 else (x, edge if side else -edge)
+    t_max = _spot_light(fx, fy, g, i_ref)
+    if t_max is None:
+        return False
+    e0 = max(v0, 0.0) * inv if c0 else 0.0     # max keeps a NaN, as np.maximum does
+    e1 = max(v1, 0.0) * inv if c1 else 0.0
     t0 = u_sat + e0 if c0 else u[b0] - (0.5 * k) * e1
     t1 = u_sat + e1 if c1 else u[b1] - (0.5 * k) * e0
     var = s2 * ((float(c0) + float(c1)) * (inv * inv) + 2.0)
@@ -389,26 +385,21 @@ def _corner_excluded_row(u: Sequence[float], clipped: Sequence[bool], g: _Geom, 
                          far_tolerance: float) -> bool:
     """Twin of ``validity._corner_excluded`` for one sample."""
     k = g.k
-    if not k > 0.0:
-        return True
-    if not 2.0 * g.r <= g.element_mm:     # validity._whole_spot_fits
-        return not any(clipped)
     if sum(1 for c in clipped if c) != 1:
         return True
     c = list(clipped).index(True)
-    edge = g.r + g.half_gap
-    sx, sy = corner_signs[c]
-    fx, fy = sx * edge, sy * edge
-    t_max = _spot_light(fx, fy, g, i_ref)
-    if t_max is None:
-        return False
     va, vb, vo = u[_PREV[c]], u[_NEXT[c]], u[(c + 2) % 4]
-    e = (max(va, 0.0) + max(vb, 0.0)) * (1.0 / k)
     d = va - vb
     if not d * d <= t2 * (2.0 * s2):
         return True
     if vo > 0.0 and vo * vo >= t2 * s2:
         return True
+    edge = g.r + g.half_gap
+    sx, sy = corner_signs[c]
+    t_max = _spot_light(sx * edge, sy * edge, g, i_ref)
+    if t_max is None:
+        return False
+    e = (max(va, 0.0) + max(vb, 0.0)) * (1.0 / k)
     return not (u_sat + e) <= t_max * (1.0 + far_tolerance) + math.sqrt(
         t2 * (s2 * (2.0 / (k * k))))
 
@@ -466,7 +457,10 @@ def fit_checks_row(u: Sequence[float], x: float, y: float, sigma_deg: float, cen
             return False
     if not sigma_deg <= cfg.max_sigma_deg:
         return False
-    if clipped is not None and any(clipped) and math.isfinite(i_ref):
+    # Check 6 (validity.fit_checks): rows with a clipped channel, crosstalk present.
+    if clipped is not None and any(clipped) and math.isfinite(i_ref) and g.k > 0.0:
+        if not 2.0 * g.r <= g.element_mm:     # validity._whole_spot_fits
+            return False
         ur = u if u_read is None else u_read
         for axis in (0, 1):
             if not _beyond_excluded_row(ur, clipped, x, y, axis, g, cfg.u_sat_v, i_ref, t2,

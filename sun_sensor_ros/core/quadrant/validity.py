@@ -143,48 +143,48 @@ def _whole_spot_fits(cfg: QuadrantConfig) -> bool:
 
 def _beyond_excluded(u: np.ndarray, clipped: np.ndarray, sp: np.ndarray, axis: int,
                      cfg: QuadrantConfig, i_ref: float, t2: float, s2: float) -> np.ndarray:
-    """(N,) True where "the spot lies beyond the edge along ``axis``" is excluded (check 6)."""
+    """(N,) True where "the spot lies beyond the edge along ``axis``" is excluded (check 6).
+
+    For ``crosstalk_k > 0`` and a whole spot fitting on one element (the caller checks).
+    """
     k = cfg.crosstalk_k
     out = np.ones(u.shape[0], dtype=bool)
-    if not k > 0.0:
-        return out       # no leak: a lit dim side is light, which check 2 tests
-    if not _whole_spot_fits(cfg):
-        return ~(clipped[:, 0] | clipped[:, 1] | clipped[:, 2] | clipped[:, 3])
     inv = 2.0 / k
     u_sat = cfg.u_sat_v
     edge = cfg.radius_mm + 0.5 * cfg.gap_mm
     pos = sp[:, axis] >= 0.0
     for side in (True, False):
+        rows = np.flatnonzero(pos == side)
+        if not rows.size:
+            continue
         (_, _), (b0, b1), (n0, n1) = FAR_SIDES[(axis, side)]
-        far = sp.copy()
+        far = sp[rows]
         far[:, axis] = edge if side else -edge
         t_max = _spot_light(far, cfg, i_ref)
-        c0, c1 = clipped[:, b0], clipped[:, b1]
-        v0, v1 = u[:, n0], u[:, n1]
+        ur, cl = u[rows], clipped[rows]
+        c0, c1 = cl[:, b0], cl[:, b1]
+        v0, v1 = ur[:, n0], ur[:, n1]
         e0 = np.where(c0, np.maximum(v0, 0.0) * inv, 0.0)
         e1 = np.where(c1, np.maximum(v1, 0.0) * inv, 0.0)
         # a dim element next to an unclipped bright one gets no leak: lit means light
         dark0 = c0 | ~((v0 > 0.0) & (v0 * v0 >= t2 * s2))
         dark1 = c1 | ~((v1 > 0.0) & (v1 * v1 >= t2 * s2))
-        t0 = np.where(c0, u_sat + e0, u[:, b0] - (0.5 * k) * e1)
-        t1 = np.where(c1, u_sat + e1, u[:, b1] - (0.5 * k) * e0)
+        t0 = np.where(c0, u_sat + e0, ur[:, b0] - (0.5 * k) * e1)
+        t1 = np.where(c1, u_sat + e1, ur[:, b1] - (0.5 * k) * e0)
         var = s2 * ((c0.astype(np.float64) + c1) * (inv * inv) + 2.0)
         fits = (t0 + t1) <= t_max * (1.0 + FAR_TOTAL_TOLERANCE) + np.sqrt(t2 * var)
-        possible = (c0 | c1) & dark0 & dark1 & fits
-        rows = pos if side else ~pos
-        out[rows] = ~possible[rows]
+        out[rows] = ~((c0 | c1) & dark0 & dark1 & fits)
     return out
 
 
 def _corner_excluded(u: np.ndarray, clipped: np.ndarray, cfg: QuadrantConfig, i_ref: float,
                      t2: float, s2: float) -> np.ndarray:
-    """(N,) True where "the whole spot lies on the one clipped element" is excluded."""
+    """(N,) True where "the whole spot lies on the one clipped element" is excluded.
+
+    For ``crosstalk_k > 0`` and a whole spot fitting on one element (the caller checks).
+    """
     k = cfg.crosstalk_k
     out = np.ones(u.shape[0], dtype=bool)
-    if not k > 0.0:
-        return out
-    if not _whole_spot_fits(cfg):
-        return ~(clipped[:, 0] | clipped[:, 1] | clipped[:, 2] | clipped[:, 3])
     edge = cfg.radius_mm + 0.5 * cfg.gap_mm
     n_clip = (clipped[:, 0].astype(np.int64) + clipped[:, 1]) + (clipped[:, 2].astype(np.int64)
                                                                  + clipped[:, 3])
@@ -257,12 +257,16 @@ def fit_checks(u: np.ndarray, spot_mm: np.ndarray, sigma_deg: np.ndarray,
     if math.isfinite(i_ref) and i_ref > 0.0:
         ok &= np.abs(inten / i_ref - 1.0) <= cfg.intensity_tolerance
     ok &= sigma_deg <= cfg.max_sigma_deg
-    if clipped is not None and math.isfinite(i_ref):
-        any_clip = clipped[:, 0] | clipped[:, 1] | clipped[:, 2] | clipped[:, 3]
-        if any_clip.any():
-            ur = u if u_read is None else u_read
-            far_ok = (_beyond_excluded(ur, clipped, sp, 0, cfg, i_ref, t2, s2)
-                      & _beyond_excluded(ur, clipped, sp, 1, cfg, i_ref, t2, s2)
-                      & _corner_excluded(ur, clipped, cfg, i_ref, t2, s2))
-            ok &= ~any_clip | far_ok
+    # Check 6, on the rows with a clipped channel only; without crosstalk a lit dim side
+    # is light, which check 2 tests.
+    if clipped is not None and math.isfinite(i_ref) and cfg.crosstalk_k > 0.0:
+        rows = np.flatnonzero(clipped[:, 0] | clipped[:, 1] | clipped[:, 2] | clipped[:, 3])
+        if rows.size and not _whole_spot_fits(cfg):
+            ok[rows] = False
+        elif rows.size:
+            ur = (u if u_read is None else u_read)[rows]
+            cl, sr = clipped[rows], sp[rows]
+            ok[rows] &= (_beyond_excluded(ur, cl, sr, 0, cfg, i_ref, t2, s2)
+                         & _beyond_excluded(ur, cl, sr, 1, cfg, i_ref, t2, s2)
+                         & _corner_excluded(ur, cl, cfg, i_ref, t2, s2))
     return ok
