@@ -325,7 +325,8 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
     if localise_gap:
         report['where'] = _where(model, base_fit, sel_fit)
     report['_fits'] = {'baseline': base_fit, 'selected': sel_fit, 'single': fits,
-                       'model': model, 'train': train, 'test': test}
+                       'model': model, 'train': train, 'test': test,
+                       'baseline_loss': base_ev['loss']}
     return report
 
 

@@ -163,8 +163,7 @@ def run_case(sensor: str, values: Mapping[str, Any], true_effects: Sequence[str]
     oracle_val = ev['raw_rms'] if key == 'raw_rms' else float(np.mean(ev['loss']))
     # Is the withheld effect observable at all: does the true model beat the baseline on
     # the held-out samples by the diagnosis's own significance test?
-    base_loss = model.sample_loss(fits['baseline'].params, fits['baseline'].nuisance, test)
-    oracle_observable = heldout_significance(base_loss, ev['loss'])[2]
+    oracle_observable = heldout_significance(fits['baseline_loss'], ev['loss'])[2]
     before = rep['baseline'][key]
     after = rep['selected']['heldout'][key]
     oracle_shrink = 100.0 * (before - oracle_val) / before if before > 0 else 0.0
