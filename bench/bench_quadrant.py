@@ -288,16 +288,12 @@ WIDE_CONES = ((0.0, 5.5), (0.0, 8.0), (0.0, 12.0), (0.0, 20.0), (0.0, 60.0), (80
 def _shipped_configs() -> Dict[str, QuadrantConfig]:
     """Return the shipped YAML per decoder method (polynomial: its plain-ratio refit)."""
     from sun_sensor_ros.calibration.common import load_sensor_params
-    from sun_sensor_ros.core.quadrant.fit_nominal import fit_nominal
+    from sun_sensor_ros.core.quadrant.fit_nominal import decoder_variants
 
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     values, _ = load_sensor_params(os.path.join(root, 'config', 'horyu4_quadrant.yaml'),
                                    'quadrant')
-    cfg = QuadrantConfig.from_params(values)
-    plain, _ = fit_nominal(cfg.replace(decoder_method='polynomial', poly_ratio='plain'),
-                           samples=20000, method='polynomial')
-    return {'forward': cfg, 'polynomial_gaps': cfg.replace(decoder_method='polynomial_gaps'),
-            'polynomial': plain}
+    return decoder_variants(QuadrantConfig.from_params(values), samples=20000)
 
 
 def validity_table(checks: List[Tuple[str, bool, str]], n: int) -> None:

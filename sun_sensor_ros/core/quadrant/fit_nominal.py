@@ -28,7 +28,7 @@ from sun_sensor_ros.core.quadrant.forward import U_MAX_FOV_DEG
 from sun_sensor_ros.core.quadrant.polynomial import fit_polynomial_calibration
 from sun_sensor_ros.io.params import write_params_file
 
-__all__ = ['fit_nominal', 'main', 'uniform_fov_draws']
+__all__ = ['decoder_variants', 'fit_nominal', 'main', 'uniform_fov_draws']
 
 NODE_NAME = 'quadrant_sun_sensor'
 
@@ -73,6 +73,19 @@ def fit_nominal(cfg: QuadrantConfig, samples: int = 40000, seed: int = 20260101,
     err = angular_error_deg(spot_to_vector(est - np.asarray(cfg.pinhole_offset_mm),
                                            cfg.pinhole_height_mm), sun)
     return out, {'rms_deg': float(np.sqrt(np.mean(err ** 2))), 'k_g': float(k_g)}
+
+
+def decoder_variants(cfg: QuadrantConfig, samples: int = 20000) -> Dict[str, QuadrantConfig]:
+    """Return ``cfg`` per decoder method: forward, polynomial_gaps and polynomial.
+
+    The polynomial method gets a plain-ratio refit on the nominal simulator: a YAML's
+    coefficients map the gap-corrected ratio, which that method flags NOT_CALIBRATED.
+    """
+    plain, _ = fit_nominal(cfg.replace(decoder_method='polynomial', poly_ratio='plain'),
+                           samples=samples, method='polynomial')
+    return {'forward': cfg.replace(decoder_method='forward'),
+            'polynomial_gaps': cfg.replace(decoder_method='polynomial_gaps'),
+            'polynomial': plain}
 
 
 def _header(args: argparse.Namespace, stats: Dict[str, float]) -> str:

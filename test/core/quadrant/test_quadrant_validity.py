@@ -18,7 +18,7 @@ from sun_sensor_ros.core.frames import angles_to_vector, angular_error_deg
 from sun_sensor_ros.core.quadrant import decode as decode_mod
 from sun_sensor_ros.core.quadrant.config import QuadrantConfig
 from sun_sensor_ros.core.quadrant.decode import decode_quadrant
-from sun_sensor_ros.core.quadrant.fit_nominal import fit_nominal
+from sun_sensor_ros.core.quadrant.fit_nominal import decoder_variants
 from sun_sensor_ros.sim.quadrant import QuadrantSimParams, simulate_quadrant
 
 _ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(
@@ -28,18 +28,10 @@ FS_V = 3.3
 
 @pytest.fixture(scope='module')
 def shipped():
-    """Return the shipped YAML per decoder method.
-
-    The polynomial method gets a plain-ratio refit: the YAML's coefficients map the
-    gap-corrected ratio, which the polynomial method flags NOT_CALIBRATED.
-    """
+    """Return the shipped YAML per decoder method (polynomial: a plain-ratio refit)."""
     values, _ = load_sensor_params(os.path.join(_ROOT, 'config', 'horyu4_quadrant.yaml'),
                                    'quadrant')
-    cfg = QuadrantConfig.from_params(values)
-    plain, _ = fit_nominal(cfg.replace(decoder_method='polynomial', poly_ratio='plain'),
-                           samples=6000, method='polynomial')
-    return {'forward': cfg, 'polynomial_gaps': cfg.replace(decoder_method='polynomial_gaps'),
-            'polynomial': plain}
+    return decoder_variants(QuadrantConfig.from_params(values), samples=6000)
 
 
 def _cone(n, rng, max_deg, min_deg=0.0):
