@@ -20,8 +20,14 @@ arrival of the later of its two outputs minus its input stamp. A drop is an inpu
 both outputs. Bars (issue 15): 0 drops, p99 <= 2 ms, max <= 10 ms, p50 within 1.5 x the
 passthrough node's (the same node with a decoder that costs nothing).
 
+The steady-state rows start sending once discovery has settled; the discovery-transient
+rows let another participant join the domain while the telemetry flows, which stalls every
+process's data flow for about 0.3 s in the middleware (see ``DISCOVERY_SETTLE_S``): their bar
+is that nothing is lost. The client's own longest ``publish()`` call is in the table, as a
+stall of the publisher is no fault of the node.
+
 Run alone: ``.venv/bin/python bench/bench_node_latency.py [--duration 10] [--rate 1000]
-[--qos best_effort reliable] [--rev REV]``.
+[--qos best_effort reliable] [--transient quadrant passthrough] [--rev REV]``.
 """
 
 import argparse
@@ -47,6 +53,13 @@ NODES = {
 TARGET_P99_MS = 2.0
 TARGET_MAX_MS = 10.0
 TARGET_P50_VS_PASSTHROUGH = 1.5
+# A participant that joins the domain stalls the data flow of the others for 0.26-0.34 s
+# (Fast DDS 2.14 from the PyPI wheels, SHM or UDP, sync or async publishing) 1-3 s later;
+# the passthrough node and the clients' own publish() calls stall alike. The steady-state
+# rows therefore start sending once discovery of the publisher has settled, and the
+# discovery-transient rows (a participant joining JOIN_AT_S into the run) show the stall.
+DISCOVERY_SETTLE_S = 3.0
+JOIN_AT_S = 2.0
 QOS_MODES = ('best_effort', 'reliable')
 
 
@@ -83,11 +96,22 @@ def _image(arr: np.ndarray) -> object:
 # -- publisher process -------------------------------------------------------------------
 
 def wait_for_reader(pub: object, timeout_s: float = 20.0) -> None:
-    """Wait until ``pub`` has a matched subscription, then let its reader settle."""
+    """Wait until ``pub`` has a matched subscription, then let discovery settle."""
     deadline = time.monotonic() + timeout_s
     while pub.get_subscription_count() < 1 and time.monotonic() < deadline:
         time.sleep(0.01)
-    time.sleep(0.5)  # let the node's data reader see this writer
+    time.sleep(DISCOVERY_SETTLE_S)
+
+
+def _joiner(linger_s: float) -> int:
+    """Join the domain as an idle node for ``linger_s`` (the discovery-transient rows)."""
+    import rclpy
+    rclpy.init()
+    node = rclpy.create_node('latency_joiner')
+    time.sleep(linger_s)
+    node.destroy_node()
+    rclpy.try_shutdown()
+    return 0
 
 
 def paced(n: int, rate_hz: float) -> Iterator[int]:
@@ -102,7 +126,7 @@ def paced(n: int, rate_hz: float) -> Iterator[int]:
 
 
 def _publisher(sensor: str, topic: str, rate_hz: float, duration_s: float, out: str,
-               qos_mode: str = 'best_effort') -> int:
+               qos_mode: str = 'best_effort', join_at_s: float = -1.0) -> int:
     import gc
 
     import rclpy
@@ -119,17 +143,26 @@ def _publisher(sensor: str, topic: str, rate_hz: float, duration_s: float, out: 
     wait_for_reader(pub)
     n = int(round(rate_hz * duration_s))
     stamps = np.zeros(n, dtype=np.int64)
+    returned = np.zeros(n, dtype=np.int64)  # when publish() returned: the client's own stalls
     layouts = [(a.shape[0], a.shape[1], '32FC1' if a.dtype == np.float32 else 'mono8',
                 a.shape[1] * a.itemsize, a.tobytes()) for a in images]
     gc.collect()
     gc.freeze()   # a light client: no collection of its start-up objects while it paces
+    join_at = int(round(join_at_s * rate_hz)) if join_at_s >= 0 else -1
+    joiner = None
     for i in paced(n, rate_hz):
+        if i == join_at:  # a participant joins the domain while the telemetry flows
+            joiner = subprocess.Popen([sys.executable, '-P', str(Path(__file__).resolve()),
+                                       '--joiner', str(max(duration_s - join_at_s, 1.0))])
         h, w, enc, step, data = layouts[i % len(layouts)]
         now = time.time_ns()
         sec, nanosec = divmod(now, 1_000_000_000)
         pub.publish(encode_image(sec, nanosec, 'raw', h, w, enc, step, data))
+        returned[i] = time.time_ns()
         stamps[i] = now
-    np.save(out, stamps)
+    np.save(out, np.stack([stamps, returned]))
+    if joiner is not None and joiner.wait(timeout=60) != 0:
+        return 1
     node.destroy_node()
     rclpy.try_shutdown()
     return 0
@@ -209,8 +242,12 @@ def _node_command(sensor: str, rev_dir: Optional[Path]
 def measure(sensor: str, rate_hz: float = 1000.0, duration_s: float = 10.0,
             env: Optional[Dict[str, str]] = None,
             params: Optional[Dict[str, str]] = None, qos_mode: str = 'best_effort',
-            rev_dir: Optional[Path] = None) -> Dict[str, float]:
-    """Run one node at ``rate_hz`` for ``duration_s``; return counts and latencies (ms)."""
+            rev_dir: Optional[Path] = None, join_at_s: float = -1.0) -> Dict[str, float]:
+    """Run one node at ``rate_hz`` for ``duration_s``; return counts and latencies (ms).
+
+    With ``join_at_s`` >= 0 another participant joins the domain that long after the first
+    input (the discovery transient).
+    """
     import gc
 
     from diagnostic_msgs.msg import DiagnosticArray
@@ -277,7 +314,7 @@ def measure(sensor: str, rate_hz: float = 1000.0, duration_s: float = 10.0,
                              args=['-P', str(Path(__file__).resolve()), '--publisher', sensor,
                                    '--topic', f'/{ns}/raw', '--rate', str(rate_hz),
                                    '--duration', str(duration_s), '--stamps', stamps_file,
-                                   '--qos', qos_mode])
+                                   '--qos', qos_mode, '--join-at', str(join_at_s)])
         end = time.monotonic() + duration_s + 40.0
         while pub.poll() is None and time.monotonic() < end:
             executor.spin_once(timeout_sec=0.01)
@@ -287,7 +324,7 @@ def measure(sensor: str, rate_hz: float = 1000.0, duration_s: float = 10.0,
         cpu1_s = _cpu_time_s(proc.pid)
         if pub.poll() != 0 or not os.path.exists(stamps_file):
             raise RuntimeError(f'publisher failed:\n{pub.output()[-2000:]}')
-        stamps = np.load(stamps_file)
+        stamps, returned = np.load(stamps_file)
         node.destroy_node()
         codes = launcher.stop()
         node_rc = codes.get(exe)
@@ -295,9 +332,23 @@ def measure(sensor: str, rate_hz: float = 1000.0, duration_s: float = 10.0,
     out = _summarise(stamps, arrivals, node_rc)
     out.update(_attribute(stamps, arrivals, trace))
     out['node_inputs'] = float(seen['inputs_total'])
+    out.update(_client_stalls(stamps, returned, rate_hz))
     # CPU time is far less sensitive to other load on the machine than latency is.
     out['cpu_us'] = (cpu1_s - cpu0_s) / max(seen['inputs_total'], 1) * 1e6
     return out
+
+
+def _client_stalls(stamps: np.ndarray, returned: np.ndarray, rate_hz: float
+                   ) -> Dict[str, float]:
+    """Return the publisher's longest ``publish()`` call and pacing slip (ms).
+
+    Both are the client's own: an input published late or a burst after a slip is no fault
+    of the node, but it shows in the node's latency and drops.
+    """
+    if stamps.size < 2:
+        return {'pub_call_max_ms': float('nan'), 'pub_slip_max_ms': float('nan')}
+    return {'pub_call_max_ms': float((returned - stamps).max() * 1e-6),
+            'pub_slip_max_ms': float((np.diff(stamps).max() - 1e9 / rate_hz) * 1e-6)}
 
 
 def _cpu_time_s(pid: int) -> float:
@@ -366,32 +417,50 @@ def _attribute(stamps: np.ndarray, arrivals: Dict[str, Dict[int, int]],
             **{k: float(v) for k, v in counts.items()}}
 
 
-def _table(rows: Dict[Tuple[str, str], Dict[str, float]], rate_hz: float,
+def _met(r: Dict[str, float], ref: Optional[Dict[str, float]], transient: bool) -> bool:
+    """Return whether row ``r`` meets its bars (``ref``: the passthrough's row, same QoS).
+
+    A steady-state row meets all of issue 15's bars; a discovery-transient row only the
+    one a node can keep through a stall of the middleware: nothing lost.
+    """
+    if transient:
+        return r['drops'] == 0
+    p50_ok = ref is None or r['p50_ms'] <= TARGET_P50_VS_PASSTHROUGH * ref['p50_ms']
+    return (r['drops'] == 0 and r['p99_ms'] <= TARGET_P99_MS and r['max_ms'] <= TARGET_MAX_MS
+            and p50_ok)
+
+
+def _table(rows: Dict[Tuple[str, str, bool], Dict[str, float]], rate_hz: float,
            duration_s: float) -> str:
+    """Return the markdown tables of ``rows`` keyed by (node, publisher QoS, transient)."""
     head = (f'Node latency, input stamp -> both outputs received, {rate_hz:.0f} Hz for '
-            f'{duration_s:.0f} s from another process (bars: 0 drops, p99 <= '
+            f'{duration_s:.0f} s from another process. Steady state (sending starts '
+            f'{DISCOVERY_SETTLE_S:g} s after the match) bars: 0 drops, p99 <= '
             f'{TARGET_P99_MS:.1f} ms, max <= {TARGET_MAX_MS:.0f} ms, p50 <= '
-            f"{TARGET_P50_VS_PASSTHROUGH:g} x the passthrough's with the same publisher)")
+            f"{TARGET_P50_VS_PASSTHROUGH:g} x the passthrough's with the same publisher. "
+            f'Discovery transient (another participant joins {JOIN_AT_S:g} s in): 0 drops; '
+            "the stall is the middleware's (see the passthrough row and the client's own "
+            'publish() calls)')
     lines = [head, '',
-             '| node | publisher | inputs | node received | output pairs | drops | p50 ms | '
-             'p99 ms | max ms | > 2 ms | > 10 ms | node CPU us/msg | exit | met |',
-             '|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|']
+             '| node | publisher | joins | inputs | node received | output pairs | drops | '
+             'p50 ms | p99 ms | max ms | > 2 ms | > 10 ms | client publish() max ms | '
+             'node CPU us/msg | exit | met |',
+             '|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|']
     blame = ['', 'Late inputs (> 2 ms or dropped) by what the node was doing (node trace):', '',
-             '| node | publisher | slowest callback ms | longest GC ms | during a slow '
+             '| node | publisher | joins | slowest callback ms | longest GC ms | during a slow '
              'callback | during a GC | node not busy |',
-             '|---|---|---:|---:|---:|---:|---:|']
-    for (name, qos), r in rows.items():
-        ref = rows.get(('passthrough_sun_sensor', qos))
-        p50_ok = ref is None or r['p50_ms'] <= TARGET_P50_VS_PASSTHROUGH * ref['p50_ms']
-        met = (r['drops'] == 0 and r['p99_ms'] <= TARGET_P99_MS and r['max_ms'] <= TARGET_MAX_MS
-               and p50_ok)
-        lines.append(f"| {name} | {qos} | {r['inputs']:.0f} | {r['node_inputs']:.0f} | "
-                     f"{r['pairs']:.0f} | {r['drops']:.0f} | "
+             '|---|---|---|---:|---:|---:|---:|---:|']
+    for (name, qos, transient), r in rows.items():
+        met = _met(r, rows.get(('passthrough_sun_sensor', qos, transient)), transient)
+        joins = f'at {JOIN_AT_S:g} s' if transient else '-'
+        lines.append(f"| {name} | {qos} | {joins} | {r['inputs']:.0f} | {r['node_inputs']:.0f} "
+                     f"| {r['pairs']:.0f} | {r['drops']:.0f} | "
                      f"{r['p50_ms']:.3f} | {r['p99_ms']:.3f} | {r['max_ms']:.3f} | "
-                     f"{r['over_2ms']:.0f} | {r['over_10ms']:.0f} | "
+                     f"{r['over_2ms']:.0f} | {r['over_10ms']:.0f} | {r['pub_call_max_ms']:.1f} | "
                      f"{r['cpu_us']:.0f} | {r['node_rc']:.0f} | {'yes' if met else 'NO'} |")
-        blame.append(f"| {name} | {qos} | {r['cb_max_ms']:.2f} | {r['gc_max_ms']:.2f} | "
-                     f"{r['late_slow_cb']:.0f} | {r['late_gc']:.0f} | {r['late_waiting']:.0f} |")
+        blame.append(f"| {name} | {qos} | {joins} | {r['cb_max_ms']:.2f} | "
+                     f"{r['gc_max_ms']:.2f} | {r['late_slow_cb']:.0f} | {r['late_gc']:.0f} | "
+                     f"{r['late_waiting']:.0f} |")
     return '\n'.join(lines + blame)
 
 
@@ -418,7 +487,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument('--nice', type=int, default=0,
                         help='niceness increment of all three processes (negative, as root: '
                         'priority over other load on a shared machine)')
+    parser.add_argument('--transient', nargs='*', choices=sorted(NODES),
+                        default=['quadrant', 'passthrough'],
+                        help='nodes also measured with a participant joining the domain '
+                        f'{JOIN_AT_S:g} s in (default: quadrant passthrough; none: no option '
+                        'values)')
     parser.add_argument('--inner', action='store_true', help=argparse.SUPPRESS)
+    parser.add_argument('--joiner', type=float, help=argparse.SUPPRESS)
+    parser.add_argument('--join-at', type=float, default=-1.0, help=argparse.SUPPRESS)
     parser.add_argument('--publisher', choices=sorted(NODES), help=argparse.SUPPRESS)
     parser.add_argument('--passthrough-node', action='store_true', help=argparse.SUPPRESS)
     parser.add_argument('--topic', help=argparse.SUPPRESS)
@@ -427,9 +503,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if '--passthrough-node' in argv:
         return _passthrough_node()  # its other arguments are --ros-args for rclpy
     args = parser.parse_args(argv)
+    if args.joiner is not None:
+        return _joiner(args.joiner)
     if args.publisher:
         return _publisher(args.publisher, args.topic, args.rate, args.duration, args.stamps,
-                          args.qos[0])
+                          args.qos[0], args.join_at)
     if not args.inner:
         if args.nice:
             os.nice(args.nice)  # inherited by the node and publisher processes
@@ -447,11 +525,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     rows = {}
     load_before = os.getloadavg()[0]
     with _revision(args.rev) as rev_dir:
-        sensors = [s for s in args.sensors if not (rev_dir and s == 'passthrough')]
-        for qos in args.qos:
-            for sensor in sensors:
-                rows[(NODES[sensor][0], qos)] = measure(sensor, args.rate, args.duration, env,
-                                                        params, qos, rev_dir)
+        runs = [(s, False) for s in args.sensors] + [(s, True) for s in args.transient]
+        runs = [(s, t) for s, t in runs if not (rev_dir and s == 'passthrough')]
+        for transient in (False, True):
+            for qos in args.qos:
+                for sensor in [s for s, t in runs if t == transient]:
+                    rows[(NODES[sensor][0], qos, transient)] = measure(
+                        sensor, args.rate, args.duration, env, params, qos, rev_dir,
+                        JOIN_AT_S if transient else -1.0)
     if args.rev:
         print(f'sensor nodes of revision {args.rev}')
     print(_table(rows, args.rate, args.duration))

@@ -59,24 +59,26 @@ _ONE = np.zeros(1, dtype=np.int64)  # the index of a single accepted message
 # -- node-level parameters ----------------------------------------------------------------
 
 # Node-level parameters shared by both sensor nodes (QoS and diagnostics are read once).
-# qos.raw.depth: a best-effort keep-last queue only costs memory when it is used, and a
-# deep one absorbs the bursts a loaded machine or a scheduler hiccup delivers at 1 kHz
-# (the node then drains it in one batched decode) instead of dropping them.
+# qos.*.depth: a keep-last queue only costs memory when it is used, and a deep one rides out
+# a stall instead of dropping: a loaded machine, a scheduler hiccup, or the middleware's own
+# 0.26-0.34 s stall when a participant joins the domain (bench_node_latency.py), after
+# which the raw queue is drained in batched decodes and the reliable outputs resent.
 NODE_PARAMS: Tuple[ParamSpec, ...] = (
     ParamSpec('hardware_id', '', 'hardware identifier in status and /diagnostics '
               '(empty: the frame_id)'),
     ParamSpec('qos.raw.reliability', 'best_effort',
               'reliability of the raw subscription (best_effort = sensor-data QoS, REP 2003)',
               choices=('best_effort', 'reliable'), read_only=True),
-    ParamSpec('qos.raw.depth', 100, 'queue depth of the raw subscription (deep enough for '
-              '0.1 s of 1 kHz telemetry, so bursts are decoded late instead of dropped)',
+    ParamSpec('qos.raw.depth', 1000, 'queue depth of the raw subscription (deep enough for '
+              '1 s of 1 kHz telemetry, so bursts are decoded late instead of dropped)',
               min=1, max=100000, read_only=True),
     ParamSpec('qos.raw.history', 'keep_last', 'history policy of the raw subscription',
               choices=('keep_last', 'keep_all'), read_only=True),
     ParamSpec('qos.output.reliability', 'reliable',
               'reliability of the sun_vector and status publishers',
               choices=('best_effort', 'reliable'), read_only=True),
-    ParamSpec('qos.output.depth', 10, 'queue depth of the sun_vector and status publishers',
+    ParamSpec('qos.output.depth', 1000, 'queue depth of the sun_vector and status publishers '
+              '(reliable: a subscriber that stalls up to 1 s at 1 kHz loses nothing)',
               min=1, max=100000, read_only=True),
     ParamSpec('qos.output.history', 'keep_last', 'history policy of the output publishers',
               choices=('keep_last', 'keep_all'), read_only=True),
