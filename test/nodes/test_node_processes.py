@@ -211,3 +211,58 @@ def test_missing_params_file_exits_non_zero_naming_it(tmp_path):
                + ['--ros-args', '--params-file', str(missing)])
     assert res.returncode != 0
     assert 'nowhere.yaml' in res.stderr
+
+
+def test_node_process_frozen_for_0_3_s_at_1_khz_loses_nothing():
+    """A stall of the node (here SIGSTOP: every thread, the middleware's too) is ridden out.
+
+    At 1 kHz a 0.3 s stall queues 300 raw messages; the default raw queue (1000 deep) holds
+    them and the node answers each after it resumes, in order (the depth of 100 it had
+    before lost about 200 of them).
+    """
+    exe, yaml_path = QUADRANT
+    images, _ = quadrant_telemetry(50)
+    n, freeze_at, freeze_s = 1200, 400, 0.3
+    sent = [(100 + i // 1000, (i % 1000) * 10**6) for i in range(n)]
+    with Launcher() as launcher:
+        proc = launcher.start(exe, name=exe, namespace='sat', params_files=[yaml_path])
+        client = _Client(launcher, '/sat')
+        deep = QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE)
+        vectors, statuses = [], []
+        client.node.create_subscription(Vector3Stamped, '/sat/sun_vector', vectors.append, deep)
+        client.node.create_subscription(DiagnosticArray, '/sat/status', statuses.append, deep)
+        try:
+            launcher.wait_for_topics(publishers=['/sat/sun_vector', '/sat/status'])
+            client.warm_up()
+            client.settle(0.5)
+            vectors.clear()
+            statuses.clear()
+            start, thaw = time.monotonic(), None
+            for i in range(n):
+                if i == freeze_at:
+                    os.kill(proc.pid, signal.SIGSTOP)
+                    thaw = time.monotonic() + freeze_s
+                if thaw is not None and time.monotonic() >= thaw:
+                    os.kill(proc.pid, signal.SIGCONT)
+                    thaw = None
+                msg = images[i % len(images)]
+                msg.header.stamp.sec, msg.header.stamp.nanosec = sent[i]
+                client.pub.publish(msg)
+                delay = start + (i + 1) * 1e-3 - time.monotonic()
+                if delay > 0:
+                    time.sleep(delay)
+            if thaw is not None:
+                os.kill(proc.pid, signal.SIGCONT)
+            deadline = time.monotonic() + 20.0
+            while ((len(vectors) < n or len(statuses) < n) and time.monotonic() < deadline):
+                client.executor.spin_once(timeout_sec=0.01)
+            client.settle(0.3)
+        finally:
+            client.close()
+        codes = launcher.stop()
+    got_v = [(v.header.stamp.sec, v.header.stamp.nanosec) for v in vectors]
+    got_s = [(s.header.stamp.sec, s.header.stamp.nanosec) for s in statuses]
+    assert codes[exe] == 0, proc.output()
+    assert got_v == sorted(got_v) and set(got_v) <= set(sent)  # in order, nothing invented
+    # The middleware may lose a message at the edge of the stall; the queue loses none.
+    assert len(got_v) >= n - 3 and len(got_s) >= n - 3, (n - len(got_v), n - len(got_s))
