@@ -87,9 +87,9 @@ def _row(name: str, ms: MeasurementSet, base: Dict[str, Any],
     dt = time.perf_counter() - t0
     rows = {r['model']: r for r in res.candidates}
     chosen = next((m for m, r in rows.items() if r['chosen']), '?')
-    reg = rows.get('regression', {}).get('holdout') or {}
+    reg = rows.get(f'{ms.sensor}/regression', {}).get('holdout') or {}
     print(f'{name:44s} {res.holdout.rms:8.4f} {true_rms(ms, res.holdout_mask):8.4f} '
-          f'{reg.get("rms") or math.nan:8.4f} {chosen:>10s} '
+          f'{reg.get("rms") or math.nan:8.4f} {chosen:>19s} '
           f'{100 * res.holdout.valid_fraction:6.1f}% {dt:6.1f}')
 
 
@@ -97,7 +97,7 @@ def model_classes() -> None:
     """Print the per-class table."""
     print('held-out RMS (deg): default fit, true model, best regression (same training '
           'samples); class chosen; valid; fit s')
-    print(f'{"class":44s} {"default":>8s} {"true":>8s} {"regr.":>8s} {"chosen":>10s} '
+    print(f'{"class":44s} {"default":>8s} {"true":>8s} {"regr.":>8s} {"chosen":>19s} '
           f'{"valid":>7s} {"fit s":>6s}')
     base, true_rms = _horyu_cases()
     ms = simulate_set('quadrant', make_directions('grid', 4.5, 0.25, seed=3, jitter=True),

@@ -3,8 +3,10 @@
 """Candidate model classes of a calibration, the choice by held-out error, the sanity bound.
 
 A kind lists the model classes its calibration fits (``SensorKind.calibration_models``,
-the option ``model``). With no ``--model`` and no ``--fit``, every class is fitted to the
-same training samples and decoded exactly as the node decodes. Among the classes that keep
+the option ``model``); kinds of the same raw layout add theirs
+(:mod:`sun_sensor_ros.calibration.candidates`, labels ``KIND/MODEL``). With no ``--model``
+and no ``--fit``, every class is fitted to the same training samples and decoded exactly
+as its kind's node decodes. Among the classes that keep
 at least :data:`VALID_SHARE` of the best valid fraction (a class must not win by declaring
 the hard samples invalid), the one of the lowest held-out RMS over the samples valid for
 all of them wins (the same samples for every class: a class that also decodes the
@@ -35,6 +37,8 @@ ABSURD_FRACTION = 0.25
 ABSURD_MAX_DEG = 10.0
 #: ... or it decodes fewer than this fraction of the samples.
 MIN_VALID_FRACTION = 0.5
+#: Width of the model column of the text table ('quadrant/regression').
+MODEL_WIDTH = 20
 
 
 @dataclass
@@ -54,6 +58,8 @@ class Candidate:
     valid: Any = None
     #: RMS (deg) over the samples valid for every competing class (set by :func:`choose`)
     common_rms: float = math.nan
+    #: the kind whose decoder scored it and whose node loads its parameter file
+    sensor: str = ''
 
     @property
     def score(self) -> Optional[ErrorStats]:
@@ -62,22 +68,28 @@ class Candidate:
 
     def row(self) -> Dict[str, Any]:
         """JSON-friendly row of the candidate table."""
-        return {'model': self.model, 'chosen': self.chosen,
+        return {'model': self.model, 'kind': self.sensor, 'chosen': self.chosen,
                 'train': None if self.train is None else self.train.as_dict(),
                 'holdout': None if self.holdout is None else self.holdout.as_dict(),
                 'common_rms': None if not math.isfinite(self.common_rms) else self.common_rms,
                 'finding': self.finding, 'at_bound': list(self.at_bound)}
 
+    @staticmethod
+    def header() -> str:
+        """Return the heading of the text table of :meth:`line`."""
+        return (f'{"model":{MODEL_WIDTH}s} {"training":>10s} {"held-out":>10s} {"valid":>8s} '
+                f'{"common":>10s}')
+
     def line(self) -> str:
         """One line of the text table."""
         s = self.score
         if s is None:
-            return f'{self.model:12s} {"-":>10s} {"-":>10s} {"-":>8s} {"-":>10s}  ' \
+            return f'{self.model:{MODEL_WIDTH}s} {"-":>10s} {"-":>10s} {"-":>8s} {"-":>10s}  ' \
                 f'{self.finding}'
         tr = self.train.rms if self.train is not None else math.nan
         mark = '  <- chosen' if self.chosen else ''
         bound = f" (at bound: {', '.join(self.at_bound)})" if self.at_bound else ''
-        return (f'{self.model:12s} {tr:10.4f} {s.rms:10.4f} '
+        return (f'{self.model:{MODEL_WIDTH}s} {tr:10.4f} {s.rms:10.4f} '
                 f'{100 * s.valid_fraction:7.1f}% {self.common_rms:10.4f}{mark}{bound}')
 
 

@@ -15,9 +15,12 @@ from typing import Any, Dict, List, Optional, Union
 
 import numpy as np
 
+from sun_sensor_ros.calibration.candidates import node_command
+from sun_sensor_ros.calibration.choose import Candidate
 from sun_sensor_ros.calibration.common import ErrorStats, sample_errors
 from sun_sensor_ros.core.fitting import COVERAGE_FACTOR, FitParam
 from sun_sensor_ros.core.measurements import MeasurementSet
+from sun_sensor_ros.core.registry import get_kind
 from sun_sensor_ros.core.result import DecodeResult
 from sun_sensor_ros.io.atomic import atomic_write_text
 
@@ -29,7 +32,7 @@ class CalibrationResult:
     """Everything a fit produced.
 
     Attributes:
-        sensor: 'quadrant' or 'array'.
+        sensor: the kind of the values (the chosen candidate's), e.g. 'quadrant'.
         values: full resolved parameter values (dotted names) to write to the YAML.
         params: every fitted (or deliberately kept) scalar with its uncertainty.
         train, holdout: error statistics of the calibrated decoder (holdout None if no split).
@@ -47,6 +50,9 @@ class CalibrationResult:
             table.
         absurd: why the chosen calibration is not usable ('' when it is): the tool then
             exits non-zero and writes no parameter file.
+        data_sensor: the kind the data were given as (``--sensor``); ``sensor`` is the
+            chosen candidate's kind, whose node loads the written file ('' : the same).
+        params_path: where the parameter file is written (set by the tool; '' unknown).
 
     """
 
@@ -68,6 +74,12 @@ class CalibrationResult:
     choice: str = ''
     absurd: str = ''
     candidate_lines: List[str] = field(default_factory=list)
+    data_sensor: str = ''
+    params_path: str = ''
+
+    def node_command(self) -> str:
+        """Return the command of the node that decodes the written parameter file."""
+        return node_command(get_kind(self.sensor), self.params_path or 'PARAMS.yaml')
 
     def param(self, name: str) -> FitParam:
         """Return the FitParam called ``name`` (KeyError if absent)."""
@@ -80,6 +92,8 @@ class CalibrationResult:
         """JSON-friendly summary (no per-sample arrays)."""
         return {
             'sensor': self.sensor,
+            'data_sensor': self.data_sensor or self.sensor,
+            'node_command': self.node_command(),
             'coverage_factor': COVERAGE_FACTOR,
             'parameters': [p.as_dict() for p in self.params],
             'train': self.train.as_dict(),
@@ -103,10 +117,11 @@ def format_report(res: CalibrationResult) -> str:
     k = COVERAGE_FACTOR
     lines = []
     if res.candidate_lines:
-        lines += [f'{res.sensor} calibration: candidate model classes (RMS deg)', '',
-                  f'{"model":12s} {"training":>10s} {"held-out":>10s} {"valid":>8s} '
-                  f'{"common":>10s}']
+        lines += [f'{res.data_sensor or res.sensor} data: candidate model classes (RMS deg)',
+                  '', Candidate.header()]
         lines += res.candidate_lines + ['', res.choice, '']
+    if res.params_path:
+        lines += [f'decoded by: {res.node_command()}', '']
     lines += [f'{res.sensor} calibration: uncertainties are +-{k:g} sigma (about 95 %)', '',
               f'{"parameter":38s} {"value":>14s} {"+-" + format(k, "g") + " sigma":>12s} '
               f'{"base":>12s}  status']
@@ -141,7 +156,6 @@ def write_params(path: Union[str, os.PathLike], res: CalibrationResult,
     Keyed ``/**/<node name>`` with ``ros__parameters``, so the node loads it unchanged in
     any namespace.
     """
-    from sun_sensor_ros.core.registry import get_kind
     kind = get_kind(res.sensor)
     from sun_sensor_ros.io.params import write_params_file
     write_params_file(path, kind.node_name, res.values, header=header, specs=kind.specs)

@@ -8,10 +8,12 @@ series when the set is one, else sample by sample (:func:`set_decoding`; the rep
 which).
 """
 
-from typing import Any, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
+from sun_sensor_ros.calibration.candidates import (as_kind, kind_base, model_choices,
+                                                   ModelChoice)
 from sun_sensor_ros.calibration.choose import (absurd_reason, at_bound, Candidate,
                                                choice_reason, choose, describe_failure)
 from sun_sensor_ros.calibration.common import (check_values, decode_set, error_stats,
@@ -114,23 +116,26 @@ def calibrate(ms: MeasurementSet, base: Mapping[str, Any], holdout_fraction: flo
     else:
         hold, split = split_holdout(ms, holdout_fraction, holdout_mode, seed)
     train = ms.subset(~hold)
-    models = _models(kind, fit, options)
+    choices = model_choices(kind, ms.sample_shape, options.get('model'), fit is not None)
     bar = tqdm(desc=f'fitting {ms.sensor}', unit='round', disable=not progress, leave=False)
     cands = []
     try:
-        for name in models:
-            cands.append(_candidate(kind, name, ms, train, hold, holdout_set, base, fit,
-                                    clip_sigma, bar.update, options, len(models) > 1))
+        for choice in choices:
+            cands.append(_candidate(choice, kind, ms, train, hold, holdout_set, base, fit,
+                                    clip_sigma, bar.update, options, len(choices) > 1))
     finally:
         bar.close()
     best = choose(cands)
     if best is None:
         raise CalibrationError('no candidate model could be fitted: ' + '; '.join(
             f'{c.model}: {c.finding}' for c in cands))
-    out, values, cfg = best.fit, best.values, make_config(ms.sensor, best.values)
-    decoding = set_decoding(ms, cfg)
-    dec = decode_set(ms, values, cfg, decoding)
-    hold_decoding = set_decoding(holdout_set, cfg).text if holdout_set is not None else ''
+    # Everything below is the winning kind's: its decoder, its parameter file.
+    win = get_kind(best.sensor)
+    ms_w, hold_w = as_kind(ms, win), as_kind(holdout_set, win)
+    out, values, cfg = best.fit, best.values, make_config(win.name, best.values)
+    decoding = set_decoding(ms_w, cfg)
+    dec = decode_set(ms_w, values, cfg, decoding)
+    hold_decoding = set_decoding(hold_w, cfg).text if hold_w is not None else ''
     notes = list(out.notes)
     reason = ''
     if len(cands) > 1:
@@ -142,50 +147,41 @@ def calibrate(ms: MeasurementSet, base: Mapping[str, Any], holdout_fraction: flo
               'parameter range' for c in cands if c.at_bound]
     truth = (holdout_set if holdout_set is not None else ms.subset(hold) if hold.any()
              else ms).angles_deg()
-    return CalibrationResult(ms.sensor, values, out.params, best.train, best.holdout, split,
+    return CalibrationResult(win.name, values, out.params, best.train, best.holdout, split,
                              notes, out.rejected, out.reject_reason, out.stages, dec,
                              hold if hold.any() else None, decoding.text, hold_decoding,
                              [c.row() for c in cands] if len(cands) > 1 else [],
                              reason, absurd_reason(best.score, truth),
-                             [c.line() for c in cands] if len(cands) > 1 else [])
+                             [c.line() for c in cands] if len(cands) > 1 else [],
+                             data_sensor=ms.sensor)
 
 
-def _models(kind: Any, fit: Optional[Sequence[str]], options: Mapping[str, Any]
-            ) -> List[Optional[str]]:
-    """Return the model classes to fit: the forced one, all of the kind's, or the default.
-
-    ``--fit`` names parameters of the kind's default (physical) model, so it fits only that.
-    """
-    if 'model' in options:
-        if options['model'] not in kind.calibration_models:
-            raise CalibrationError(f"model '{options['model']}' is not one of the "
-                                   f"{kind.name} models: {', '.join(kind.calibration_models)}")
-        return [options['model']]
-    if fit is not None or not kind.calibration_models:
-        return [None]
-    return list(kind.calibration_models)
-
-
-def _candidate(kind: Any, name: Optional[str], ms: MeasurementSet, train: MeasurementSet,
+def _candidate(choice: ModelChoice, kind: Any, ms: MeasurementSet, train: MeasurementSet,
                hold: np.ndarray, holdout_set: Optional[MeasurementSet],
                base: Mapping[str, Any], fit: Optional[Sequence[str]], clip_sigma: float,
                progress: Any, options: Mapping[str, Any], several: bool) -> Candidate:
-    """Fit one model class on ``train`` and score it as the node decodes.
+    """Fit one model class of ``choice.kind`` on ``train`` and score it as its node decodes.
 
-    With ``several`` candidates a failed fit is a finding of the candidate; alone it raises.
+    ``kind`` is the requested kind (of ``base`` and ``options``); the sets are read as
+    ``choice.kind``'s data. With ``several`` candidates a failed fit is a finding of the
+    candidate; alone it raises.
     """
-    opts = dict(options)
-    if name is not None:
-        opts['model'] = name
-    label = name or kind.name
+    own = choice.kind
+    opts = {k: v for k, v in options.items() if k in own.calibration_options}
+    opts.pop('model', None)
+    if choice.model is not None:
+        opts['model'] = choice.model
+    label = choice.label
+    ms, train, holdout_set = as_kind(ms, own), as_kind(train, own), as_kind(holdout_set, own)
     try:
-        out = kind.calibrate(train, base, fit, clip_sigma, progress, **opts)
-        values = check_values(ms.sensor, out.values)
-        cfg = make_config(ms.sensor, values)
+        out = own.calibrate(train, kind_base(own, kind, base), fit, clip_sigma, progress,
+                            **opts)
+        values = check_values(own.name, out.values)
+        cfg = make_config(own.name, values)
     except (CalibrationError, ParameterError) as exc:
         if not several:
             raise
-        return Candidate(label, finding=describe_failure(label, exc))
+        return Candidate(label, finding=describe_failure(label, exc), sensor=own.name)
     dec = decode_set(ms, values, cfg, set_decoding(ms, cfg))
     train_stats = error_stats(ms, dec, ~hold)
     score_ms, score_dec, rows = ms, dec, ~hold
@@ -201,5 +197,5 @@ def _candidate(kind: Any, name: Optional[str], ms: MeasurementSet, train: Measur
         hold_stats = None
     err = sample_errors(score_ms, score_dec)['err_deg'][rows]
     return Candidate(label, out, values, train_stats, hold_stats,
-                     at_bound=at_bound(out.params, kind.specs), errors_deg=err,
-                     valid=score_dec.valid[rows] & np.isfinite(err))
+                     at_bound=at_bound(out.params, own.specs), errors_deg=err,
+                     valid=score_dec.valid[rows] & np.isfinite(err), sensor=own.name)

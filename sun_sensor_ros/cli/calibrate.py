@@ -11,8 +11,10 @@ r"""``sun_sensor_calibrate``: fit a sensor from a measurement set, or evaluate a
         [--out-csv per_sample.csv] [--out-json summary.json]
     sun_sensor_calibrate nominal --sensor quadrant --out config/horyu4_quadrant.yaml
 
-Without ``--model`` and ``--fit``, ``fit`` fits every model class of the kind and keeps the
-one of the lowest held-out error (the report's candidate table says which and why).
+Without ``--model`` and ``--fit``, ``fit`` fits every model class of the kind and of the
+kinds of the same raw layout (``--sensor quadrant`` also fits ``psd/physical``) and keeps
+the one of the lowest held-out error (the report's candidate table says which and why);
+the YAML is the winning kind's parameter file and the report names the node that loads it.
 
 Exit status 0 on success, 2 for bad input (the message names the file, row, column or
 parameter), 3 when the chosen calibration is absurd (its held-out error is not far below
@@ -62,8 +64,9 @@ def _parser() -> argparse.ArgumentParser:
     f.add_argument('--clip-sigma', type=float, default=4.0,
                    help='outlier rejection threshold in robust sigmas (0 = off)')
     f.add_argument('--report', help='folder for report.json, report.md and PNG plots')
-    f.add_argument('--model', help='fit only this model class of the kind (quadrant: '
-                   'physical, regression; default: all, the lowest held-out error wins)')
+    f.add_argument('--model', help="fit only this model class: one of the kind's (quadrant: "
+                   'physical, regression) or KIND/MODEL of a kind of the same raw layout '
+                   '(psd/physical); default: all of them, the lowest held-out error wins')
     f.add_argument('--uncertainty', choices=('sandwich', 'jackknife'),
                    help='array: linearised sandwich (default) or delete-a-group jackknife '
                    '(about 10x slower, less optimistic for 1-bit readout)')
@@ -126,6 +129,7 @@ def _fit(args: argparse.Namespace) -> int:
                if v is not None}
     res = calibrate(ms, base, args.holdout, args.holdout_mode, args.seed, hold, fit,
                     args.clip_sigma, progress=not args.no_progress, options=options)
+    res.params_path = str(args.out)
     text = format_report(res)
     print(text, end='')
     if args.report:
@@ -137,11 +141,14 @@ def _fit(args: argparse.Namespace) -> int:
         return 3
     header = (f'Calibrated by {PROG} on {time.strftime("%Y-%m-%d %H:%M:%S")} from '
               f'{args.data} ({len(ms)} samples)\n{res.split}\n'
+              + (f'{res.choice}\n' if res.choice else '')
+              + f'decode with: {res.node_command()}\n'
               f'training: {res.train.line()}; {res.decoding}\n'
               + (f'held out: {res.holdout.line()}; {res.holdout_decoding or res.decoding}\n'
                  if res.holdout is not None else ''))
     write_params(args.out, res, header=header)
-    print(f'wrote {args.out}')
+    print(f"wrote {args.out} (the {res.sensor} kind's parameter file; decode with: "
+          f'{res.node_command()})')
     return 0
 
 

@@ -108,6 +108,16 @@ class SensorKind(ABC):
     #: With several, a calibration without ``--model`` and ``--fit`` fits them all and
     #: keeps the one of the lowest held-out error (:mod:`sun_sensor_ros.calibration.choose`).
     calibration_models: Tuple[str, ...] = ()
+    #: Those of :attr:`calibration_models` whose decoder is the same for every kind of this
+    #: raw layout (the geometry-free regression): a calibration of another kind's data fits
+    #: them once, as that kind's own, not again as this kind's.
+    shared_models: Tuple[str, ...] = ()
+    #: The shape of one raw sample when it is the same for every configuration (a
+    #: four-channel kind: ``(4,)``), else None (the array's depends on its pixel count).
+    #: Kinds of one fixed shape and as many raw columns read each other's measurement sets
+    #: column by column, so a calibration also fits their models
+    #: (:mod:`sun_sensor_ros.calibration.candidates`).
+    fixed_sample_shape: Optional[Tuple[int, ...]] = None
     #: Default half-width (deg) and step (deg) of a simulated sweep or grid per axis.
     sweep_range_deg: float = 0.0
     sweep_step_deg: float = 0.0

@@ -47,10 +47,11 @@ def test_default_fit_chooses_the_class_that_describes_the_sensor(cosine):
     assert cosine.rc == 0
     rep = cosine.report
     rows = {r['model']: r for r in rep['candidates']}
-    assert set(rows) == {'physical', 'regression'}
-    assert rows['regression']['chosen'] and not rows['physical']['chosen']
-    assert rows['physical']['finding']          # the pinhole model cannot describe it
-    assert "model 'regression' chosen" in rep['choice']
+    assert set(rows) == {'quadrant/physical', 'quadrant/regression', 'psd/physical'}
+    assert rows['quadrant/regression']['chosen'] and not rows['quadrant/physical']['chosen']
+    assert not rows['psd/physical']['chosen']
+    assert rows['quadrant/physical']['finding']          # the pinhole model cannot describe it
+    assert "model 'quadrant/regression' chosen" in rep['choice']
     assert rep['values']['decoder.method'] == 'regression'
     assert rep['holdout']['rms'] < 0.5 and rep['holdout']['valid_fraction'] > 0.98
 
@@ -91,7 +92,8 @@ def test_forced_model_and_unknown_model(cosine, tmp_path, capsys):
     rc = cli.main(['fit', '--sensor', 'quadrant', '--data', str(cosine.data), '--out',
                    str(tmp_path / 'x.yaml'), '--model', 'psf', '--no-progress'])
     assert rc == 2
-    assert "model 'psf' is not one of the quadrant models: physical, regression" \
+    assert "model 'psf' is not one of the quadrant models: physical, regression (or " \
+        'KIND/MODEL: quadrant/physical, quadrant/regression, psd/physical, psd/regression)' \
         in capsys.readouterr().err
 
 

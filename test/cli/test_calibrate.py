@@ -280,10 +280,13 @@ def test_shuffled_array_set_is_decoded_sample_by_sample(tmp_path, capsys):
 def test_default_fit_is_never_worse_held_out_than_the_regression(work):
     report = json.loads((work.report / 'report.json').read_text())
     rows = {r['model']: r for r in report['candidates']}
-    assert set(rows) == {'physical', 'regression'}
+    # the PSD kind reads the same four columns, so its physical model competes too
+    assert set(rows) == {'quadrant/physical', 'quadrant/regression', 'psd/physical'}
     chosen = next(r for r in rows.values() if r['chosen'])
     assert report['holdout']['rms'] == chosen['holdout']['rms']
     # the choice compares the classes on the samples both decode
-    assert chosen['common_rms'] <= rows['regression']['common_rms']
+    assert chosen['common_rms'] <= rows['quadrant/regression']['common_rms']
     # On its own simulator the physical model is the better class.
-    assert chosen['model'] == 'physical'
+    assert chosen['model'] == 'quadrant/physical' and chosen['kind'] == 'quadrant'
+    assert report['sensor'] == report['data_sensor'] == 'quadrant'
+    assert report['node_command'].startswith('sun_sensor_node quadrant --ros-args --params-file')

@@ -16,6 +16,7 @@ from sun_sensor_ros.core.errors import MeasurementSetError
 from sun_sensor_ros.core.kind import SensorKind
 from sun_sensor_ros.core.measurements import missing_columns_text
 from sun_sensor_ros.core.quadrant import image  # the 2x2 layout the kinds share
+from sun_sensor_ros.core.regression.params import METHOD as REGRESSION
 
 __all__ = ['FourChannelKind']
 
@@ -27,6 +28,9 @@ class FourChannelKind(SensorKind):
     channels: Tuple[str, str, str, str] = ('A', 'B', 'C', 'D')
     encodings = image.ENCODINGS
     stateful = False
+    fixed_sample_shape = (4,)
+    # The regression decoder is one for every four-channel kind.
+    shared_models = (REGRESSION,)
 
     @property
     def raw_columns_text(self) -> str:  # type: ignore[override]
