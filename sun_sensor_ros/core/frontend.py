@@ -46,6 +46,7 @@ __all__ = [
     'fix_polarity',
     'front_end_output',
     'front_end_rows',
+    'invert_channels',
     'light_signals',
 ]
 
@@ -173,6 +174,24 @@ def front_end_output(light: np.ndarray, dark: Sequence[float], polarity: Sequenc
         step = lsb(full_scale, adc_bits)
         v = np.clip(np.round(v / step), 0, 2 ** adc_bits - 1) * step
     return v
+
+
+def invert_channels(polarity: Sequence[float], dark: Sequence[float], channels: Sequence[int],
+                    reference_fs: Sequence[float], full_scale: float
+                    ) -> Tuple[Tuple[int, ...], Tuple[float, ...]]:
+    """Return ``(polarity (4,), dark (4,))`` with ``channels`` read the other way round.
+
+    Each listed channel's sign flips and its reference level (the reading in the dark,
+    ``dark_k``) becomes ``reference_fs[j] * full_scale``: an inverting stage, ``V = V_ref
+    - g I``, that the model does not know of (or a non-inverting one it believes
+    inverting). ``channels`` (model order) and ``reference_fs`` are of the same length.
+    """
+    pol = [int(p) for p in polarity]
+    ref = [float(d) for d in dark]
+    for k, level in zip(channels, reference_fs):
+        pol[int(k)] = -pol[int(k)]
+        ref[int(k)] = float(level) * float(full_scale)
+    return tuple(pol), tuple(ref)
 
 
 def light_signals(raw: np.ndarray, dark: Sequence[float], polarity: Sequence[float],

@@ -19,7 +19,7 @@ from sun_sensor_ros.core.registry import get_kind
 QUADRANT_NAMES = ['saturation_crosstalk', 'photodiode_gaps', 'channel_gain_mismatch',
                   'dark_offset', 'pinhole_offset', 'pinhole_height_error',
                   'source_angular_size', 'albedo', 'extended_albedo', 'rotation_about_boresight',
-                  'mirrored_mounting']
+                  'mirrored_mounting', 'front_end']
 ARRAY_NAMES = ['source_angular_size', 'stray_light', 'dead_pixels', 'readout_errors',
                'threshold_offset', 'mask_offset', 'mask_height_error', 'mask_rotation']
 
@@ -91,6 +91,16 @@ def test_quadrant_effects_modify_the_documented_fields():
     assert q['mirrored_mounting'].apply(base, (30.0,)).mirror_axis_deg == 30.0
     assert q['mirrored_mounting'].apply(base, ()) == base
     assert q['mirrored_mounting'].describe((30.0,)) == {'mirror_axis_deg': 30.0}
+    # The front end: channels B and D inverted about reference levels (fractions of the
+    # full scale), the others as modelled.
+    fe = replace(base, full_scale_v=3.3, dark_offset_v=(0.01, 0.02, 0.03, 0.04))
+    p = q['front_end'].apply(fe, ((1, 3), (0.8, 0.5)))
+    assert p.polarity == (1, -1, 1, -1)
+    assert p.dark_offset_v == pytest.approx((0.01, 0.8 * 3.3, 0.03, 0.5 * 3.3))
+    assert q['front_end'].describe(((1, 3), (0.8, 0.5))) == {
+        'inverted_channels': ['B', 'D'], 'reference_level_fs': [0.8, 0.5]}
+    assert q['front_end'].n_free(((1, 3), (0.8, 0.5))) == 4
+    assert q['front_end'].is_null(((), ()))
     src = replace(base, source_diameter_deg=0.53)
     assert q['source_angular_size'].apply(src, np.array([2.0])).source_diameter_deg == \
         pytest.approx(2.53)

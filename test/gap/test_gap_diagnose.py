@@ -23,7 +23,7 @@ def test_quadrant_effect_free_data_has_no_gap(qvalues):
     assert r['verdict'] == 'no significant gap'
 
 
-@pytest.mark.parametrize('effect', ['saturation_crosstalk', 'dark_offset'])
+@pytest.mark.parametrize('effect', ['saturation_crosstalk', 'dark_offset', 'front_end'])
 def test_quadrant_obvious_effects_are_identified(qvalues, effect):
     r = run_case('quadrant', qvalues, [effect], 500, seed=22)
     assert r['predicted'] == effect
@@ -31,6 +31,26 @@ def test_quadrant_obvious_effects_are_identified(qvalues, effect):
     # The fitted model shrinks the gap nearly as much as the true model.
     assert r['shrink_pct'] >= 0.9 * r['oracle_shrink_pct']
     assert r['oracle_shrink_pct'] > 30
+
+
+def test_quadrant_front_end_fit_finds_the_inverted_channels_and_levels(qvalues):
+    # The discrete fit of the front end: which channels read inverted, about which level.
+    import numpy as np
+    from sun_sensor_ros.core.quadrant.gap_model import QuadrantGapModel
+    from sun_sensor_ros.gap.validate import simulate_case
+    ms, truth, pairs = simulate_case('quadrant', qvalues, ['front_end'], 500,
+                                     np.random.default_rng(5))
+    (effect, (channels, levels)), = pairs
+    model = QuadrantGapModel(ms, qvalues)
+    idx = np.arange(len(ms))
+    nu = np.array([np.log(truth.intensity_v / model.base.intensity_v)])
+    base = model.with_nuisance(model.base, nu)
+    got_channels, got_levels = model.fit_discrete(effect, base, nu, idx)
+    assert got_channels == channels
+    assert np.allclose(got_levels, levels, atol=2e-3)
+    clean, _, _ = simulate_case('quadrant', qvalues, [], 500, np.random.default_rng(6))
+    clean_model = QuadrantGapModel(clean, qvalues)
+    assert clean_model.fit_discrete(effect, clean_model.base, np.zeros(1), idx) == ((), ())
 
 
 ARRAY_SUBSET = ['mask_offset', 'threshold_offset', 'dead_pixels']

@@ -15,6 +15,7 @@ import numpy as np
 from sun_sensor_ros.core.effects import (add2, apply_earth_albedo, Discrete,
                                          EARTH_ALBEDO_PARAMS, Effect, EffectParam,
                                          random_offset_mm, Theta)
+from sun_sensor_ros.core.frontend import invert_channels
 
 
 def _q_saturation(base: Any, th: np.ndarray) -> Any:
@@ -126,6 +127,33 @@ def _q_mirror_sample(rng: np.random.Generator, base: Any, ctx: Dict[str, float])
 MIRROR = Discrete((), lambda th: {'mirror_axis_deg': float(th[0]) if len(th) else None}, len)
 
 
+def _q_front_end(base: Any, th: Theta) -> Any:
+    channels, reference_fs = th
+    if not len(channels):
+        return base
+    pol, dark = invert_channels(base.polarity, base.dark_offset_v, channels, reference_fs,
+                                base.full_scale_v)
+    return replace(base, polarity=pol, dark_offset_v=dark)
+
+
+def _q_front_end_sample(rng: np.random.Generator, base: Any, ctx: Dict[str, float]) -> Theta:
+    # One or two inverted channels; their reference level high enough that the falling
+    # output stays within the range (above the peak signal), as a real inverting stage's.
+    fs = float(base.full_scale_v)
+    low = min(0.9, max(0.5, float(ctx.get('peak_channel_v', 0.0)) / fs + 0.1))
+    channels = tuple(sorted(int(k) for k in rng.choice(4, size=int(rng.integers(1, 3)),
+                                                       replace=False)))
+    return channels, tuple(float(rng.uniform(low, 0.95)) for _ in channels)
+
+
+#: A front end other than modelled: theta is (inverted channels in model order, their
+#: reference levels as fractions of the full scale); ((), ()) is the modelled front end.
+#: Each inverted channel's sign and level are two values the data chose.
+FRONT_END = Discrete(((), ()), lambda th: {
+    'inverted_channels': ['ABCD'[int(k)] for k in th[0]],
+    'reference_level_fs': [float(v) for v in th[1]]}, lambda th: 2 * len(th[0]))
+
+
 def _q_rotation(base: Any, th: np.ndarray) -> Any:
     return replace(base, rotation_about_boresight_deg=float(base.rotation_about_boresight_deg)
                    + float(th[0]))
@@ -187,6 +215,11 @@ QUADRANT_EFFECTS: Dict[str, Effect] = {e.name: e for e in (
            'the detector is mounted mirrored (upside down): a reflection about the detector-'
            'plane axis at mirror_axis_deg, which with a rotation covers every mounting',
            (), _q_mirror, _q_mirror_sample, discrete=True, discrete_kind=MIRROR),
+    Effect('front_end', 'quadrant',
+           'the front end differs per channel: a channel reads the other way round (an '
+           'inverting stage the model does not know of) about its own reference level, '
+           'given as a fraction of signal.full_scale_v',
+           (), _q_front_end, _q_front_end_sample, discrete=True, discrete_kind=FRONT_END),
 )}
 
 

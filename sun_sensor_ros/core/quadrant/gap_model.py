@@ -202,23 +202,58 @@ class QuadrantGapModel:
         return np.sum(r * r, axis=1)
 
     def fit_discrete(self, effect: Any, params: Any, nu: np.ndarray, idx: np.ndarray) -> Any:
-        """Find the mirror axis of a mirrored mounting (the catalogue's discrete effect).
+        """Find the theta of one of the catalogue's discrete effects on samples ``idx``.
+
+        'mirrored_mounting': :meth:`_fit_mirror`; 'front_end': :meth:`_fit_front_end`.
+        """
+        fits = {'mirrored_mounting': self._fit_mirror, 'front_end': self._fit_front_end}
+        if effect.name not in fits:
+            raise ValueError(f"effect '{effect.name}' has no discrete fit")
+        return fits[effect.name](effect, params, nu, idx)
+
+    def _cost(self, params: Any, nu: np.ndarray, idx: np.ndarray) -> float:
+        r = self.residuals(params, nu, idx)
+        return float(np.sum(r * r))
+
+    def _fit_mirror(self, effect: Any, params: Any, nu: np.ndarray, idx: np.ndarray) -> Any:
+        """Find the mirror axis of a mirrored mounting: ``theta`` is ``(axis_deg,)``.
 
         The axis (period 180 deg) is scanned in 10 deg steps, then refined by a bounded
-        scalar search around the best step; ``theta`` is ``(axis_deg,)``.
+        scalar search around the best step.
         """
         from scipy.optimize import minimize_scalar
-        if effect.name != 'mirrored_mounting':
-            raise ValueError(f"effect '{effect.name}' has no discrete fit")
 
         def cost(axis_deg: float) -> float:
-            r = self.residuals(effect.apply(params, (float(axis_deg),)), nu, idx)
-            return float(np.sum(r * r))
+            return self._cost(effect.apply(params, (float(axis_deg),)), nu, idx)
         grid = np.arange(0.0, 180.0, 10.0)
         best = float(grid[int(np.argmin([cost(a) for a in grid]))])
         sol = minimize_scalar(cost, bounds=(best - 10.0, best + 10.0), method='bounded',
                               options={'xatol': 0.05})
         return (float(np.mod(sol.x, 180.0)),)
+
+    def _fit_front_end(self, effect: Any, params: Any, nu: np.ndarray, idx: np.ndarray
+                       ) -> Any:
+        """Find the inverted channels and their reference levels: the lowest-cost subset.
+
+        Every subset of the four channels is tried (16); an inverted channel's reference
+        level enters its reading additively, so it is the mean residual's shift (twice,
+        for the ADC clip), in fractions of the full scale.
+        """
+        import itertools
+        fs = float(params.full_scale_v)
+        best, best_cost = effect.null(), self._cost(params, nu, idx)
+        for n in range(1, 5):
+            for channels in itertools.combinations(range(4), n):
+                ref = np.full(n, 0.5)
+                for _ in range(2):
+                    trial = effect.apply(params, (channels, tuple(ref)))
+                    r = self.raw[idx] - self.predict(trial, idx)
+                    ref = ref + np.mean(r[:, list(channels)], axis=0) / fs
+                theta = (channels, tuple(float(v) for v in ref))
+                c = self._cost(effect.apply(params, theta), nu, idx)
+                if c < best_cost:
+                    best, best_cost = theta, c
+        return best
 
     def expected_loss(self) -> float:
         """Return the expected per-sample loss under the noise model (4 channels)."""
