@@ -2,7 +2,7 @@
 # Keyed /**/sun_sensor_sim so it loads in any namespace.
 /**/sun_sensor_sim:
   ros__parameters:
-    sensors: [quadrant, array]   # which sensors to simulate
+    # sensors: [quadrant, psd]   # which kinds to simulate (default: every registered kind)
     rate_hz: 50.0                # telemetry rate per sensor (Hz)
     seed: 0                      # noise generator seed (runs are reproducible)
     duration_s: 0.0              # 0: run until SIGINT

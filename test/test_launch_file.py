@@ -173,4 +173,7 @@ def test_sim_yaml_loads_and_validates():
     given = load_params_file(path, 'sun_sensor_sim', '/any')
     values, unknown = resolve_params(SIM_PARAMS, given)
     assert unknown == []
-    assert values['motion.kind'] == 'cone' and values['sensors'] == ['quadrant', 'array']
+    from sun_sensor_ros.core.registry import kind_names
+    # the kinds simulated by default are the registry's (the YAML does not list them)
+    assert values['motion.kind'] == 'cone' and values['sensors'] == list(kind_names())
+    assert 'psd' in values['sensors']

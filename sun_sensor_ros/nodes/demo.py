@@ -6,7 +6,7 @@ Starts, as separate processes in a private ROS domain (:mod:`sun_sensor_ros.laun
 ``sun_sensor_sim`` (simulated telemetry of every kind along the scripted demo motion: slow
 spin near the boresight, a widening cone out of the fields of view, an eclipse, a tumble
 behind the sensor) and one ``sun_sensor_node <kind>`` per kind (``--sensors``, default
-every registered kind: the HORYU-IV quadrant and the DESCENT array) in the namespace of
+every kind of :mod:`sun_sensor_ros.core.registry`) in the namespace of
 its name, with its shipped YAML. It subscribes to the truth and the outputs, prints a table
 a few times per second (time, sun vector, flags and error against truth for the sensors
 side by side), stops everything with SIGINT after ``--duration`` seconds (default 20, one

@@ -68,7 +68,8 @@ def _kind_params() -> Tuple[ParamSpec, ...]:
 
 
 SIM_PARAMS: Tuple[ParamSpec, ...] = (
-    ParamSpec('sensors', ['quadrant', 'array'], 'sensor kinds to simulate (' +
+    # Every registered kind by default: a new kind is simulated without naming it here.
+    ParamSpec('sensors', list(kind_names()), 'sensor kinds to simulate (' +
               ', '.join(kind_names()) + ')', read_only=True, min_length=1),
     ParamSpec('rate_hz', 50.0, 'telemetry rate of each sensor (Hz)', min=0.1, max=10000.0,
               read_only=True),

@@ -77,6 +77,17 @@ def test_bad_parameter_exits_one_naming_it():
         assert 'motion.kind' in sim.output()
 
 
+def test_default_sensors_are_every_registered_kind():
+    # No 'sensors' parameter: the simulator serves the registry's kinds, the PSD included.
+    from sun_sensor_ros.core.registry import kind_names
+    assert 'psd' in kind_names()
+    with Launcher(stop_timeout_s=10.0) as launcher:
+        launcher.start('sun_sensor_sim', name='sim')
+        launcher.wait_for_topics(publishers=[f'/{k}/{t}' for k in kind_names()
+                                             for t in ('raw', 'truth')], timeout_s=60.0)
+        assert launcher.stop() == {'sim': 0}
+
+
 def test_sigint_exits_zero():
     with Launcher(stop_timeout_s=10.0) as launcher:
         sim = launcher.start('sun_sensor_sim', name='sim', params={'sensors': ['quadrant']})
