@@ -69,7 +69,7 @@ def calibrate(ms: MeasurementSet, base: Mapping[str, Any], holdout_fraction: flo
               fit: Optional[Sequence[str]] = None, clip_sigma: float = 4.0,
               progress: bool = False, options: Optional[Mapping[str, Any]] = None
               ) -> CalibrationResult:
-    """Fit ``ms.sensor`` on the training part of ``ms`` and score it.
+    """Fit ``ms.sensor``'s data on the training part of ``ms`` and score it.
 
     Args:
         ms: the measurement set.
@@ -82,12 +82,15 @@ def calibrate(ms: MeasurementSet, base: Mapping[str, Any], holdout_fraction: flo
         progress: show a tqdm progress bar (stderr).
         options: the kind's own fitting options (its ``calibration_options``, for example
             the array's ``uncertainty``: 'sandwich' or 'jackknife'); ``model`` forces one of
-            the kind's ``calibration_models``. Without it (and without ``fit``) every model
-            class is fitted and the one of the lowest held-out error is chosen
+            the kind's ``calibration_models`` or ``KIND/MODEL`` of a kind of the same raw
+            layout. Without it (and without ``fit``) every model class of the kind and of
+            those kinds is fitted (:mod:`sun_sensor_ros.calibration.candidates`) and the
+            one of the lowest held-out error is chosen
             (:mod:`sun_sensor_ros.calibration.choose`).
 
     Returns:
-        :class:`CalibrationResult` with validated values ready to write, the candidate
+        :class:`CalibrationResult` with validated values ready to write (of the chosen
+        candidate's kind, ``sensor``; ``data_sensor`` is ``ms.sensor``), the candidate
         table, the reason of the choice and, when the chosen calibration is absurd, why
         (``absurd``: the caller must not write it as a usable calibration).
 

@@ -19,12 +19,13 @@ Array (:class:`sun_sensor_ros.core.array.gap_model.ArrayGapModel`): a probit lik
 """
 
 from dataclasses import replace
-from typing import Any, Dict, Mapping, Optional, Tuple
+from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 from scipy.special import ndtr
 
 from sun_sensor_ros.core.frames import compare_decoded, vector_to_angles
+from sun_sensor_ros.core.frontend import light_signals
 from sun_sensor_ros.core.measurements import MeasurementSet
 from sun_sensor_ros.core.noise import nn_noise_sigma, nn_noise_with_extra
 from sun_sensor_ros.core.reference import (eiv_covariance, reference_jacobian,
@@ -235,21 +236,23 @@ class QuadrantGapModel:
                        ) -> Any:
         """Find the inverted channels and their reference levels: the lowest-cost subset.
 
-        Every subset of the four channels is tried (16); an inverted channel's reference
-        level enters its reading additively, so it is the mean residual's shift (twice,
-        for the ADC clip), in fractions of the full scale.
+        Every subset of the four channels is tried (16). Given the subset, the readings
+        are linear in the inverted channels' levels and the light's scale (the intensity
+        the nominal model had to fit while it misread them), solved together by linear
+        least squares; the levels are returned as fractions of the full scale.
         """
         import itertools
+        cmap = list(params.channel_map)
+        raw = np.asarray(self.raw[idx], dtype=np.float64)[:, cmap]      # model order
+        pol = np.asarray(params.polarity, dtype=np.float64)
+        dark = np.asarray(params.dark_offset_v, dtype=np.float64)
+        light = light_signals(self.predict(params, idx), dark, pol, None, cmap)
         fs = float(params.full_scale_v)
         best, best_cost = effect.null(), self._cost(params, nu, idx)
         for n in range(1, 5):
             for channels in itertools.combinations(range(4), n):
-                ref = np.full(n, 0.5)
-                for _ in range(2):
-                    trial = effect.apply(params, (channels, tuple(ref)))
-                    r = self.raw[idx] - self.predict(trial, idx)
-                    ref = ref + np.mean(r[:, list(channels)], axis=0) / fs
-                theta = (channels, tuple(float(v) for v in ref))
+                levels = _inverted_levels(raw, light, pol, dark, channels)
+                theta = (channels, tuple(float(v) / fs for v in levels))
                 c = self._cost(effect.apply(params, theta), nu, idx)
                 if c < best_cost:
                     best, best_cost = theta, c
@@ -341,3 +344,25 @@ class QuadrantGapModel:
         if self.sigma_v == self.sigma_nn_v:
             return max(4.0 / (4.0 * self.n_samples), self._ref_rel_var)
         return 0.0
+
+
+def _inverted_levels(raw: np.ndarray, light: np.ndarray, polarity: np.ndarray,
+                     dark: np.ndarray, channels: Sequence[int]) -> np.ndarray:
+    """Return the reference levels (len(channels),) of ``channels`` read inverted.
+
+    ``raw`` and ``light`` (n, 4) in model-channel order; each channel reads its level plus
+    its sign times a common scale of ``light``: ``raw_k = ref_k + s_k c light_k`` (``ref_k``
+    ``dark_k`` and ``s_k`` ``polarity_k`` for the others, ``-polarity_k`` for ``channels``),
+    solved for ``c`` and the levels by linear least squares.
+    """
+    inverted = list(channels)
+    sign = np.array(polarity, dtype=np.float64)
+    sign[inverted] = -sign[inverted]
+    n = raw.shape[0]
+    a = np.zeros((n, 4, 1 + len(inverted)))
+    a[:, :, 0] = sign[None, :] * light
+    for j, k in enumerate(inverted):
+        a[:, k, 1 + j] = 1.0
+    b = raw - np.where(np.isin(np.arange(4), inverted), 0.0, dark)[None, :]
+    x, *_ = np.linalg.lstsq(a.reshape(4 * n, -1), b.ravel(), rcond=None)
+    return x[1:]
