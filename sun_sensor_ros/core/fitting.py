@@ -206,6 +206,10 @@ def robust_least_squares(residual_fn: ResidualFn, theta0: Sequence[float], n_sam
             break
         norms = np.sqrt(np.sum(res_all ** 2, axis=1))
         finite = np.isfinite(norms)
+        if not (kept & finite).any():
+            # (no spread to clip by: the model decodes none of the samples it was fitted to)
+            raise CalibrationError('too few samples left after outlier rejection: 0 of the '
+                                   f'{int(kept.sum())} fitted decode with the fitted values')
         thr = clip_sigma * _robust_scale(norms[kept & finite])
         new_kept = finite & (norms <= thr)
         if np.array_equal(new_kept, kept):
