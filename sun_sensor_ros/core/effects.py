@@ -35,9 +35,10 @@ from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Seque
 
 import numpy as np
 
-__all__ = ['AT_BOUND_TOLERANCE', 'Discrete', 'EARTH_ALBEDO_PARAMS', 'Effect', 'EffectParam',
-           'add2', 'apply_earth_albedo', 'apply_effects', 'earth_albedo_grid',
-           'random_offset_mm']
+__all__ = ['AT_BOUND_TOLERANCE', 'Discrete', 'EARTH_ALBEDO_PARAMS', 'EARTH_SAMPLE_DIAMETER_DEG',
+           'EARTH_SAMPLE_LIMB_DEG', 'Effect', 'EffectParam', 'add2', 'apply_earth_albedo',
+           'apply_effects', 'earth_albedo_grid', 'earth_albedo_starts', 'random_offset_mm',
+           'sample_earth_albedo', 'scale_earth_brightness']
 
 #: A fitted parameter within this fraction of its range from a bound is "at the bound".
 AT_BOUND_TOLERANCE = 1e-3
@@ -232,6 +233,52 @@ def earth_albedo_grid(offset_deg: Sequence[float]) -> List[np.ndarray]:
     """Start vectors (4,) of 60 deg discs in four azimuths (brightness 1: scale it)."""
     return [np.array([1.0, az, off, 60.0]) for off in offset_deg
             for az in (0.0, 90.0, 180.0, 270.0)]
+
+
+#: The validation's extended albedo: a disc 40-80 deg wide whose limb is 6-12 deg from the
+#: sun (the part of the Earth a sensor near the limb sees).
+EARTH_SAMPLE_DIAMETER_DEG = (40.0, 80.0)
+EARTH_SAMPLE_LIMB_DEG = (6.0, 12.0)
+
+
+def scale_earth_brightness(base: Any, th: np.ndarray, peak_fn: Callable[[Any], float],
+                           level: float) -> np.ndarray:
+    """Return ``th`` (4,) with the brightness that makes ``peak_fn`` of the disc ``level``.
+
+    ``peak_fn`` maps sim params to the largest signal of the kind at the boresight sun;
+    the signal is linear in the brightness, so one evaluation at ``th[0]`` scales it.
+    """
+    out = np.array(th, dtype=np.float64)
+    unit = float(peak_fn(apply_earth_albedo(base, out))) / max(float(out[0]), 1e-12)
+    out[0] = float(level) / max(unit, 1e-9)
+    return out
+
+
+def sample_earth_albedo(rng: np.random.Generator, base: Any,
+                        peak_fn: Callable[[Any], float], level_range: Tuple[float, float],
+                        scale: float = 1.0) -> np.ndarray:
+    """Draw a visible extended albedo (4,) (:data:`EARTH_ALBEDO_PARAMS` order).
+
+    The disc's size and limb distance are drawn in :data:`EARTH_SAMPLE_DIAMETER_DEG` and
+    :data:`EARTH_SAMPLE_LIMB_DEG`, its azimuth uniformly; its brightness makes the kind's
+    largest boresight signal (``peak_fn`` of sim params) a fraction drawn in
+    ``level_range`` of ``scale`` (the kind's peak signal).
+    """
+    dia = float(rng.uniform(*EARTH_SAMPLE_DIAMETER_DEG))
+    th = np.array([1.0, float(rng.uniform(-180.0, 180.0)),
+                   0.5 * dia + float(rng.uniform(*EARTH_SAMPLE_LIMB_DEG)), dia])
+    return scale_earth_brightness(base, th, peak_fn, float(rng.uniform(*level_range)) * scale)
+
+
+def earth_albedo_starts(effect: 'Effect', base: Any, peak_fn: Callable[[Any], float],
+                        level: float) -> List[np.ndarray]:
+    """Fit starts (4,) of the extended albedo: discs whose limb is 8 or 14 deg from the sun.
+
+    Each in four azimuths, as bright as makes ``peak_fn`` (the kind's largest boresight
+    signal) ``level``; clipped to the effect's bounds.
+    """
+    return [np.clip(scale_earth_brightness(base, th, peak_fn, level), effect.lower(),
+                    effect.upper()) for th in earth_albedo_grid((38.0, 44.0))]
 
 
 def apply_effects(base: Any, effects: Iterable[Tuple[Effect, Theta]]) -> Any:

@@ -20,8 +20,9 @@ QUADRANT_NAMES = ['saturation_crosstalk', 'photodiode_gaps', 'channel_gain_misma
                   'dark_offset', 'pinhole_offset', 'pinhole_height_error',
                   'source_angular_size', 'albedo', 'extended_albedo', 'rotation_about_boresight',
                   'mirrored_mounting']
-ARRAY_NAMES = ['source_angular_size', 'stray_light', 'dead_pixels', 'readout_errors',
-               'threshold_offset', 'mask_offset', 'mask_height_error', 'mask_rotation']
+ARRAY_NAMES = ['source_angular_size', 'stray_light', 'extended_albedo', 'dead_pixels',
+               'readout_errors', 'threshold_offset', 'mask_offset', 'mask_height_error',
+               'mask_rotation']
 
 
 def _bases():

@@ -11,7 +11,13 @@ from typing import Any, Dict
 
 import numpy as np
 
-from sun_sensor_ros.core.effects import add2, Effect, EffectParam, random_offset_mm, Theta
+from sun_sensor_ros.core.effects import (add2, apply_earth_albedo, EARTH_ALBEDO_PARAMS, Effect,
+                                         EffectParam, random_offset_mm, sample_earth_albedo,
+                                         Theta)
+
+#: The validation's extended albedo lights its brightest pixel (boresight sun) with this
+#: fraction of the lit level: as visible as the stray light's samples, below the threshold.
+EARTH_SAMPLE_LEVEL = (0.08, 0.2)
 
 
 def _a_source(base: Any, th: np.ndarray) -> Any:
@@ -36,6 +42,17 @@ def _a_dead_sample(rng: np.random.Generator, base: Any, ctx: Dict[str, Any]) -> 
         k = int(rng.integers(1, 4))
         out.append(tuple(sorted(int(i) for i in rng.choice(lit, size=k, replace=False))))
     return (out[0], out[1])
+
+
+def earth_peak(params: Any) -> float:
+    """Return the largest extended-albedo pixel signal (full scale) at the boresight sun."""
+    from sun_sensor_ros.core.array.sim import earth_albedo_irradiance
+    ix, iy = earth_albedo_irradiance(np.array([[0.0, 0.0, 1.0]]), params)
+    return float(max(np.max(ix), np.max(iy)))
+
+
+def _a_earth_sample(rng: np.random.Generator, base: Any, ctx: Dict[str, Any]) -> Theta:
+    return sample_earth_albedo(rng, base, earth_peak, EARTH_SAMPLE_LEVEL, float(base.intensity))
 
 
 def _a_readout(base: Any, th: np.ndarray) -> Any:
@@ -74,6 +91,11 @@ ARRAY_EFFECTS: Dict[str, Effect] = {e.name: e for e in (
            (EffectParam('stray_light', 'fraction of full scale with the mask removed', 0.0,
                         0.0, 3.0, 0.3, 0.6, False, 0.15, (0.5,)),),
            _a_stray),
+    Effect('extended_albedo', 'array',
+           'Earth albedo from a disc tens of degrees wide beside the sun: through the slits '
+           'it lights a broad, uneven band of pixels and moves with the sun (stray_light is '
+           'its uniform limit)',
+           EARTH_ALBEDO_PARAMS, apply_earth_albedo, _a_earth_sample),
     Effect('dead_pixels', 'array', 'pixels that never read lit',
            (), _a_dead, _a_dead_sample, discrete=True),
     Effect('readout_errors', 'array',

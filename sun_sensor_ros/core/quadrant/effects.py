@@ -14,7 +14,7 @@ import numpy as np
 
 from sun_sensor_ros.core.effects import (add2, apply_earth_albedo, Discrete,
                                          EARTH_ALBEDO_PARAMS, Effect, EffectParam,
-                                         random_offset_mm, Theta)
+                                         random_offset_mm, sample_earth_albedo, Theta)
 
 
 def _q_saturation(base: Any, th: np.ndarray) -> Any:
@@ -99,19 +99,16 @@ def _q_albedo(base: Any, th: np.ndarray) -> Any:
     return replace(base, albedo_v=float(base.albedo_v) + float(th[0]))
 
 
-def _q_earth_sample(rng: np.random.Generator, base: Any, ctx: Dict[str, float]) -> Theta:
-    """Draw an Earth disc 40-80 deg wide whose limb is 6-12 deg from the sun.
-
-    Brightness: its signal is 4-10 % of the peak channel at the boresight sun.
-    """
+def earth_peak_v(params: Any) -> float:
+    """Return the largest extended-albedo channel (V) at the boresight sun."""
     from sun_sensor_ros.core.quadrant.sim import earth_albedo_signals
-    dia = float(rng.uniform(40.0, 80.0))
-    th = np.array([1.0, float(rng.uniform(-180.0, 180.0)),
-                   0.5 * dia + float(rng.uniform(6.0, 12.0)), dia])
-    unit = earth_albedo_signals(np.array([[0.0, 0.0, 1.0]]), apply_earth_albedo(base, th))
-    peak = float(ctx.get('peak_channel_v', 1.0))
-    th[0] = float(rng.uniform(0.04, 0.10)) * peak / max(float(np.max(unit)), 1e-9)
-    return th
+    return float(np.max(earth_albedo_signals(np.array([[0.0, 0.0, 1.0]]), params)))
+
+
+def _q_earth_sample(rng: np.random.Generator, base: Any, ctx: Dict[str, float]) -> Theta:
+    """Draw an Earth disc whose signal is 4-10 % of the peak channel at the boresight sun."""
+    return sample_earth_albedo(rng, base, earth_peak_v, (0.04, 0.10),
+                               float(ctx.get('peak_channel_v', 1.0)))
 
 
 def _q_mirror(base: Any, th: Theta) -> Any:

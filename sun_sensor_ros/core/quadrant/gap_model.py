@@ -143,15 +143,10 @@ class QuadrantGapModel:
         if effect.name == 'extended_albedo':
             # Discs whose limb is 8 or 14 deg from the sun, in four azimuths, each as bright
             # as makes 5 % of the largest channel at the boresight sun.
-            from sun_sensor_ros.core.effects import earth_albedo_grid
-            from sun_sensor_ros.core.quadrant.sim import earth_albedo_signals
-            out = []
-            for th in earth_albedo_grid((38.0, 44.0)):
-                unit = earth_albedo_signals(np.array([[0.0, 0.0, 1.0]]),
-                                            effect.apply(self.base, th))
-                th[0] = 0.05 * float(np.max(self.raw)) / max(float(np.max(unit)), 1e-9)
-                out.append(np.clip(th, effect.lower(), effect.upper()))
-            return out
+            from sun_sensor_ros.core.effects import earth_albedo_starts
+            from sun_sensor_ros.core.quadrant.effects import earth_peak_v
+            return earth_albedo_starts(effect, self.base, earth_peak_v,
+                                       0.05 * float(np.max(self.raw)))
         return []
 
     def predict(self, params: Any, idx: Optional[np.ndarray] = None) -> np.ndarray:
