@@ -86,3 +86,21 @@ def test_the_array_sees_a_broad_band_of_pixels_under_each_slit():
     both = array_irradiance(sun, p)
     assert np.allclose(both[0] - sx, ix) and np.allclose(both[1] - array_irradiance(
         sun, base)[1], iy)
+
+
+def test_the_array_catalogue_effect_shares_the_parameters_and_draws_visible_discs():
+    from sun_sensor_ros.core.array.effects import ARRAY_EFFECTS, EARTH_SAMPLE_LEVEL
+    from sun_sensor_ros.core.array.sim import ArraySimParams, earth_albedo_irradiance
+    eff = ARRAY_EFFECTS['extended_albedo']
+    assert eff.params == QUADRANT_EFFECTS['extended_albedo'].params
+    base = replace(ArraySimParams(), intensity=0.9)
+    assert eff.apply(base, eff.null()) == base
+    rng = np.random.default_rng(4)
+    for _ in range(3):
+        th = eff.sample(rng, base, {})
+        ix, iy = earth_albedo_irradiance(_sun(0, 0), eff.apply(base, th))
+        peak = max(ix.max(), iy.max())
+        lo, hi = EARTH_SAMPLE_LEVEL
+        assert lo * 0.9 - 1e-9 <= peak <= hi * 0.9 + 1e-9
+        assert 6.0 <= th[2] - 0.5 * th[3] <= 12.0
+        assert 40.0 <= th[3] <= 80.0
