@@ -26,6 +26,11 @@ the node's decoder; a set that is a time series is decoded with its stamps (jump
 on), any other sample by sample (:func:`sun_sensor_ros.core.measurements.set_decoding`;
 :attr:`ArrayGapModel.decoding` says which, and the report shows it).
 
+A set whose references are not truth (column ``sun_sigma_deg``, 1-bit codes) has the
+reference error integrated out of each frame's likelihood (a per-frame turn of the sun,
+:mod:`sun_sensor_ros.core.array.reference`: the codes have no residual to whiten, their
+edges move together with the sun).
+
 The raw-space gap is also measured as *edge positions*: the pixel boundaries where the
 measured (thresholded) code changes, against those of the noise-free simulated codes, in
 pixels, matched to the nearest simulated edge of the same polarity (capped at
@@ -38,46 +43,17 @@ from typing import Any, Dict, Mapping, Tuple
 import numpy as np
 from scipy.special import log_ndtr
 
+from sun_sensor_ros.core.array.edge_metrics import EDGE_CAP_PX, edge_distances
+from sun_sensor_ros.core.array.reference import marginal_reference
 from sun_sensor_ros.core.frames import compare_decoded, vector_to_angles
 from sun_sensor_ros.core.measurements import MeasurementSet, set_decoding, set_stamps_ns
+from sun_sensor_ros.core.reference import reference_jacobian, reference_sigma_rad
 
 __all__ = ['ArrayGapModel', 'EDGE_CAP_PX', 'LOG_FLOOR', 'edge_distances', 'model_source_order']
 
 LOG_FLOOR = -20.0
-EDGE_CAP_PX = 5.0
 _INTENSITY_PRIOR = np.log(1.25)
 _GEOMETRY_EFFECTS = ('source_angular_size', 'mask_offset', 'mask_height_error', 'mask_rotation')
-
-
-def _nearest(src: np.ndarray, dst: np.ndarray, cap: float) -> np.ndarray:
-    """Distance (px) from each True of ``src`` (N, M) to the nearest True of ``dst``."""
-    n, m = dst.shape
-    pos = np.broadcast_to(np.arange(m), (n, m))
-    big = 10 ** 6
-    left = np.maximum.accumulate(np.where(dst, pos, -big), axis=1)
-    right = np.minimum.accumulate(np.where(dst, pos, big)[:, ::-1], axis=1)[:, ::-1]
-    d = np.minimum(pos - left, right - pos).astype(np.float64)
-    return np.minimum(d[src], cap)
-
-
-def edge_distances(lit_meas: np.ndarray, lit_sim: np.ndarray, cap: float = EDGE_CAP_PX
-                   ) -> Tuple[np.ndarray, np.ndarray]:
-    """Edge-position residuals (px) of measured vs simulated lit patterns (N, P) bool.
-
-    Returns ``(dist, frame)``: the distances of every measured edge to the nearest
-    simulated edge of the same polarity and of every simulated edge to the nearest
-    measured one (capped at ``cap``), and the frame index of each distance.
-    """
-    dm = np.diff(lit_meas.astype(np.int8), axis=1)
-    ds = np.diff(lit_sim.astype(np.int8), axis=1)
-    n = dm.shape[0]
-    fr = np.broadcast_to(np.arange(n)[:, None], dm.shape)
-    out, frames = [], []
-    for sgn in (1, -1):
-        a, b = dm == sgn, ds == sgn
-        out += [_nearest(a, b, cap), _nearest(b, a, cap)]
-        frames += [fr[a], fr[b]]
-    return np.concatenate(out), np.concatenate(frames)
 
 
 def _log_ndtr_pair(z: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
@@ -159,6 +135,9 @@ class ArrayGapModel:
         self._stamps_ns = set_stamps_ns(ms) if self._decoding.time_series else None
         self._decoded_meas = None
         self._cache: Dict[Any, Any] = {}
+        # Multi-bit codes keep the references as truth (their likelihood is not the
+        # probit the reference profile integrates).
+        self.sigma_ref_rad = reference_sigma_rad(ms) if self.bits == 1 else None
 
     # ------------------------------------------------------------ nuisance
     def nuisance_start(self) -> np.ndarray:
@@ -188,6 +167,11 @@ class ArrayGapModel:
         """Coarse start grids (the likelihood of 1-bit data is rough at the um scale)."""
         if effect.discrete or effect.n_params == 0:
             return []
+        if effect.name == 'extended_albedo':
+            # Discs lighting their brightest pixel at 12 % of full scale (boresight sun).
+            from sun_sensor_ros.core.array.effects import earth_peak
+            from sun_sensor_ros.core.effects import earth_albedo_starts
+            return earth_albedo_starts(effect, self.base, earth_peak, 0.12)
         if effect.n_params == 1:
             p = effect.params[0]
             vals = np.linspace(p.null - p.sample_high if p.signed else p.null,
@@ -208,31 +192,69 @@ class ArrayGapModel:
     def analog(self, params: Any, idx: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         """Return the simulated analog irradiance (n, P) of both arrays for samples ``idx``.
 
-        The simulator's signal is linear in ``intensity`` and in ``stray_light`` (sim/array.py),
-        so the sun pattern (:func:`sun_sensor_ros.core.array.sim.array_irradiance` at intensity 1,
-        no stray light) and the unit stray-light pattern
-        (:func:`sun_sensor_ros.core.array.sim.diffuse_irradiance`) are computed once per geometry,
-        cached, and combined: fits of the nuisances, of the stray light and of the readout
-        effects then cost no new ray tracing. The disc quadrature is chosen for fitting speed
-        (:func:`model_source_order`); its error is below the pixel noise.
+        The simulator's signal is linear in ``intensity``, in ``stray_light`` and in
+        ``earth_albedo`` (core/array/sim.py), so the sun pattern
+        (:func:`sun_sensor_ros.core.array.sim.array_irradiance` at intensity 1, no stray
+        light, no albedo), the unit stray-light pattern
+        (:func:`sun_sensor_ros.core.array.sim.diffuse_irradiance`) and the unit Earth
+        pattern (:func:`sun_sensor_ros.core.array.sim.earth_albedo_irradiance`) are computed
+        once per geometry, cached, and combined: fits of the nuisances, of the stray light,
+        of the albedo's brightness and of the readout effects then cost no new ray tracing.
+        The disc quadrature is chosen for fitting speed (:func:`model_source_order`); its
+        error is below the pixel noise.
         """
-        from sun_sensor_ros.core.array.sim import array_irradiance, diffuse_irradiance
+        a = self._combine(self._parts(params, idx), params)
+        p = a.shape[1] // 2
+        return a[:, :p], a[:, p:]
+
+    def _parts(self, params: Any, idx: np.ndarray, jacobian: bool = False) -> Dict[str, Any]:
+        """Return the cached unit patterns (n, 2P) [X | Y] and, on request, their Jacobians.
+
+        Keys 'sun', 'stray', 'earth' (None without albedo); with ``jacobian`` also
+        'd_sun', 'd_stray', 'd_earth' (n, 2P, 2): the derivatives with respect to the two
+        tangent angles of the reference (rad).
+        """
+        from sun_sensor_ros.core.array.sim import (array_irradiance, ArraySimParams,
+                                                   diffuse_irradiance,
+                                                   earth_albedo_irradiance)
+        nominal = ArraySimParams()
         geo = replace(params, intensity=1.0, stray_light=0.0, noise_sigma=0.0,
                       threshold_offset=0.0, readout_error_rate=0.0, dead_pixels_x=(),
                       dead_pixels_y=(), hot_pixels_x=(), hot_pixels_y=(),
-                      source_order=model_source_order(params))
-        key = (geo, len(idx), hash(np.asarray(idx).tobytes()))
+                      source_order=model_source_order(params), earth_albedo=0.0,
+                      earth_direction_deg=nominal.earth_direction_deg,
+                      earth_diameter_deg=nominal.earth_diameter_deg)
+        earth = (replace(geo, earth_albedo=1.0, earth_direction_deg=params.earth_direction_deg,
+                         earth_diameter_deg=params.earth_diameter_deg)
+                 if params.earth_albedo else None)
+        fns = {'sun': lambda s: array_irradiance(s, geo),
+               'stray': lambda s: diffuse_irradiance(s, geo),
+               'earth': None if earth is None else lambda s: earth_albedo_irradiance(s, earth)}
+        key = (geo, earth, len(idx), hash(np.asarray(idx).tobytes()))
         hit = self._cache.get(key)
         if hit is None:
-            hit = (array_irradiance(self.sun[idx], geo), diffuse_irradiance(self.sun[idx], geo))
             if len(self._cache) >= 24:
                 self._cache.pop(next(iter(self._cache)))
-            self._cache[key] = hit
-        (px, py), (dx, dy) = hit
+            hit = self._cache[key] = {}
+        sun = self.sun[idx]
+        for name, fn in fns.items():
+            if name not in hit:
+                hit[name] = None if fn is None else np.hstack(fn(sun))
+            if jacobian and 'd_' + name not in hit:
+                hit['d_' + name] = None if fn is None else reference_jacobian(
+                    lambda s, f=fn: np.hstack(f(s)), sun)
+        return hit
+
+    @staticmethod
+    def _combine(parts: Dict[str, Any], params: Any, prefix: str = '') -> np.ndarray:
+        """Return ``intensity sun + stray_light stray + intensity earth_albedo earth``."""
         i0, s0 = float(params.intensity), float(params.stray_light)
-        if s0 == 0.0:
-            return px * i0, py * i0
-        return px * i0 + s0 * dx, py * i0 + s0 * dy
+        out = parts[prefix + 'sun'] * i0
+        if s0 != 0.0:
+            out = out + s0 * parts[prefix + 'stray']
+        if parts[prefix + 'earth'] is not None:
+            out = out + (i0 * float(params.earth_albedo)) * parts[prefix + 'earth']
+        return out
 
     def _logp(self, codes: np.ndarray, a: np.ndarray, params: Any, dead: Tuple[int, ...],
               hot: Tuple[int, ...]) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -268,7 +290,8 @@ class ArrayGapModel:
             return np.log(np.clip(p, 1e-300, 1.0))
 
     def _array_nll(self, codes: np.ndarray, a: np.ndarray, params: Any, axis: str
-                   ) -> Tuple[np.ndarray, np.ndarray]:
+                   ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Return the NLL (n,), P(lit) (n, P) and per-pixel log P(code) (n, P) of one array."""
         dead = tuple(getattr(params, f'dead_pixels_{axis}'))
         hot = tuple(getattr(params, f'hot_pixels_{axis}'))
         lp, lf, q = self._logp(codes, a, params, dead, hot)
@@ -285,13 +308,47 @@ class ArrayGapModel:
             mix = mx + np.log(np.mean(np.exp(terms - mx[:, None]), axis=1))
             eps = min(eps, 0.999)
             nll = nll - np.logaddexp(np.log1p(-eps), np.log(eps) + mix)
-        return nll, q
+        return nll, q, lp
 
-    def _frame_stats(self, params: Any, idx: np.ndarray) -> Dict[str, np.ndarray]:
-        ax, ay = self.analog(params, idx)
-        nx, qx = self._array_nll(self.codes[0][idx], ax, params, 'x')
-        ny, qy = self._array_nll(self.codes[1][idx], ay, params, 'y')
-        return {'loss': 2.0 * (nx + ny), 'qx': qx, 'qy': qy, 'ax': ax, 'ay': ay}
+    def _frame_stats(self, params: Any, idx: np.ndarray) -> Dict[str, Any]:
+        weigh = self.sigma_ref_rad is not None
+        parts = self._parts(params, idx, jacobian=weigh)
+        a = self._combine(parts, params)
+        marg = None
+        if weigh:
+            a, marg = self._reference_marginal(a, self._combine(parts, params, 'd_'), params,
+                                               idx)
+        p = a.shape[1] // 2
+        ax, ay = a[:, :p], a[:, p:]
+        nx, qx, lx = self._array_nll(self.codes[0][idx], ax, params, 'x')
+        ny, qy, ly = self._array_nll(self.codes[1][idx], ay, params, 'y')
+        loss = 2.0 * (nx + ny)
+        if marg is not None:
+            # The active pixels' codes count through their marginal, not at the mean shift.
+            loss = loss + 2.0 * np.sum(np.hstack([lx, ly]) * marg.active, axis=1) \
+                + marg.deviance
+        return {'loss': loss, 'qx': qx, 'qy': qy, 'ax': ax, 'ay': ay, 'marginal': marg}
+
+    def _reference_marginal(self, a: np.ndarray, jac: np.ndarray, params: Any,
+                            idx: np.ndarray) -> Tuple[np.ndarray, Any]:
+        """Integrate the reference error out (:mod:`sun_sensor_ros.core.array.reference`).
+
+        Returns the signals (n, 2P) at each frame's posterior mean sun and the
+        :class:`~sun_sensor_ros.core.array.reference.ReferenceMarginal`; dead and hot
+        pixels read what they read whatever the sun.
+        """
+        jac = jac.copy()
+        p = a.shape[1] // 2
+        for k, axis in enumerate(('x', 'y')):
+            fixed = list(getattr(params, f'dead_pixels_{axis}')) + list(
+                getattr(params, f'hot_pixels_{axis}'))
+            if fixed:
+                jac[:, k * p + np.asarray(fixed, int)] = 0.0
+        lit = np.hstack([self.codes[0][idx] > 0, self.codes[1][idx] > 0])
+        marg = marginal_reference(a, jac, lit, float(params.threshold + params.threshold_offset),
+                                  max(float(params.noise_sigma), 1e-4), self.sigma_ref_rad[idx],
+                                  LOG_FLOOR)
+        return a + np.einsum('nck,nk->nc', jac, marg.shift), marg
 
     def residuals(self, params: Any, nu: np.ndarray, idx: np.ndarray) -> np.ndarray:
         """Per-frame ``sqrt(loss)`` (n,): its sum of squares is twice the NLL."""
@@ -312,13 +369,15 @@ class ArrayGapModel:
         if self.bits > 1:
             p = st['qx'].shape[1] * 2
             return np.full(len(idx), float(p)), np.full(len(idx), 2.0 * p)
-        e = np.zeros(len(idx))
+        # With the reference integrated out the active pixels' part is the marginal's.
+        marg = st['marginal']
+        e = np.zeros(len(idx)) if marg is None else np.array(marg.expected)
         v = np.zeros(len(idx))
-        for q in (st['qx'], st['qy']):
-            q = np.clip(q, np.exp(LOG_FLOOR), 1 - np.exp(LOG_FLOOR))
-            lq, l1 = np.log(q), np.log1p(-q)
-            e += np.sum(-2.0 * (q * lq + (1 - q) * l1), axis=1)
-            v += np.sum(4.0 * q * (1 - q) * (lq - l1) ** 2, axis=1)
+        q = np.clip(np.hstack([st['qx'], st['qy']]), np.exp(LOG_FLOOR), 1 - np.exp(LOG_FLOOR))
+        lq, l1 = np.log(q), np.log1p(-q)
+        h = -2.0 * (q * lq + (1 - q) * l1)
+        e += np.sum(h if marg is None else h * ~marg.active, axis=1)
+        v += np.sum(4.0 * q * (1 - q) * (lq - l1) ** 2, axis=1)
         return e, v
 
     def fit_discrete(self, effect: Any, params: Any, nu: np.ndarray, idx: np.ndarray) -> Any:
@@ -427,8 +486,13 @@ class ArrayGapModel:
 
     def noise_summary(self) -> Dict[str, Any]:
         """Noise figures (fraction of full scale)."""
-        return {'simulator_default': self.sigma0, 'unit': 'fraction of full scale',
-                'method': 'fitted as a nuisance of the probit likelihood'}
+        out = {'simulator_default': self.sigma0, 'unit': 'fraction of full scale',
+               'method': 'fitted as a nuisance of the probit likelihood'}
+        if self.sigma_ref_rad is not None:
+            out['reference_sigma_deg_median'] = float(np.degrees(np.median(self.sigma_ref_rad)))
+            out['method'] += ('; the reference error is integrated out of each frame (a '
+                              'per-frame turn of the sun, errors in variables)')
+        return out
 
     def signal_level(self) -> np.ndarray:
         """Per-frame signal level: the number of lit pixels of both arrays."""

@@ -124,3 +124,47 @@ def test_measured_codes_decode_as_a_time_series_only_when_they_are_one(values):
     idx = np.arange(10, 50)
     res = model.angle_residual(model.base, idx)
     assert res['valid_sim'].all() and not res['valid_meas'][[10, 30]].any()
+
+
+def test_cached_analog_adds_the_extended_albedo_linearly(values):
+    from sun_sensor_ros.core.array.sim import ArraySimParams
+    ms = _set(ArraySimParams(), n=40)
+    model = ArrayGapModel(ms, values)
+    eff = ARRAY_EFFECTS['extended_albedo']
+    idx = np.arange(len(ms))
+    for th in ([2.0, 30.0, 40.0, 60.0], [5.0, 30.0, 40.0, 60.0], [2.0, 120.0, 45.0, 70.0]):
+        p = replace(eff.apply(model.base, np.array(th)), intensity=0.9, source_order=(2, 6))
+        ax, ay = model.analog(p, idx)
+        rx, ry = array_irradiance(ms.sun, p)
+        assert ax == pytest.approx(rx, abs=1e-12) and ay == pytest.approx(ry, abs=1e-12)
+
+
+def _gof_z(model, p, nu, idx):
+    loss = model.sample_loss(p, nu, idx)
+    e, v = model.expected_loss_stats(p, nu, idx)
+    return float((np.sum(loss) - np.sum(e)) / np.sqrt(np.sum(v)))
+
+
+def test_a_stated_reference_error_is_integrated_out(values):
+    from sun_sensor_ros.core.array.sim import ArraySimParams
+    from sun_sensor_ros.core.reference import perturb_reference, with_reference_sigma
+    truth = ArraySimParams()
+    ms = _set(truth, n=300, seed=7)
+    ms.sun = perturb_reference(ms.sun, np.radians(0.1), np.random.default_rng(8))
+    plain = ArrayGapModel(ms, values)
+    with_reference_sigma(ms, 0.1)
+    weighed = ArrayGapModel(ms, values)
+    assert plain.sigma_ref_rad is None and weighed.sigma_ref_rad is not None
+    idx = np.arange(len(ms))
+    nu = weighed.oracle_nuisance(truth)
+    p = weighed.with_nuisance(weighed.base, nu)
+    # Taken as truth the references are far from the codes; weighed, the true model fits
+    # them as its own expectation says.
+    assert _gof_z(plain, p, nu, idx) > 20.0
+    assert abs(_gof_z(weighed, p, nu, idx)) < 3.0
+    assert np.sum(weighed.sample_loss(p, nu, idx)) < 0.3 * np.sum(plain.sample_loss(p, nu, idx))
+    # A real effect still costs: a 0.05 mm mask offset is far worse than the truth.
+    off = ARRAY_EFFECTS['mask_offset'].apply(p, np.array([0.05, 0.0]))
+    assert np.sum(weighed.sample_loss(off, nu, idx)) > np.sum(
+        weighed.sample_loss(p, nu, idx)) + 100.0
+    assert weighed.noise_summary()['reference_sigma_deg_median'] == pytest.approx(0.1)
