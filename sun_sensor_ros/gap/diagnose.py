@@ -77,6 +77,11 @@ def _check_input(ms: MeasurementSet) -> None:
     reference_sigma_rad(ms)        # a bad sun_sigma_deg is named before any fit
 
 
+#: How a gap model weighs a stated reference error unless it says (``reference_method``).
+REFERENCE_WHITENED = ('errors in variables: each residual is whitened by the noise plus the '
+                      'reference error carried through the nominal model')
+
+
 def _reference(ms: MeasurementSet, model: Any) -> Dict[str, Any]:
     """Return how the references were taken: truth, or with a stated error (weighed?)."""
     s = reference_sigma_rad(ms)
@@ -85,8 +90,7 @@ def _reference(ms: MeasurementSet, model: Any) -> Dict[str, Any]:
     weighed = getattr(model, 'sigma_ref_rad', None) is not None
     return {'stated': True, 'sigma_deg_median': float(np.degrees(np.median(s))),
             'sigma_deg_max': float(np.degrees(np.max(s))), 'weighed': bool(weighed),
-            'note': 'errors in variables: each residual is whitened by the noise plus the '
-                    'reference error carried through the nominal model' if weighed else
+            'note': getattr(model, 'reference_method', REFERENCE_WHITENED) if weighed else
                     f'the {ms.sensor} gap model does not weigh reference errors yet: they '
                     'count as part of the gap'}
 

@@ -88,3 +88,16 @@ def test_a_bad_sigma_is_named(tmp_path, qvalues, capsys):
     assert rc == 2
     assert "'sun_sigma_deg', row 7" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_the_array_integrates_a_stated_reference_error_out():
+    # Effect-free 1-bit codes with a 0.1 deg reference error, stated: the diagnosis weighs
+    # it (each frame's likelihood integrated over the error) and finds no gap.
+    avalues = default_values('array')
+    ms, _, _ = simulate_case('array', avalues, [], 600, np.random.default_rng(46),
+                             ref_sigma_deg=0.1)
+    rep = diagnose(ms, avalues, seed=46, localise_gap=False,
+                   effect_names=['stray_light', 'threshold_offset'])
+    assert rep['verdict'] == 'no significant gap'
+    assert rep['reference']['weighed'] and 'integrated out' in rep['reference']['note']
+    assert rep['noise']['reference_sigma_deg_median'] == pytest.approx(0.1)

@@ -100,6 +100,9 @@ class ArrayGapModel:
     #: RMS of any noise-free model.
     shrink_metric = 'loss_mean'
     max_nfev = 25   # least-squares budget per start (the likelihood is costly)
+    #: How a stated reference error is weighed (the report's ``reference.note``).
+    reference_method = ('errors in variables: the reference error is integrated out of each '
+                        "frame's likelihood (a per-frame turn of the sun)")
     # The expected deviance of 1-bit codes rests on the few pixels within a noise sigma of
     # the threshold, so it is sensitive to the fitted sigma and to the quadrature; a
     # higher bar keeps effect-free data at "no significant gap" (catalogue effects are
@@ -208,11 +211,10 @@ class ArrayGapModel:
         return a[:, :p], a[:, p:]
 
     def _parts(self, params: Any, idx: np.ndarray, jacobian: bool = False) -> Dict[str, Any]:
-        """Return the cached unit patterns (n, 2P) [X | Y] and, on request, their Jacobians.
+        """Return the cached unit patterns 'sun', 'stray', 'earth' (n, 2P) [X | Y] or None.
 
-        Keys 'sun', 'stray', 'earth' (None without albedo); with ``jacobian`` also
-        'd_sun', 'd_stray', 'd_earth' (n, 2P, 2): the derivatives with respect to the two
-        tangent angles of the reference (rad).
+        With ``jacobian`` also 'd_sun', ... (n, 2P, 2): the derivatives with respect to the
+        two tangent angles of the reference (rad).
         """
         from sun_sensor_ros.core.array.sim import (array_irradiance, ArraySimParams,
                                                    diffuse_irradiance,
@@ -227,23 +229,26 @@ class ArrayGapModel:
         earth = (replace(geo, earth_albedo=1.0, earth_direction_deg=params.earth_direction_deg,
                          earth_diameter_deg=params.earth_diameter_deg)
                  if params.earth_albedo else None)
-        fns = {'sun': lambda s: array_irradiance(s, geo),
-               'stray': lambda s: diffuse_irradiance(s, geo),
-               'earth': None if earth is None else lambda s: earth_albedo_irradiance(s, earth)}
-        key = (geo, earth, len(idx), hash(np.asarray(idx).tobytes()))
-        hit = self._cache.get(key)
-        if hit is None:
-            if len(self._cache) >= 24:
+        fns = {'sun': (geo, lambda s: array_irradiance(s, geo)),
+               'stray': (geo, lambda s: diffuse_irradiance(s, geo)),
+               'earth': (earth, None if earth is None
+                         else lambda s: earth_albedo_irradiance(s, earth))}
+        sun, where = self.sun[idx], (len(idx), hash(np.asarray(idx).tobytes()))
+        out: Dict[str, Any] = {}
+        for name, (cfg, fn) in fns.items():
+            # Each part is cached under its own configuration: a new Earth disc reuses the
+            # sun's pattern and the other way round.
+            key = (name, cfg) + where
+            if key not in self._cache and len(self._cache) >= 48:
                 self._cache.pop(next(iter(self._cache)))
-            hit = self._cache[key] = {}
-        sun = self.sun[idx]
-        for name, fn in fns.items():
-            if name not in hit:
-                hit[name] = None if fn is None else np.hstack(fn(sun))
-            if jacobian and 'd_' + name not in hit:
-                hit['d_' + name] = None if fn is None else reference_jacobian(
+            hit = self._cache.setdefault(key, {})
+            if 'v' not in hit:
+                hit['v'] = None if fn is None else np.hstack(fn(sun))
+            if jacobian and 'd' not in hit:
+                hit['d'] = None if fn is None else reference_jacobian(
                     lambda s, f=fn: np.hstack(f(s)), sun)
-        return hit
+            out[name], out['d_' + name] = hit['v'], hit.get('d')
+        return out
 
     @staticmethod
     def _combine(parts: Dict[str, Any], params: Any, prefix: str = '') -> np.ndarray:
