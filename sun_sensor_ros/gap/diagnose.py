@@ -88,11 +88,11 @@ def _reference(ms: MeasurementSet, model: Any) -> Dict[str, Any]:
     if s is None:
         return {'stated': False, 'weighed': False}
     weighed = getattr(model, 'sigma_ref_rad', None) is not None
-    return {'stated': True, 'sigma_deg_median': float(np.degrees(np.median(s))),
-            'sigma_deg_max': float(np.degrees(np.max(s))), 'weighed': bool(weighed),
-            'note': getattr(model, 'reference_method', REFERENCE_WHITENED) if weighed else
-                    f'the {ms.sensor} gap model does not weigh reference errors yet: they '
-                    'count as part of the gap'}
+    note = (getattr(model, 'reference_method', REFERENCE_WHITENED) if weighed else
+            f'the {ms.sensor} gap model does not weigh reference errors yet: they count as '
+            'part of the gap')
+    return {'stated': True, 'sigma_deg_median': float(np.degrees(np.median(s))), 'note': note,
+            'sigma_deg_max': float(np.degrees(np.max(s))), 'weighed': bool(weighed)}
 
 
 def _rms(a: np.ndarray) -> float:

@@ -44,7 +44,7 @@ import numpy as np
 from scipy.special import log_ndtr
 
 from sun_sensor_ros.core.array.edge_metrics import EDGE_CAP_PX, edge_distances
-from sun_sensor_ros.core.array.reference import marginal_reference
+from sun_sensor_ros.core.array.reference import weigh_frames
 from sun_sensor_ros.core.frames import compare_decoded, vector_to_angles
 from sun_sensor_ros.core.measurements import MeasurementSet, set_decoding, set_stamps_ns
 from sun_sensor_ros.core.reference import reference_jacobian, reference_sigma_rad
@@ -315,14 +315,16 @@ class ArrayGapModel:
             nll = nll - np.logaddexp(np.log1p(-eps), np.log(eps) + mix)
         return nll, q, lp
 
-    def _frame_stats(self, params: Any, idx: np.ndarray) -> Dict[str, Any]:
+    def _frame_stats(self, params: Any, idx: np.ndarray, expected: bool = False
+                     ) -> Dict[str, Any]:
         weigh = self.sigma_ref_rad is not None
         parts = self._parts(params, idx, jacobian=weigh)
         a = self._combine(parts, params)
         marg = None
         if weigh:
-            a, marg = self._reference_marginal(a, self._combine(parts, params, 'd_'), params,
-                                               idx)
+            a, marg = weigh_frames(a, self._combine(parts, params, 'd_'),
+                                   (self.codes[0][idx], self.codes[1][idx]), params,
+                                   self.sigma_ref_rad[idx], LOG_FLOOR, expected)
         p = a.shape[1] // 2
         ax, ay = a[:, :p], a[:, p:]
         nx, qx, lx = self._array_nll(self.codes[0][idx], ax, params, 'x')
@@ -333,27 +335,6 @@ class ArrayGapModel:
             loss = loss + 2.0 * np.sum(np.hstack([lx, ly]) * marg.active, axis=1) \
                 + marg.deviance
         return {'loss': loss, 'qx': qx, 'qy': qy, 'ax': ax, 'ay': ay, 'marginal': marg}
-
-    def _reference_marginal(self, a: np.ndarray, jac: np.ndarray, params: Any,
-                            idx: np.ndarray) -> Tuple[np.ndarray, Any]:
-        """Integrate the reference error out (:mod:`sun_sensor_ros.core.array.reference`).
-
-        Returns the signals (n, 2P) at each frame's posterior mean sun and the
-        :class:`~sun_sensor_ros.core.array.reference.ReferenceMarginal`; dead and hot
-        pixels read what they read whatever the sun.
-        """
-        jac = jac.copy()
-        p = a.shape[1] // 2
-        for k, axis in enumerate(('x', 'y')):
-            fixed = list(getattr(params, f'dead_pixels_{axis}')) + list(
-                getattr(params, f'hot_pixels_{axis}'))
-            if fixed:
-                jac[:, k * p + np.asarray(fixed, int)] = 0.0
-        lit = np.hstack([self.codes[0][idx] > 0, self.codes[1][idx] > 0])
-        marg = marginal_reference(a, jac, lit, float(params.threshold + params.threshold_offset),
-                                  max(float(params.noise_sigma), 1e-4), self.sigma_ref_rad[idx],
-                                  LOG_FLOOR)
-        return a + np.einsum('nck,nk->nc', jac, marg.shift), marg
 
     def residuals(self, params: Any, nu: np.ndarray, idx: np.ndarray) -> np.ndarray:
         """Per-frame ``sqrt(loss)`` (n,): its sum of squares is twice the NLL."""
@@ -370,7 +351,7 @@ class ArrayGapModel:
         Bernoulli pixels (1 bit): E = 2 H(q), Var = 4 q (1 - q) logit(q)^2 per pixel, summed.
         For multi-bit codes a Gaussian approximation (1 dof per pixel) is used.
         """
-        st = self._frame_stats(params, idx)
+        st = self._frame_stats(params, idx, expected=True)
         if self.bits > 1:
             p = st['qx'].shape[1] * 2
             return np.full(len(idx), float(p)), np.full(len(idx), 2.0 * p)

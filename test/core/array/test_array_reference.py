@@ -99,3 +99,20 @@ def test_the_expected_deviance_is_what_codes_from_the_model_give():
     m = marginal_reference(a, jac, lit, 0.5, SIGMA, np.full(n, S_REF), FLOOR)
     sem = np.std(m.deviance) / np.sqrt(n)
     assert np.mean(m.deviance) == pytest.approx(np.mean(m.expected), abs=4 * sem + 0.05)
+
+
+def test_dead_and_hot_pixels_stay_out_of_the_integral():
+    from sun_sensor_ros.core.array.reference import weigh_frames
+    from sun_sensor_ros.core.array.sim import ArraySimParams
+    rng = np.random.default_rng(5)
+    a, jac = _frame(rng, 10)
+    lit = _read(rng, a, jac, rng.normal(0.0, S_REF, (10, 2)))
+    params = ArraySimParams(pixel_count=6, dead_pixels_x=(1,), hot_pixels_y=(2,),
+                            noise_sigma=SIGMA)
+    shifted, m = weigh_frames(a, jac, (lit[:, :6], lit[:, 6:]), params, np.full(10, S_REF),
+                              FLOOR, entropy=False)
+    assert not m.active[:, [1, 8]].any() and m.active[:, [0, 2, 6, 7]].all()
+    assert m.expected is None
+    # The shifted signals move the live pixels by J delta and leave the dead and hot ones.
+    assert shifted[:, [1, 8]] == pytest.approx(a[:, [1, 8]])
+    assert shifted[:, 0] == pytest.approx(a[:, 0] + np.sum(jac[:, 0] * m.shift, axis=1))
