@@ -37,12 +37,10 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 from sun_sensor_ros.cli.fleet_args import add_fleet_options
 from sun_sensor_ros.cli.reference_args import add_truth_sigma_argument, apply_truth_sigma
 from sun_sensor_ros.core.errors import SunSensorError
+from sun_sensor_ros.core.params import MOUNTING_RPY_DEG
 from sun_sensor_ros.core.registry import kind_names
 
-__all__ = ['RATES_FRAMES', 'diagnose_file', 'load_values_for', 'main']
-
-#: Frames the body rates of a truthless set may be given in.
-RATES_FRAMES = ('sensor', 'body')
+__all__ = ['diagnose_file', 'load_values_for', 'main']
 
 
 def load_values_for(params_path: str, sensor: str) -> Dict[str, Any]:
@@ -73,6 +71,7 @@ def load_values_for(params_path: str, sensor: str) -> Dict[str, Any]:
 
 
 def _diagnose_parser() -> argparse.ArgumentParser:
+    from sun_sensor_ros.core.rates import RATES_FRAMES
     p = argparse.ArgumentParser(
         prog='sun_sensor_gap',
         description='Diagnose the sim-to-real gap of a measurement set against the nominal '
@@ -92,7 +91,7 @@ def _diagnose_parser() -> argparse.ArgumentParser:
     add_truth_sigma_argument(p)
     p.add_argument('--rates-frame', choices=RATES_FRAMES, default='sensor',
                    help='frame of the body rates of a truthless set (default sensor; body '
-                        'needs a mounting rotation, which the parameter files do not have)')
+                        f'needs the mounting rotation {MOUNTING_RPY_DEG} in --params)')
     p.add_argument('--raw-topic', default=None, help='bag: raw telemetry topic')
     p.add_argument('--truth-topic', default=None, help='bag: truth Vector3Stamped topic')
     p.add_argument('--no-plots', action='store_true', help='skip the PNG plots')
@@ -148,18 +147,13 @@ def diagnose_file(args: argparse.Namespace, data: str, report: str, progress: bo
         raise CalibrationError(f"--report: '{folder}' exists and is not a folder")
     ms = read_measurements(data, min_samples=MIN_SAMPLES, raw_topic=args.raw_topic,
                            truth_topic=args.truth_topic)
-    if getattr(args, 'rates_frame', 'sensor') == 'body':
-        # The sensor YAMLs hold no mounting rotation (sensor -> body) to turn rates with.
-        raise CalibrationError('--rates-frame body: the parameter file has no mounting '
-                               'rotation to turn body rates into the sensor frame; give the '
-                               'rates in the sensor frame (--rates-frame sensor)')
     apply_truth_sigma(ms, args)
     values = load_values_for(args.params, ms.sensor)
     names: Optional[List[str]] = [s.strip() for s in args.effects.split(',') if s.strip()] \
         or None
     rep = diagnose(ms, values, split=args.split, seed=args.seed,
                    test_fraction=args.test_fraction, effect_names=names,
-                   progress=progress)
+                   progress=progress, rates_frame=getattr(args, 'rates_frame', 'sensor'))
     doc = write_report(rep, folder, plots=not args.no_plots)
     return doc, ms, values
 

@@ -9,8 +9,9 @@ calibration, the gap diagnosis and the demo take a kind from
 :mod:`sun_sensor_ros.core.registry` and call what it provides here:
 
 * identity: :attr:`~SensorKind.name`, the ROS node name, the shipped parameter file;
-* parameters: the :class:`~sun_sensor_ros.core.params.ParamSpec` tuple and the
-  configuration built from validated values;
+* parameters: the :class:`~sun_sensor_ros.core.params.ParamSpec` tuple (the kind's own,
+  then the common ones every kind has, such as the mounting) and the configuration built
+  from validated values;
 * messages: telemetry images ``(n, H, W)`` to the decoder's raw samples and back;
 * decoding: a :class:`Decoder` and the status extras it reports (:class:`StatusExtra`);
 * measurement sets: the raw columns of a CSV;
@@ -30,7 +31,7 @@ from typing import (Any, Callable, Dict, List, Mapping, Optional, Protocol, Sequ
 
 import numpy as np
 
-from sun_sensor_ros.core.params import ParamSpec
+from sun_sensor_ros.core.params import COMMON_PARAMS, ParamSpec
 from sun_sensor_ros.core.result import DecodeResult
 
 if TYPE_CHECKING:  # pragma: no cover - typing only
@@ -117,9 +118,18 @@ class SensorKind(ABC):
     # -- parameters and configuration -------------------------------------------------
 
     @property
-    @abstractmethod
     def specs(self) -> Tuple[ParamSpec, ...]:
-        """Return the parameter specs of the kind: sensor level, dotted names."""
+        """Return the sensor-level parameter specs: :attr:`own_specs`, then the common ones.
+
+        The common ones (:data:`sun_sensor_ros.core.params.COMMON_PARAMS`, the mounting)
+        every kind has without spelling them.
+        """
+        return tuple(self.own_specs) + COMMON_PARAMS
+
+    @property
+    @abstractmethod
+    def own_specs(self) -> Tuple[ParamSpec, ...]:
+        """Return the kind's own parameter specs: sensor level, dotted names."""
 
     @abstractmethod
     def config(self, values: Mapping[str, Any]) -> Any:

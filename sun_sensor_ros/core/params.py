@@ -15,8 +15,9 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from sun_sensor_ros.core.errors import ParameterError
 
-__all__ = ['CALIBRATION_STATUS', 'DECODER_METHOD', 'FRAME_ID', 'ParamSpec', 'coerce_value',
-           'fields_from_table', 'params_from_fields', 'resolve_params']
+__all__ = ['CALIBRATION_STATUS', 'COMMON_PARAMS', 'DECODER_METHOD', 'FRAME_ID',
+           'MOUNTING_RPY_DEG', 'ParamSpec', 'coerce_value', 'fields_from_table',
+           'params_from_fields', 'resolve_params']
 
 # Parameter names every kind's specs use the same way (the node and the tools read them).
 #: frame_id of the published sun vector.
@@ -35,7 +36,8 @@ class ParamSpec:
 
     The kind (double, integer, bool, string or an ``_array`` of one of them) is taken from
     ``kind`` or, if empty, from the default. ``min``/``max`` bound scalars and every element
-    of numeric arrays; ``length`` fixes an array's length (``min_length`` bounds it);
+    of numeric arrays; ``length`` fixes an array's length (``min_length`` bounds it;
+    ``lengths`` lists the accepted ones, e.g. ``(0, 3)`` for an optional vector);
     ``choices`` restricts strings; ``aliases`` are other accepted names (for example the
     top-level ``pinhole_height_mm`` for ``geometry.pinhole_height_mm``). ``read_only``
     parameters (geometry) cannot change after start-up.
@@ -52,6 +54,7 @@ class ParamSpec:
     min_length: int = 0
     aliases: Tuple[str, ...] = ()
     kind: str = ''
+    lengths: Tuple[int, ...] = ()
 
     @property
     def type_name(self) -> str:
@@ -75,6 +78,8 @@ class ParamSpec:
             parts.append('one of ' + ', '.join(self.choices))
         if self.length is not None:
             parts.append(f'length {self.length}')
+        elif self.lengths:
+            parts.append('length ' + ' or '.join(str(n) for n in self.lengths))
         elif self.min_length:
             parts.append(f'length >= {self.min_length}')
         return '; '.join(parts)
@@ -133,6 +138,9 @@ def coerce_value(spec: ParamSpec, value: Any) -> Any:
         out = [_coerce_scalar(base, v, f'{spec.name}[{i}]') for i, v in enumerate(value)]
         if spec.length is not None and len(out) != spec.length:
             raise ParameterError(spec.name, f'expected {spec.length} values, got {len(out)}')
+        if spec.lengths and len(out) not in spec.lengths:
+            raise ParameterError(spec.name, 'expected ' + ' or '.join(
+                str(k) for k in spec.lengths) + f' values, got {len(out)}')
         if len(out) < spec.min_length:
             raise ParameterError(spec.name,
                                  f'expected at least {spec.min_length} values, got {len(out)}')
@@ -152,6 +160,19 @@ def _check_bounds(spec: ParamSpec, v: Any, label: str) -> None:
             raise ParameterError(label, f'{v} is above the maximum {spec.max}')
     if spec.choices and isinstance(v, str) and v not in spec.choices:
         raise ParameterError(label, f"'{v}' is not one of {', '.join(spec.choices)}")
+
+
+#: Mounting of the sensor on the spacecraft (every kind has it, :data:`COMMON_PARAMS`).
+MOUNTING_RPY_DEG = 'mounting.rpy_deg'
+
+#: Sensor-level parameters every kind has, after its own (:attr:`SensorKind.specs`).
+COMMON_PARAMS: Tuple[ParamSpec, ...] = (
+    ParamSpec(MOUNTING_RPY_DEG, [], 'orientation of the sensor frame in the spacecraft body '
+              'frame as URDF roll, pitch, yaw (deg): R = Rz(yaw) Ry(pitch) Rx(roll) turns '
+              'sensor-frame vectors into the body frame; empty: not known (body-frame gyro '
+              'rates cannot then be used)', kind='double_array', min=-180.0, max=180.0,
+              lengths=(0, 3), read_only=True),
+)
 
 
 def resolve_params(specs: Sequence[ParamSpec], overrides: Mapping[str, Any]
@@ -198,7 +219,8 @@ def fields_from_table(table: ParamTable, specs: Sequence[ParamSpec],
     ``table`` maps each dotted name to its config field; ParameterError names the first
     unknown parameter (``what``: the kind, for the message) or the first bad value.
     """
-    resolved, unknown = resolve_params(specs, values)
+    # The common parameters are no config field of any kind, but belong to its values.
+    resolved, unknown = resolve_params(tuple(specs) + COMMON_PARAMS, values)
     if unknown:
         raise ParameterError(unknown[0], f'unknown {what} parameter')
     out = {}

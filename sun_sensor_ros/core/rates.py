@@ -13,19 +13,28 @@ again with its own unknown sun direction.
 For the sun fixed in inertial space, ``s_k = C_k s_start`` where ``C_k`` (3 x 3) maps the
 direction at the segment's first sample into the sensor frame at sample ``k``
 (``ds/dt = -w x s``).
+
+Rates measured in the spacecraft body frame are turned into the sensor frame once, before
+integrating (:func:`rates_in_sensor_frame`), by the mounting rotation of the sensor's
+parameters (:data:`sun_sensor_ros.core.params.MOUNTING_RPY_DEG`, URDF roll-pitch-yaw).
 """
 
 import os
-from typing import Optional
+from typing import Optional, Sequence
 
 import numpy as np
 
+from sun_sensor_ros.core.errors import ParameterError
 from sun_sensor_ros.core.jit import entry_decorator, source_stamp
+from sun_sensor_ros.core.params import MOUNTING_RPY_DEG
 
-__all__ = ['RATE_COLUMNS', 'SEGMENT_GAP_FACTOR', 'propagate', 'rate_attitudes', 'segment_ids']
+__all__ = ['RATE_COLUMNS', 'RATES_FRAMES', 'SEGMENT_GAP_FACTOR', 'mounting_matrix', 'propagate',
+           'rate_attitudes', 'rates_in_sensor_frame', 'segment_ids']
 
-#: Body-rate columns of a measurement set (rad/s, sensor frame).
+#: Body-rate columns of a measurement set (rad/s, in one of :data:`RATES_FRAMES`).
 RATE_COLUMNS = ('w_x', 'w_y', 'w_z')
+#: Frames the rates of a set may be given in: the sensor's own or the spacecraft body.
+RATES_FRAMES = ('sensor', 'body')
 #: A time step longer than this many median steps starts a new segment (by default).
 SEGMENT_GAP_FACTOR = 10.0
 
@@ -65,6 +74,41 @@ def _attitudes(t_s: np.ndarray, w: np.ndarray, bias: np.ndarray,
             c = r @ c
         out[k] = c
     return out
+
+
+def mounting_matrix(rpy_deg: Sequence[float]) -> np.ndarray:
+    """Return ``R`` (3, 3) turning sensor-frame vectors into the body frame.
+
+    ``rpy_deg`` (3,): URDF roll, pitch, yaw in deg, ``R = Rz(yaw) Ry(pitch) Rx(roll)``.
+    """
+    r, p, y = np.radians(np.asarray(rpy_deg, dtype=np.float64).reshape(3))
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
+    ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+    rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
+    return rz @ ry @ rx
+
+
+def rates_in_sensor_frame(w_rad_s: np.ndarray, frame: str,
+                          mounting_rpy_deg: Sequence[float] = ()) -> np.ndarray:
+    """Return the rates ``w_rad_s`` (N, 3) given in ``frame`` as sensor-frame rates (N, 3).
+
+    ``frame`` is one of :data:`RATES_FRAMES`; body-frame rates are turned by the transpose
+    of :func:`mounting_matrix` of ``mounting_rpy_deg`` (3,). Raises ParameterError naming
+    :data:`MOUNTING_RPY_DEG` when body-frame rates come without a mounting (empty), and
+    ValueError for an unknown frame.
+    """
+    w = np.asarray(w_rad_s, dtype=np.float64).reshape(-1, 3)
+    if frame == 'sensor':
+        return w
+    if frame != 'body':
+        raise ValueError(f"rates frame '{frame}' is not one of {', '.join(RATES_FRAMES)}")
+    if len(mounting_rpy_deg) != 3:
+        raise ParameterError(MOUNTING_RPY_DEG, 'body-frame rates need the mounting rotation of '
+                             'the sensor (roll, pitch, yaw deg in the parameter file); it is '
+                             'not given')
+    # Row vectors: w_sensor = R^T w_body is w_body @ R.
+    return w @ mounting_matrix(mounting_rpy_deg)
 
 
 def segment_ids(t_s: np.ndarray, max_gap_s: Optional[float] = None) -> np.ndarray:

@@ -222,7 +222,8 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
              seed: int = 0, test_fraction: float = 0.3,
              effect_names: Optional[Sequence[str]] = None, max_combination: int = 3,
              progress: bool = False, localise_gap: bool = True,
-             on_fit: Optional[Callable[[str], None]] = None) -> Dict[str, Any]:
+             on_fit: Optional[Callable[[str], None]] = None,
+             rates_frame: str = 'sensor') -> Dict[str, Any]:
     """Diagnose the sim-to-real gap of measurement set ``ms`` against its nominal model.
 
     ``values``: resolved parameters (full dotted names) of the sensor, as the node gets
@@ -231,11 +232,12 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
     Raises MeasurementSetError / CalibrationError for unusable input. A truthless set (body
     rates, no reference sun vectors) is diagnosed with the sun direction and the gyro bias
     as nuisances (:mod:`sun_sensor_ros.gap.truthless`); effects those absorb are left out.
+    ``rates_frame`` is the frame of its rates (:data:`sun_sensor_ros.core.rates.RATES_FRAMES`).
     """
     truthless = None
     if ms.truthless:
         from sun_sensor_ros.gap.truthless import truthless_model
-        truthless = model = truthless_model(ms, values)
+        truthless = model = truthless_model(ms, values, rates_frame)
         ms = model.ms               # the set with the start estimate of its sun vectors
         _check_input(ms)
     else:

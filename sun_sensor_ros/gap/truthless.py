@@ -2,10 +2,12 @@
 # SPDX-License-Identifier: Apache-2.0
 """Gap diagnosis without truth: the sun direction as a nuisance carried by the gyro rates.
 
-A truthless measurement set has body rates (``w_x, w_y, w_z``, rad/s, sensor frame) but no
-reference sun vectors. Per segment (:func:`sun_sensor_ros.core.rates.segment_ids`) the sun
-is one inertial direction, carried into the sensor frame by integrating the rates minus a
-gyro bias (:func:`sun_sensor_ros.core.rates.rate_attitudes`). :class:`TruthlessGapModel`
+A truthless measurement set has body rates (``w_x, w_y, w_z``, rad/s; in the sensor frame,
+or in the body frame turned by the parameters' mounting rotation,
+:func:`sun_sensor_ros.core.rates.rates_in_sensor_frame`) but no reference sun vectors.
+Per segment (:func:`sun_sensor_ros.core.rates.segment_ids`) the sun is one inertial
+direction, carried into the sensor frame by integrating the rates minus a gyro bias
+(:func:`sun_sensor_ros.core.rates.rate_attitudes`). :class:`TruthlessGapModel`
 wraps the kind's own gap model: its nuisances are the kind's (source intensity) plus two
 tangent angles of each segment's sun direction and the three bias components, so the
 existing fitting (:func:`sun_sensor_ros.gap.fitting.fit_combination`), scores and
@@ -27,7 +29,9 @@ from sun_sensor_ros.core.effects import apply_effects, Effect
 from sun_sensor_ros.core.errors import MeasurementSetError
 from sun_sensor_ros.core.frames import normalize, tangent_basis
 from sun_sensor_ros.core.measurements import MeasurementSet
-from sun_sensor_ros.core.rates import propagate, rate_attitudes, RATE_COLUMNS, segment_ids
+from sun_sensor_ros.core.params import MOUNTING_RPY_DEG
+from sun_sensor_ros.core.rates import (propagate, rate_attitudes, RATE_COLUMNS,
+                                       rates_in_sensor_frame, segment_ids)
 from sun_sensor_ros.core.registry import get_kind
 
 __all__ = ['BIAS_BOUND_RAD_S', 'OBSERVABLE_FRACTION', 'SUN_BOUND_RAD', 'TruthlessGapModel',
@@ -84,12 +88,19 @@ class TruthlessGapModel:
     """
 
     def __init__(self, ms: MeasurementSet, values: Mapping[str, Any],
-                 segment_gap_s: Optional[float] = None) -> None:
-        """Build from a truthless set ``ms`` and the resolved parameter ``values``."""
+                 segment_gap_s: Optional[float] = None, rates_frame: str = 'sensor') -> None:
+        """Build from a truthless set ``ms`` and the resolved parameter ``values``.
+
+        ``rates_frame``: the frame of the set's rates (body-frame rates are turned into
+        the sensor frame by the mounting in ``values``; ParameterError without one).
+        """
         rates = ms.rates_rad_s()
         if rates is None:
             raise MeasurementSetError(
                 'truthless set: body-rate columns ' + ', '.join(RATE_COLUMNS) + ' are missing')
+        self.rates_frame = rates_frame
+        self.mounting_rpy_deg = list(values.get(MOUNTING_RPY_DEG, []))
+        rates = rates_in_sensor_frame(rates, rates_frame, self.mounting_rpy_deg)
         kind = get_kind(ms.sensor)
         self.t = np.asarray(ms.t, dtype=np.float64)
         try:
@@ -265,11 +276,13 @@ class TruthlessGapModel:
             'mode': 'truthless: the sun direction of each segment and the gyro bias are '
                     'nuisances, the sun vectors come from the integrated body rates',
             'n_segments': self.n_seg, 'segment_samples': [int(s) for s in sizes],
+            'rates_frame': self.rates_frame, 'mounting_rpy_deg': self.mounting_rpy_deg,
             'unobservable': getattr(self, '_unobservable', {}),
             'observable_fraction': getattr(self, 'observability', {}),
         }
 
 
-def truthless_model(ms: MeasurementSet, values: Mapping[str, Any]) -> TruthlessGapModel:
-    """Return the truthless gap model of ``ms`` (see :class:`TruthlessGapModel`)."""
-    return TruthlessGapModel(ms, values)
+def truthless_model(ms: MeasurementSet, values: Mapping[str, Any],
+                    rates_frame: str = 'sensor') -> TruthlessGapModel:
+    """Return the truthless gap model of ``ms``, rates in ``rates_frame`` (see the class)."""
+    return TruthlessGapModel(ms, values, rates_frame=rates_frame)

@@ -9,9 +9,11 @@ import numpy as np
 import pytest
 
 from sun_sensor_ros.cli.gap import main
+from sun_sensor_ros.core.params import MOUNTING_RPY_DEG
+from sun_sensor_ros.core.rates import mounting_matrix, RATE_COLUMNS
 from sun_sensor_ros.gap.truthless_validate import simulate_spin
 from sun_sensor_ros.gap.validate import default_values
-from sun_sensor_ros.io.measurements import write_measurements_csv
+from sun_sensor_ros.io.measurements import read_measurements, write_measurements_csv
 
 ROOT = Path(__file__).resolve().parents[2]
 QYAML = ROOT / 'config' / 'horyu4_quadrant.yaml'
@@ -38,12 +40,35 @@ def test_truthless_set_is_detected_and_diagnosed(tmp_path, tl_csv, capsys):
     assert 'mode: truthless' in capsys.readouterr().out
 
 
-def test_body_rates_without_mounting_rotation_are_refused(tmp_path, tl_csv, capsys):
+def test_body_rates_without_a_mounting_rotation_are_refused(tmp_path, tl_csv, capsys):
     rc = main(['--params', str(QYAML), '--data', str(tl_csv), '--report', str(tmp_path / 'r'),
                '--rates-frame', 'body'] + FAST)
     assert rc == 2
-    assert 'no mounting rotation' in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert MOUNTING_RPY_DEG in err and 'body-frame rates' in err
     assert not (tmp_path / 'r').exists()
+
+
+def test_body_rates_with_the_mounting_of_the_yaml_give_the_sensor_frame_verdict(tmp_path,
+                                                                                tl_csv):
+    rpy = [-35.0, 80.0, 10.0]
+    ms = read_measurements(tl_csv)
+    w_body = ms.rates_rad_s() @ mounting_matrix(rpy).T
+    for j, c in enumerate(RATE_COLUMNS):
+        ms.extra[c] = w_body[:, j].copy()
+    body_csv = tmp_path / 'spin_body.csv'
+    write_measurements_csv(body_csv, ms)
+    yaml_path = tmp_path / 'mounted.yaml'
+    # The shipped file with the mounting added under the node's parameters.
+    yaml_path.write_text(QYAML.read_text() + f'    mounting:\n      rpy_deg: {rpy}\n')
+    out = tmp_path / 'report'
+    rc = main(['--params', str(yaml_path), '--data', str(body_csv), '--report', str(out),
+               '--rates-frame', 'body', '--quiet'] + FAST)
+    assert rc == 0
+    doc = json.loads((out / 'report.json').read_text())
+    assert doc['verdict'] == 'gap explained by dark_offset'
+    assert doc['truthless']['rates_frame'] == 'body'
+    assert doc['truthless']['mounting_rpy_deg'] == rpy
 
 
 def test_truth_sigma_on_a_truthless_set_is_refused(tmp_path, tl_csv, capsys):

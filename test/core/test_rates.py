@@ -5,7 +5,10 @@
 import numpy as np
 import pytest
 
-from sun_sensor_ros.core.rates import propagate, rate_attitudes, segment_ids
+from sun_sensor_ros.core.errors import ParameterError
+from sun_sensor_ros.core.params import MOUNTING_RPY_DEG
+from sun_sensor_ros.core.rates import (mounting_matrix, propagate, rate_attitudes,
+                                       rates_in_sensor_frame, segment_ids)
 
 
 def _rot_z(a: float) -> np.ndarray:
@@ -54,3 +57,39 @@ def test_bias_is_subtracted_and_segments_restart():
 def test_time_going_backwards_is_named():
     with pytest.raises(ValueError, match=r"row 2, column 't'"):
         segment_ids(np.array([0.0, 1.0, 0.5]))
+
+
+def test_mounting_matrix_follows_the_urdf_roll_pitch_yaw_convention():
+    # Yaw 90 deg: the sensor's +X lies along the body's +Y; roll 90: sensor +Y along body +Z.
+    np.testing.assert_allclose(mounting_matrix([0.0, 0.0, 90.0]) @ [1.0, 0.0, 0.0],
+                               [0.0, 1.0, 0.0], atol=1e-15)
+    np.testing.assert_allclose(mounting_matrix([90.0, 0.0, 0.0]) @ [0.0, 1.0, 0.0],
+                               [0.0, 0.0, 1.0], atol=1e-15)
+    # Pitch 90 deg: the sensor's +Z (boresight) lies along the body's +X.
+    np.testing.assert_allclose(mounting_matrix([0.0, 90.0, 0.0]) @ [0.0, 0.0, 1.0],
+                               [1.0, 0.0, 0.0], atol=1e-15)
+    # Composition order: yaw after pitch after roll, about the fixed body axes.
+    rpy = np.radians([10.0, -20.0, 35.0])
+    rx = np.array([[1, 0, 0], [0, np.cos(rpy[0]), -np.sin(rpy[0])],
+                   [0, np.sin(rpy[0]), np.cos(rpy[0])]])
+    ry = np.array([[np.cos(rpy[1]), 0, np.sin(rpy[1])], [0, 1, 0],
+                   [-np.sin(rpy[1]), 0, np.cos(rpy[1])]])
+    np.testing.assert_allclose(mounting_matrix([10.0, -20.0, 35.0]),
+                               _rot_z(rpy[2]) @ ry @ rx, atol=1e-15)
+
+
+def test_body_rates_are_turned_into_the_sensor_frame():
+    w_s = np.random.default_rng(3).normal(0.0, 0.5, (50, 3))
+    rpy = [30.0, -50.0, 120.0]
+    w_b = w_s @ mounting_matrix(rpy).T                 # what a body-frame gyro measures
+    np.testing.assert_allclose(rates_in_sensor_frame(w_b, 'body', rpy), w_s, atol=1e-14)
+    assert rates_in_sensor_frame(w_s, 'sensor', ()) is not None
+    np.testing.assert_array_equal(rates_in_sensor_frame(w_s, 'sensor', rpy), w_s)
+
+
+def test_body_rates_without_mounting_name_the_parameter():
+    w = np.zeros((5, 3))
+    with pytest.raises(ParameterError, match=MOUNTING_RPY_DEG.replace('.', r'\.')):
+        rates_in_sensor_frame(w, 'body', [])
+    with pytest.raises(ValueError, match="'inertial'"):
+        rates_in_sensor_frame(w, 'inertial', [0.0, 0.0, 0.0])

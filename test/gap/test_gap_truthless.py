@@ -5,9 +5,10 @@
 import numpy as np
 import pytest
 
-from sun_sensor_ros.core.errors import MeasurementSetError
+from sun_sensor_ros.core.errors import MeasurementSetError, ParameterError
 from sun_sensor_ros.core.measurements import MeasurementSet
-from sun_sensor_ros.core.rates import propagate, rate_attitudes, RATE_COLUMNS
+from sun_sensor_ros.core.params import MOUNTING_RPY_DEG
+from sun_sensor_ros.core.rates import mounting_matrix, propagate, rate_attitudes, RATE_COLUMNS
 from sun_sensor_ros.core.registry import get_kind
 from sun_sensor_ros.gap.diagnose import diagnose
 from sun_sensor_ros.gap.fitting import fit_combination
@@ -82,3 +83,33 @@ def test_truthless_set_without_rates_is_named(values):
     del ms.extra['w_y']
     with pytest.raises(MeasurementSetError, match='w_x, w_y, w_z'):
         truthless_model(ms, values)
+
+
+def test_body_frame_rates_with_a_mounting_give_the_sensor_frame_diagnosis(values):
+    ms, _, _, _ = simulate_spin('quadrant', values, ['dark_offset'], 360,
+                                np.random.default_rng(8), varying=True)
+    rpy = [25.0, -110.0, 160.0]
+    w_body = ms.rates_rad_s() @ mounting_matrix(rpy).T
+    body = MeasurementSet('quadrant', ms.t, None, ms.raw,
+                          extra={c: w_body[:, j].copy() for j, c in enumerate(RATE_COLUMNS)})
+    mounted = dict(values, **{MOUNTING_RPY_DEG: rpy})
+    ref = diagnose(ms, values, seed=8, localise_gap=False, effect_names=NAMES[:1])
+    got = diagnose(body, mounted, seed=8, localise_gap=False, effect_names=NAMES[:1],
+                   rates_frame='body')
+    assert got['truthless']['rates_frame'] == 'body'
+    assert got['verdict'] == ref['verdict'] == 'gap explained by dark_offset'
+    assert got['selected']['effects'] == ref['selected']['effects']
+    np.testing.assert_allclose(got['baseline']['raw_rms'], ref['baseline']['raw_rms'],
+                               rtol=1e-6)
+    g, r = got['selected']['params']['dark_offset'], ref['selected']['params']['dark_offset']
+    np.testing.assert_allclose([g[k] for k in sorted(r)], [r[k] for k in sorted(r)],
+                               rtol=1e-5, atol=1e-7)
+    # Read in the sensor frame, the same body-frame numbers are another spin.
+    wrong = diagnose(body, values, seed=8, localise_gap=False, effect_names=NAMES[:1])
+    assert wrong['baseline']['raw_rms'] > 2.0 * ref['baseline']['raw_rms']
+
+
+def test_body_frame_rates_without_a_mounting_name_the_parameter(values):
+    ms, _, _, _ = simulate_spin('quadrant', values, [], 120, np.random.default_rng(9))
+    with pytest.raises(ParameterError, match=MOUNTING_RPY_DEG.replace('.', r'\.')):
+        truthless_model(ms, values, rates_frame='body')

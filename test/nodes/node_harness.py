@@ -83,7 +83,7 @@ class ToyKind(SensorKind):
         self._specs = tuple(specs)
 
     @property
-    def specs(self) -> Tuple[ParamSpec, ...]:
+    def own_specs(self) -> Tuple[ParamSpec, ...]:
         return self._specs
 
     def config(self, values: Mapping[str, Any]) -> ToyConfig:

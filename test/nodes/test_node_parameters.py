@@ -78,7 +78,7 @@ def test_empty_list_override_reaches_the_node(ros_context):
 READ_ONLY_EMPTY = ParamSpec('geometry.extra_mm', [], 'a read-only array left empty',
                             kind='double_array', read_only=True)
 CAL_SCALE = ParamSpec('calibration.scale', 1.0, 'a calibration value', min=0.1, max=10.0)
-KIND = ToyKind(TOY_KIND.specs + (READ_ONLY_EMPTY, CAL_SCALE))
+KIND = ToyKind(TOY_KIND.own_specs + (READ_ONLY_EMPTY, CAL_SCALE))
 
 
 @pytest.fixture

@@ -39,7 +39,7 @@ class ArrayKind(SensorKind):
     validation_fov_deg = 45.0
 
     @property
-    def specs(self) -> Tuple[ParamSpec, ...]:
+    def own_specs(self) -> Tuple[ParamSpec, ...]:
         """Return ARRAY_PARAMS."""
         return tuple(ARRAY_PARAMS)
 

@@ -33,7 +33,7 @@ class PsdKind(FourChannelKind):
     calibration_models = ('physical', 'regression')
 
     @property
-    def specs(self) -> Tuple[ParamSpec, ...]:
+    def own_specs(self) -> Tuple[ParamSpec, ...]:
         """Return PSD_PARAMS."""
         return tuple(PSD_PARAMS)
 

@@ -32,7 +32,7 @@ class QuadrantKind(FourChannelKind):
     calibration_models = ('physical', 'regression')
 
     @property
-    def specs(self) -> Tuple[ParamSpec, ...]:
+    def own_specs(self) -> Tuple[ParamSpec, ...]:
         """Return QUADRANT_PARAMS."""
         return tuple(QUADRANT_PARAMS)
 
