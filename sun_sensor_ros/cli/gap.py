@@ -20,7 +20,7 @@ Validate on simulated data whose effect is withheld from the model::
 
     sun_sensor_gap validate [--sensor quadrant|array|both] [--runs 3] [--seed 0]
         [--samples 1500] [--pairs 0] [--classes 0] [--truth-sigma-deg 0] [--json F]
-        [--truthless]
+        [--truthless [--clean-runs N] [--records F.jsonl]]
 
 Exit status: 0 on success, 2 on bad input (the message names the problem), 1 when
 ``validate --check`` finds a bar not met; a fleet: 3 when some sets failed (each is a row
@@ -122,6 +122,10 @@ def _validate_parser() -> argparse.ArgumentParser:
     p.add_argument('--truthless', action='store_true',
                    help='simulate spins without truth (gyro rates with noise and bias) and '
                         'diagnose with the sun as a nuisance (default samples: 900)')
+    p.add_argument('--clean-runs', type=int, default=None,
+                   help='--truthless: effect-free runs (default: --runs)')
+    p.add_argument('--records', default=None,
+                   help='--truthless: append each run as a JSON line to this file as it ends')
     p.add_argument('--json', default=None, help='also write the summary as JSON')
     p.add_argument('--check', action='store_true', help='exit 1 if a bar is not met')
     p.add_argument('--quiet', action='store_true', help='no progress bar')
@@ -207,7 +211,8 @@ def _run_validate(argv: Sequence[str]) -> int:
     from sun_sensor_ros.gap.report import to_jsonable
     from sun_sensor_ros.gap.validate import default_values, format_summary, run_validation
     from sun_sensor_ros.io.atomic import atomic_write_text
-    if args.runs < 1:
+    # A truthless validation may be split into effect-free and effect runs (--runs 0).
+    if args.runs < (0 if args.truthless and args.clean_runs else 1):
         raise CalibrationError(f'--runs: {args.runs} must be at least 1')
     if not 0.0 <= args.truth_sigma_deg <= 5.0:
         raise CalibrationError(f'--truth-sigma-deg: {args.truth_sigma_deg} is not in [0, 5]')
@@ -259,8 +264,16 @@ def _run_validate_truthless(args: argparse.Namespace) -> int:
                                '(the array predicts from cached ray traces per sun vector)')
     samples = 900 if args.samples == 1500 else args.samples
     t0 = time.perf_counter()
+    if args.clean_runs is not None and args.clean_runs < 0:
+        raise CalibrationError(f'--clean-runs: {args.clean_runs} must not be negative')
+
+    def keep(record: Dict[str, Any]) -> None:
+        with open(args.records, 'a', encoding='utf-8') as f:
+            f.write(json.dumps(to_jsonable(record)) + '\n')
     s = run_truthless_validation('quadrant', args.runs, args.seed, samples,
-                                 default_values('quadrant'), progress=not args.quiet)
+                                 default_values('quadrant'), progress=not args.quiet,
+                                 clean_runs=args.clean_runs,
+                                 on_record=keep if args.records else None)
     per_run = (time.perf_counter() - t0) / max(s['n_single'] + s['n_clean'], 1)
     print(format_summary(s))
     print('not observable without truth (runs): '

@@ -12,7 +12,7 @@ diagnosis finds unobservable without truth are left out of the top-1 rate and li
 """
 
 import math
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -24,11 +24,13 @@ from sun_sensor_ros.core.registry import get_kind
 from sun_sensor_ros.gap.diagnose import diagnose
 from sun_sensor_ros.gap.validate import default_values, NONE, summarise
 
-__all__ = ['GYRO_BIAS_RAD_S', 'GYRO_NOISE_RAD_S', 'run_truthless_case',
-           'run_truthless_validation', 'simulate_spin']
+__all__ = ['GYRO_BIAS_RAD_S', 'GYRO_NOISE_RAD_S', 'GYRO_NOISE_RANGE', 'run_truthless_case',
+           'run_truthless_validation', 'simulate_spin', 'truthless_cases']
 
 #: Per-sample white noise of the simulated gyro (rad/s, 1 sigma per axis).
 GYRO_NOISE_RAD_S = 2e-4
+#: Range of the factor on GYRO_NOISE_RAD_S drawn per validation run.
+GYRO_NOISE_RANGE = (0.5, 2.0)
 #: Largest bias component of the simulated gyro (rad/s, drawn uniformly in +-this).
 GYRO_BIAS_RAD_S = 2e-3
 #: Sample step (s) and segments of a simulated spin; a pause between segments.
@@ -99,9 +101,15 @@ def simulate_spin(sensor: str, values: Mapping[str, Any], true_effects: Sequence
 def run_truthless_case(sensor: str, values: Mapping[str, Any], true_effects: Sequence[str],
                        n: int, seed: int, varying: bool = False,
                        effect_names: Optional[Sequence[str]] = None) -> Dict[str, Any]:
-    """Simulate and diagnose one truthless spin; returns truth, prediction and verdict."""
+    """Simulate and diagnose one truthless spin; returns truth, prediction and verdict.
+
+    The gyro noise of the run is drawn within :data:`GYRO_NOISE_RANGE` times
+    :data:`GYRO_NOISE_RAD_S` (its bias within +-:data:`GYRO_BIAS_RAD_S`).
+    """
     rng = np.random.default_rng(seed)
-    ms, _, pairs, motion = simulate_spin(sensor, values, true_effects, n, rng, varying)
+    noise = GYRO_NOISE_RAD_S * float(rng.uniform(*GYRO_NOISE_RANGE))
+    ms, _, pairs, motion = simulate_spin(sensor, values, true_effects, n, rng, varying,
+                                         gyro_noise_rad_s=noise)
     rep = diagnose(ms, values, seed=seed, localise_gap=False, effect_names=effect_names)
     top = rep['effects'][0]['name'] if rep['significant_gap'] and rep['effects'] else NONE
     if rep['significant_gap'] and not rep['selected']['effects']:
@@ -113,41 +121,64 @@ def run_truthless_case(sensor: str, values: Mapping[str, Any], true_effects: Seq
             'selected': rep['selected']['effects'], 'verdict': rep['verdict'],
             'shrink_pct': 0.0, 'oracle_shrink_pct': 0.0, 'unobservable': hidden,
             'varying': bool(varying), 'seed': int(seed),
+            'gyro_noise_rad_s': noise,
+            'gyro_bias_rad_s': [float(b) for b in motion['bias_rad_s']],
             'true_params': {e.name: e.describe(th) for e, th in pairs},
             'fitted_params': rep['selected']['params'],
             'oracle_observable': not any(e in hidden for e in true_effects)}
 
 
+def truthless_cases(names: Sequence[str], runs: int, clean_runs: int, seed: int = 0
+                    ) -> List[Tuple[List[str], int, bool]]:
+    """Return the runs ``(withheld effects, seed, varying)`` of a truthless validation.
+
+    ``clean_runs`` effect-free runs (seeds ``seed + 1000 r``), then ``runs`` rounds of the
+    effects ``names`` (seeds ``seed + 1000 k + 1``, distinct from the effect-free ones, so
+    a validation split over processes by ``runs`` / ``clean_runs`` draws the same sets).
+    Constant and varying rates alternate along each round and between rounds, so every
+    effect gets both kinds of motion from two rounds on.
+    """
+    cases = [([], seed + 1000 * r, bool(r % 2)) for r in range(clean_runs)]
+    for r in range(runs):
+        for i, name in enumerate(names):
+            cases.append(([name], seed + 1000 * (r * len(names) + i) + 1, bool((r + i) % 2)))
+    return cases
+
+
 def run_truthless_validation(sensor: str, runs: int, seed: int = 0, n_samples: int = 900,
                              values: Optional[Mapping[str, Any]] = None,
                              effect_names: Optional[Sequence[str]] = None,
-                             progress: bool = True) -> Dict[str, Any]:
-    """Run ``runs`` truthless spins per catalogue effect and ``runs`` effect-free ones.
+                             progress: bool = True, clean_runs: Optional[int] = None,
+                             on_record: Optional[Callable[[Dict[str, Any]], None]] = None
+                             ) -> Dict[str, Any]:
+    """Run ``runs`` truthless spins per catalogue effect and ``clean_runs`` effect-free ones.
 
-    Runs alternate between constant and varying rates. Returns the summary of
-    :func:`sun_sensor_ros.gap.validate.summarise` plus ``unobservable`` (effect -> runs in
-    which the diagnosis found it unobservable) and ``top1_rate_observable`` over the runs
-    whose withheld effect was observable.
+    ``clean_runs`` defaults to ``runs``; the runs are :func:`truthless_cases`. Returns the
+    summary of :func:`sun_sensor_ros.gap.validate.summarise` plus ``unobservable`` (effect
+    -> runs in which the diagnosis found it unobservable), ``records`` (every run) and
+    ``top1_rate_observable`` over the runs whose withheld effect was observable.
+    ``on_record`` gets each run's record as soon as it is done (a long validation keeps
+    what it ran when it is stopped).
     """
     from tqdm import tqdm
     if values is None:
         values = default_values(sensor)
     names = list(get_kind(sensor).effects()) if effect_names is None else list(effect_names)
-    cases = []
-    k = 0
-    for r in range(runs):
-        for name in [NONE] + names:
-            cases.append(([] if name == NONE else [name], seed + 1000 * k, bool(k % 2)))
-            k += 1
-    records = [run_truthless_case(sensor, values, true, n_samples, s, varying, effect_names)
-               for true, s, varying in tqdm(cases, desc=f'validate {sensor} truthless',
-                                            disable=not progress, leave=False)]
+    cases = truthless_cases(names, runs, runs if clean_runs is None else clean_runs, seed)
+    records = []
+    for true, s, varying in tqdm(cases, desc=f'validate {sensor} truthless',
+                                 disable=not progress, leave=False):
+        records.append(run_truthless_case(sensor, values, true, n_samples, s, varying,
+                                          effect_names))
+        if on_record is not None:
+            on_record(records[-1])
     out = summarise(sensor, names, records)
     hidden: Dict[str, int] = {}
     for r in records:
         for e in r['unobservable']:
             hidden[e] = hidden.get(e, 0) + 1
     out['unobservable'] = hidden
+    out['records'] = records
     out['truthless'] = True
     # The held-out shrink beside an oracle's is not measured without truth (the oracle
     # would need the true sun vectors of every nuisance): no bar on it here.

@@ -1,0 +1,31 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""The runs of a truthless validation: counts, seeds and motions (no diagnosis run here)."""
+
+from sun_sensor_ros.gap.truthless_validate import truthless_cases
+
+NAMES = ['dark_offset', 'albedo', 'rotation', 'channel_gain_mismatch']
+
+
+def test_effect_free_and_effect_runs_are_counted_separately():
+    cases = truthless_cases(NAMES, runs=3, clean_runs=10)
+    clean = [c for c in cases if not c[0]]
+    assert len(clean) == 10 and len(cases) == 10 + 3 * len(NAMES)
+    for name in NAMES:
+        assert sum(c[0] == [name] for c in cases) == 3
+
+
+def test_every_effect_gets_constant_and_varying_rates_from_two_rounds():
+    cases = truthless_cases(NAMES, runs=2, clean_runs=2)
+    for name in NAMES:
+        assert {c[2] for c in cases if c[0] == [name]} == {False, True}
+    assert {c[2] for c in cases if not c[0]} == {False, True}
+
+
+def test_seeds_are_distinct_and_a_split_validation_draws_the_same_runs():
+    cases = truthless_cases(NAMES, runs=3, clean_runs=10, seed=7)
+    seeds = [c[1] for c in cases]
+    assert len(set(seeds)) == len(seeds)
+    # Effect-free runs alone and effect runs alone are the runs of the whole validation.
+    split = truthless_cases(NAMES, 0, 10, seed=7) + truthless_cases(NAMES, 3, 0, seed=7)
+    assert split == cases
