@@ -157,8 +157,11 @@ def set_decoding(ms: MeasurementSet, cfg: Any) -> SetDecoding:
 
     A stateful decoder (the array's jump rejection) sees a set as a stream only when its
     data say it is one (:meth:`SensorKind.time_series`); any other set is decoded sample by
-    sample. Every report shows which.
+    sample. Every report shows which. A truthless set (no reference vectors) is decoded
+    sample by sample: there are no truth angles to check a stream with.
     """
     from sun_sensor_ros.core.registry import get_kind
+    if ms.sun is None:
+        return SetDecoding(False, 'truthless set: no reference angles to check for a stream')
     ok, why = get_kind(ms.sensor).time_series(set_stamps_ns(ms), ms.angles_deg(), cfg)
     return SetDecoding(ok, why)

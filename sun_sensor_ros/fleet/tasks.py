@@ -6,7 +6,9 @@
 ``sun_sensor_bag process`` runs, in one process: the cluster is the parallelism) and
 compares the outputs with the input's reference topic; :func:`gap_task` runs the
 diagnosis function it is given (what ``sun_sensor_gap`` runs for one set) and decodes the
-set as the node does for its valid fraction and error. Whatever fails becomes the row's
+set as the node does for its valid fraction and error (a truthless set, with body rates and
+no reference vectors, has no error: its row says ``gap_mode: truthless`` and which effects
+the diagnosis could not observe without truth). Whatever fails becomes the row's
 ``status: failed`` and ``error``.
 """
 
@@ -29,7 +31,8 @@ __all__ = ['ROW_FIELDS', 'describe_error', 'failed_row', 'gap_task', 'new_row',
 ROW_FIELDS = ('satellite', 'day', 'input', 'output', 'sensor', 'status', 'error', 'n_inputs',
               'valid_fraction', 'n_reference', 'n_compared', 'error_rms_deg',
               'error_p95_deg', 'error_max_deg', 'gap_verdict', 'significant_gap',
-              'top_effect', 'gap_effects', 'unexplained_fraction', 'elapsed_s')
+              'top_effect', 'gap_effects', 'unexplained_fraction', 'gap_mode',
+              'gap_unobservable', 'elapsed_s')
 
 #: ``(doc, measurement set, resolved values)`` of one diagnosis written to a folder.
 DiagnoseOne = Callable[[str, str], Tuple[Mapping[str, Any], Any, Mapping[str, Any]]]
@@ -97,12 +100,19 @@ def process_task(item: FleetItem, out_root: str, options: Mapping[str, Any],
 
 
 def _gap_fields(doc: Mapping[str, Any]) -> Dict[str, Any]:
-    """Return the verdict, the selected effects and the first of them (None if no gap)."""
+    """Return the verdict, the selected effects and the first of them (None if no gap).
+
+    Also the mode (``reference`` or ``truthless``) and, for a truthless set, the effects
+    left out of its verdict as unobservable ('+'-joined, None if none).
+    """
     selected = list(doc['selected']['effects']) if doc['significant_gap'] else []
+    hidden = sorted(doc['truthless']['unobservable']) if 'truthless' in doc else []
     return {'gap_verdict': doc['verdict'], 'significant_gap': bool(doc['significant_gap']),
             'top_effect': selected[0] if selected else None,
             'gap_effects': '+'.join(selected) or None,
-            'unexplained_fraction': doc['unexplained_fraction']}
+            'unexplained_fraction': doc['unexplained_fraction'],
+            'gap_mode': 'truthless' if 'truthless' in doc else 'reference',
+            'gap_unobservable': '+'.join(hidden) or None}
 
 
 def gap_task(item: FleetItem, report_root: str, diagnose_one: DiagnoseOne
@@ -113,7 +123,8 @@ def gap_task(item: FleetItem, report_root: str, diagnose_one: DiagnoseOne
     resolves the parameters, diagnoses and writes the report) returning ``(report doc,
     measurement set, resolved values)``; the set is then decoded as the node does
     (:func:`~sun_sensor_ros.calibration.common.decode_set`) for the valid fraction and the
-    error against the set's reference vectors.
+    error against the set's reference vectors (none for a truthless set: ``n_reference``
+    0 and no error fields).
     """
     from sun_sensor_ros.calibration.common import decode_set, sample_errors
     out = Path(report_root) / item.rel
@@ -123,10 +134,12 @@ def gap_task(item: FleetItem, report_root: str, diagnose_one: DiagnoseOne
         doc, ms, values = diagnose_one(os.fspath(item.path), os.fspath(out))
         res = decode_set(ms, values)
         valid = np.asarray(res.valid, dtype=bool)
-        err = sample_errors(ms, res)['err_deg']
-        row.update(sensor=ms.sensor, n_inputs=len(ms), n_reference=len(ms),
-                   valid_fraction=float(np.mean(valid)) if len(ms) else None,
-                   **error_summary(np.where(valid, err, np.nan)), **_gap_fields(doc))
+        # A truthless set has no reference to compare with: no error, none compared.
+        err = np.full(0, np.nan) if ms.truthless else np.where(
+            valid, sample_errors(ms, res)['err_deg'], np.nan)
+        row.update(sensor=ms.sensor, n_inputs=len(ms), n_reference=0 if ms.truthless
+                   else len(ms), valid_fraction=float(np.mean(valid)) if len(ms) else None,
+                   **error_summary(err), **_gap_fields(doc))
     except Exception as exc:  # noqa: BLE001 - a failed set is a row, never the job's end
         row.update(status='failed', error=describe_error(exc))
     row['elapsed_s'] = time.perf_counter() - t0

@@ -19,6 +19,7 @@ from sun_sensor_ros.core.frames import angular_error_deg
 from sun_sensor_ros.core.motion import MotionParams
 from sun_sensor_ros.core.quadrant.sim import QuadrantSimParams
 from sun_sensor_ros.fleet.cluster import check_workers, code_fingerprint, worker_report
+from sun_sensor_ros.gap.truthless_validate import simulate_spin
 from sun_sensor_ros.gap.validate import default_values, simulate_case
 from sun_sensor_ros.io.bags import BagReader, deserialize
 from sun_sensor_ros.io.measurements import write_measurements_csv
@@ -170,6 +171,40 @@ def test_gap_on_an_existing_cluster_equals_single_runs(gap_sets, cluster, tmp_pa
         assert r['significant_gap'] == (r['satellite'] == 'sat-b')
         assert r['top_effect'] == ('pinhole_offset' if r['satellite'] == 'sat-b' else None)
     assert doc['satellites']['sat-b']['flags'][0]['kind'] == 'persistent_gap'
+
+
+@pytest.fixture(scope='module')
+def truthless_sets(tmp_path_factory):
+    """Two truthless spins of one satellite (body rates, no sun vectors): a gap, then none."""
+    root = tmp_path_factory.mktemp('tl_fleet') / 'in'
+    values = default_values('quadrant')
+    for k, effects in enumerate((['dark_offset'], [])):
+        ms, _, _, _ = simulate_spin('quadrant', values, effects, 360,
+                                    np.random.default_rng(8 - 2 * k), varying=k == 0)
+        path = root / 'sat-t' / f'{DAYS[k]}.csv'
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_measurements_csv(path, ms)
+    return root
+
+
+def test_gap_fleet_of_truthless_sets_reports_their_verdicts(truthless_sets, cluster, tmp_path):
+    out = tmp_path / 'fleet'
+    assert gap_main(['--params', str(QYAML), '--effects', 'dark_offset,albedo', '--no-plots',
+                     '--quiet', '--data', str(truthless_sets), '--report', str(out),
+                     '--scheduler', cluster.scheduler_address]) == 0
+    doc = json.loads((out / 'fleet.json').read_text())
+    rows = {r['day']: r for r in doc['bags']}
+    assert [r['status'] for r in doc['bags']] == ['ok', 'ok']
+    assert all(r['gap_mode'] == 'truthless' and r['n_reference'] == 0
+               and r['error_rms_deg'] is None for r in doc['bags'])
+    assert rows[DAYS[0]]['gap_verdict'] == 'gap explained by dark_offset'
+    assert rows[DAYS[0]]['top_effect'] == 'dark_offset'
+    assert rows[DAYS[1]]['gap_verdict'] == 'no significant gap'
+    days = doc['satellites']['sat-t']['days']
+    assert [d['significant_gap'] for d in days] == [True, False]
+    assert days[0]['gap_verdict'] == 'gap explained by dark_offset'
+    header = (out / 'fleet.csv').read_text().splitlines()[0].split(',')
+    assert 'gap_mode' in header and 'gap_unobservable' in header
 
 
 def test_workers_carry_no_ros_state_and_run_this_code(cluster):
