@@ -15,7 +15,10 @@ significance rules of :func:`sun_sensor_ros.gap.diagnose.diagnose` apply unchang
 nuisances fitted jointly with every effect.
 
 The start of each segment's sun direction is the mean of the decoded measured vectors
-carried back to the segment's first sample. Effects that the nuisances absorb are found
+carried back to the segment's first sample. A segment the decoder rejects (too few valid
+samples, but the sun seen: a gap or offset that pushes the spot out of the decoder's fine
+field) starts where the nominal model fits its raw samples best, on a grid over the kind's
+field (:func:`_grid_start`). Effects that the nuisances absorb are found
 from the residual Jacobian (:meth:`TruthlessGapModel.unobservable`): an effect whose
 columns lie in the span of the nuisance columns cannot be told apart from a different sun
 direction or bias, and is left out of the verdict with that reason.
@@ -27,7 +30,8 @@ import numpy as np
 
 from sun_sensor_ros.core.effects import apply_effects, Effect
 from sun_sensor_ros.core.errors import MeasurementSetError
-from sun_sensor_ros.core.frames import normalize, tangent_basis
+from sun_sensor_ros.core.flags import Flag
+from sun_sensor_ros.core.frames import angles_to_vector, normalize, tangent_basis
 from sun_sensor_ros.core.measurements import MeasurementSet
 from sun_sensor_ros.core.params import MOUNTING_RPY_DEG
 from sun_sensor_ros.core.rates import (propagate, rate_attitudes, RATE_COLUMNS,
@@ -44,38 +48,78 @@ BIAS_BOUND_RAD_S = 0.02
 #: An effect parameter is observable when at least this fraction of its residual Jacobian
 #: column lies outside the span of the nuisance columns.
 OBSERVABLE_FRACTION = 0.05
-#: Fewest valid decoded samples a segment needs for its start direction.
+#: Fewest valid decoded samples a segment needs for its start direction (or, for the grid
+#: start, samples in which the sun is seen).
 MIN_SEGMENT_SAMPLES = 5
+#: Steps (deg per axis) of the grid start: a coarse pass over the field, then a fine pass
+#: around the best coarse point.
+START_GRID_STEPS_DEG = (0.5, 0.1)
 
 
-def _decoded(ms: MeasurementSet, values: Mapping[str, Any]) -> Tuple[np.ndarray, np.ndarray]:
-    """Decode the measured raw samples sample by sample: vectors (N, 3), valid (N,)."""
+def _decoded(ms: MeasurementSet, values: Mapping[str, Any]
+             ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Decode the measured raw samples one by one: vectors (N, 3), valid (N,), sun seen (N,)."""
     kind = get_kind(ms.sensor)
     res = kind.decoder(kind.config(values)).decode(np.asarray(ms.raw))
     vec = np.asarray(res.vector, dtype=np.float64)
-    return vec, np.asarray(res.valid, dtype=bool) & np.isfinite(vec).all(axis=1)
+    seen = (np.asarray(res.flags) & int(Flag.NO_SUN | Flag.BAD_INPUT)) == 0
+    return vec, np.asarray(res.valid, dtype=bool) & np.isfinite(vec).all(axis=1), seen
 
 
-def _start_directions(att: np.ndarray, seg: np.ndarray, vec: np.ndarray,
-                      valid: np.ndarray) -> np.ndarray:
-    """Return each segment's sun direction (S, 3): decoded vectors carried back and averaged.
+def _start_directions(att: np.ndarray, seg: np.ndarray, vec: np.ndarray, valid: np.ndarray,
+                      seen: np.ndarray) -> Tuple[np.ndarray, list]:
+    """Return each segment's sun direction (S, 3) and the segments left for the grid start.
 
     ``att`` (N, 3, 3) attitudes, ``seg`` (N,) segment indices, ``vec`` (N, 3) decoded
-    vectors, ``valid`` (N,). Raises MeasurementSetError naming a segment with too few
-    valid samples.
+    vectors, ``valid`` (N,), ``seen`` (N,) samples with the sun seen. A segment with too few
+    valid samples gets the boresight and is listed; raises MeasurementSetError naming a
+    segment in which the sun is seen too rarely even for the grid.
     """
     back = np.einsum('nji,nj->ni', att, np.where(valid[:, None], vec, 0.0))
-    out = []
+    out, grid = [], []
     for s in range(int(seg.max()) + 1):
         m = (seg == s) & valid
-        if int(m.sum()) < MIN_SEGMENT_SAMPLES:
+        if int(m.sum()) >= MIN_SEGMENT_SAMPLES:
+            out.append(back[m].sum(axis=0))
+            continue
+        n_seen = int(np.sum((seg == s) & seen))
+        if n_seen < MIN_SEGMENT_SAMPLES:
             first = int(np.argmax(seg == s))
             raise MeasurementSetError(
                 f'truthless set: segment {s} (from row {first}) has {int(m.sum())} validly '
-                f'decoded samples, at least {MIN_SEGMENT_SAMPLES} are needed to start its sun '
-                'direction')
-        out.append(back[m].sum(axis=0))
-    return normalize(np.array(out))
+                f'decoded samples and {n_seen} with the sun seen, at least '
+                f'{MIN_SEGMENT_SAMPLES} are needed to start its sun direction')
+        out.append(np.array([0.0, 0.0, 1.0]))
+        grid.append(s)
+    return normalize(np.array(out)), grid
+
+
+def _grid_start(inner: Any, att: np.ndarray, seg: np.ndarray, s: int, fov_deg: float
+                ) -> np.ndarray:
+    """Return the start direction (3,) of segment ``s`` that the nominal model fits best.
+
+    Searches tangent angles within +-``fov_deg`` per axis in the steps of
+    :data:`START_GRID_STEPS_DEG` (each pass around the best point of the last), scoring the
+    squared residuals of the segment's samples with ``inner`` (the kind's gap model, whose
+    sun vectors it sets) at its nominal parameters and start intensity.
+    """
+    idx = np.flatnonzero(seg == s)
+    nu = inner.nuisance_start()
+    params = inner.with_nuisance(inner.base, nu)
+    centre, half = np.zeros(2), float(fov_deg)
+    for step in START_GRID_STEPS_DEG:
+        axis = np.arange(-half, half + 0.5 * step, step)
+        best = (np.inf, centre)
+        for ax in centre[0] + axis:
+            for ay in centre[1] + axis:
+                start = angles_to_vector(np.radians([ax]), np.radians([ay]))[0]
+                inner.sun[idx] = att[idx] @ start
+                r = inner.residuals(params, nu, idx)
+                cost = float(np.sum(np.square(r[np.isfinite(r)])))
+                if cost < best[0]:
+                    best = (cost, np.array([ax, ay]))
+        centre, half = best[1], 2.0 * step
+    return angles_to_vector(np.radians([centre[0]]), np.radians([centre[1]]))[0]
 
 
 class TruthlessGapModel:
@@ -110,17 +154,22 @@ class TruthlessGapModel:
         self.rates = rates
         self.n_seg = int(self.seg.max()) + 1
         self._att0 = rate_attitudes(self.t, rates, self.seg)
-        vec, valid = _decoded(ms, values)
-        self.sun_start0 = _start_directions(self._att0, self.seg, vec, valid)
-        self._basis = tangent_basis(self.sun_start0)            # (S, 2, 3)
-        est = MeasurementSet(ms.sensor, ms.t, propagate(self._att0, self.seg, self.sun_start0),
-                             ms.raw, dict(ms.extra), dict(ms.meta))
-        self.inner = kind.gap_model(est, values)
+        vec, valid, seen = _decoded(ms, values)
+        starts, grid = _start_directions(self._att0, self.seg, vec, valid, seen)
+        self.inner = self._inner(kind, ms, values, starts)
         if not getattr(self.inner, 'sun_settable', False):
             raise MeasurementSetError(
                 f'truthless sets are not supported for the {ms.sensor} sensor yet: its gap '
                 'model cannot predict from nuisance sun vectors (give sun_x, sun_y, sun_z)')
-        self.ms = est
+        if grid:
+            for s in grid:
+                starts[s] = _grid_start(self.inner, self._att0, self.seg, s,
+                                        kind.validation_fov_deg)
+            # Built again: its noise estimate depends on the sun vectors.
+            self.inner = self._inner(kind, ms, values, starts)
+        self.grid_segments = grid
+        self.sun_start0 = starts
+        self._basis = tangent_basis(self.sun_start0)            # (S, 2, 3)
         self.k_inner = len(self.inner.nuisance_names)
         self.nuisance_names = tuple(self.inner.nuisance_names) + tuple(
             f'sun_{a}_seg{s}_rad' for s in range(self.n_seg) for a in ('e1', 'e2')) + tuple(
@@ -131,6 +180,16 @@ class TruthlessGapModel:
             self.nuisance_names[self.k_inner:]
         self._bias_key: Optional[Tuple[float, ...]] = None
         self._att = self._att0
+
+    def _inner(self, kind: Any, ms: MeasurementSet, values: Mapping[str, Any],
+               starts: np.ndarray) -> Any:
+        """Return the kind's gap model of ``ms`` with the sun carried from ``starts`` (S, 3).
+
+        Also keeps that set (with those sun vectors) as :attr:`ms`.
+        """
+        self.ms = MeasurementSet(ms.sensor, ms.t, propagate(self._att0, self.seg, starts),
+                                 ms.raw, dict(ms.extra), dict(ms.meta))
+        return kind.gap_model(self.ms, values)
 
     def __getattr__(self, name: str) -> Any:
         """Return the inner gap model's attribute ``name``."""
@@ -277,6 +336,7 @@ class TruthlessGapModel:
                     'nuisances, the sun vectors come from the integrated body rates',
             'n_segments': self.n_seg, 'segment_samples': [int(s) for s in sizes],
             'rates_frame': self.rates_frame, 'mounting_rpy_deg': self.mounting_rpy_deg,
+            'grid_start_segments': list(self.grid_segments),
             'unobservable': getattr(self, '_unobservable', {}),
             'observable_fraction': getattr(self, 'observability', {}),
         }

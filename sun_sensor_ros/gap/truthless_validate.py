@@ -17,6 +17,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from sun_sensor_ros.core.effects import apply_effects, Effect
+from sun_sensor_ros.core.errors import SunSensorError
 from sun_sensor_ros.core.frames import angles_to_vector
 from sun_sensor_ros.core.measurements import MeasurementSet
 from sun_sensor_ros.core.rates import propagate, rate_attitudes, RATE_COLUMNS
@@ -33,6 +34,8 @@ GYRO_NOISE_RAD_S = 2e-4
 GYRO_NOISE_RANGE = (0.5, 2.0)
 #: Largest bias component of the simulated gyro (rad/s, drawn uniformly in +-this).
 GYRO_BIAS_RAD_S = 2e-3
+#: The prediction of a run whose set the diagnosis refused (counted as a miss).
+FAILED = 'failed'
 #: Sample step (s) and segments of a simulated spin; a pause between segments.
 STEP_S = 0.02
 N_SEGMENTS = 3
@@ -103,6 +106,9 @@ def run_truthless_case(sensor: str, values: Mapping[str, Any], true_effects: Seq
                        effect_names: Optional[Sequence[str]] = None) -> Dict[str, Any]:
     """Simulate and diagnose one truthless spin; returns truth, prediction and verdict.
 
+    A set the diagnosis refuses (SunSensorError) is predicted :data:`FAILED`, its verdict
+    the error.
+
     The gyro noise of the run is drawn within :data:`GYRO_NOISE_RANGE` times
     :data:`GYRO_NOISE_RAD_S` (its bias within +-:data:`GYRO_BIAS_RAD_S`).
     """
@@ -110,7 +116,17 @@ def run_truthless_case(sensor: str, values: Mapping[str, Any], true_effects: Seq
     noise = GYRO_NOISE_RAD_S * float(rng.uniform(*GYRO_NOISE_RANGE))
     ms, _, pairs, motion = simulate_spin(sensor, values, true_effects, n, rng, varying,
                                          gyro_noise_rad_s=noise)
-    rep = diagnose(ms, values, seed=seed, localise_gap=False, effect_names=effect_names)
+    try:
+        rep = diagnose(ms, values, seed=seed, localise_gap=False, effect_names=effect_names)
+    except SunSensorError as exc:
+        # A set the diagnosis refuses is a miss of the validation, not its end.
+        return {'true': list(true_effects), 'predicted': FAILED, 'equivalent': [],
+                'selected': [], 'verdict': f'failed: {exc}', 'shrink_pct': 0.0,
+                'oracle_shrink_pct': 0.0, 'unobservable': [], 'varying': bool(varying),
+                'seed': int(seed), 'gyro_noise_rad_s': noise,
+                'gyro_bias_rad_s': [float(b) for b in motion['bias_rad_s']],
+                'true_params': {e.name: e.describe(th) for e, th in pairs},
+                'fitted_params': {}, 'oracle_observable': True}
     top = rep['effects'][0]['name'] if rep['significant_gap'] and rep['effects'] else NONE
     if rep['significant_gap'] and not rep['selected']['effects']:
         top = 'unexplained'

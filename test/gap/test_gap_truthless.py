@@ -113,3 +113,16 @@ def test_body_frame_rates_without_a_mounting_name_the_parameter(values):
     ms, _, _, _ = simulate_spin('quadrant', values, [], 120, np.random.default_rng(9))
     with pytest.raises(ParameterError, match=MOUNTING_RPY_DEG.replace('.', r'\.')):
         truthless_model(ms, values, rates_frame='body')
+
+
+def test_segments_the_decoder_rejects_start_from_the_grid(values):
+    ms, _, _, motion = simulate_spin('quadrant', values, [], 300, np.random.default_rng(6))
+    # A decoder that trusts no sample (the sun is still seen): no decoded start direction.
+    strict = dict(values, **{'thresholds.max_chi2': 1e-6})
+    model = truthless_model(ms, strict)
+    assert model.grid_segments == [0, 1, 2]
+    assert model.summary()['grid_start_segments'] == [0, 1, 2]
+    cos = np.clip(np.sum(model.sun_start0 * motion['sun_start'], axis=1), -1.0, 1.0)
+    assert np.degrees(np.arccos(cos)).max() < 0.3         # grid steps 0.1 deg per axis
+    # With the shipped thresholds every segment starts from its decoded vectors.
+    assert truthless_model(ms, values).grid_segments == []

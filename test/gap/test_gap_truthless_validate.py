@@ -2,7 +2,8 @@
 # SPDX-License-Identifier: Apache-2.0
 """The runs of a truthless validation: counts, seeds and motions (no diagnosis run here)."""
 
-from sun_sensor_ros.gap.truthless_validate import truthless_cases
+from sun_sensor_ros.gap.truthless_validate import FAILED, run_truthless_case, truthless_cases
+from sun_sensor_ros.gap.validate import default_values
 
 NAMES = ['dark_offset', 'albedo', 'rotation', 'channel_gain_mismatch']
 
@@ -29,3 +30,11 @@ def test_seeds_are_distinct_and_a_split_validation_draws_the_same_runs():
     # Effect-free runs alone and effect runs alone are the runs of the whole validation.
     split = truthless_cases(NAMES, 0, 10, seed=7) + truthless_cases(NAMES, 3, 0, seed=7)
     assert split == cases
+
+
+def test_a_set_the_diagnosis_refuses_is_a_failed_run_not_the_end():
+    # A sun-presence threshold no spot reaches: no sample sees the sun, no start direction.
+    blind = dict(default_values('quadrant'), **{'thresholds.sun_presence_v': 13.0})
+    rec = run_truthless_case('quadrant', blind, ['dark_offset'], 200, seed=3)
+    assert rec['predicted'] == FAILED and rec['true'] == ['dark_offset']
+    assert 'segment 0' in rec['verdict'] and 'sun seen' in rec['verdict']
