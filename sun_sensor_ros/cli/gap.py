@@ -20,7 +20,7 @@ Validate on simulated data whose effect is withheld from the model::
 
     sun_sensor_gap validate [--sensor quadrant|array|both] [--runs 3] [--seed 0]
         [--samples 1500] [--pairs 0] [--classes 0] [--truth-sigma-deg 0] [--json F]
-        [--truthless]
+        [--truthless [--clean-runs N] [--records F.jsonl]]
 
 Exit status: 0 on success, 2 on bad input (the message names the problem), 1 when
 ``validate --check`` finds a bar not met; a fleet: 3 when some sets failed (each is a row
@@ -37,12 +37,10 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 from sun_sensor_ros.cli.fleet_args import add_fleet_options
 from sun_sensor_ros.cli.reference_args import add_truth_sigma_argument, apply_truth_sigma
 from sun_sensor_ros.core.errors import SunSensorError
+from sun_sensor_ros.core.params import MOUNTING_RPY_DEG
 from sun_sensor_ros.core.registry import kind_names
 
-__all__ = ['RATES_FRAMES', 'diagnose_file', 'load_values_for', 'main']
-
-#: Frames the body rates of a truthless set may be given in.
-RATES_FRAMES = ('sensor', 'body')
+__all__ = ['diagnose_file', 'load_values_for', 'main']
 
 
 def load_values_for(params_path: str, sensor: str) -> Dict[str, Any]:
@@ -73,6 +71,7 @@ def load_values_for(params_path: str, sensor: str) -> Dict[str, Any]:
 
 
 def _diagnose_parser() -> argparse.ArgumentParser:
+    from sun_sensor_ros.core.rates import RATES_FRAMES
     p = argparse.ArgumentParser(
         prog='sun_sensor_gap',
         description='Diagnose the sim-to-real gap of a measurement set against the nominal '
@@ -92,7 +91,7 @@ def _diagnose_parser() -> argparse.ArgumentParser:
     add_truth_sigma_argument(p)
     p.add_argument('--rates-frame', choices=RATES_FRAMES, default='sensor',
                    help='frame of the body rates of a truthless set (default sensor; body '
-                        'needs a mounting rotation, which the parameter files do not have)')
+                        f'needs the mounting rotation {MOUNTING_RPY_DEG} in --params)')
     p.add_argument('--raw-topic', default=None, help='bag: raw telemetry topic')
     p.add_argument('--truth-topic', default=None, help='bag: truth Vector3Stamped topic')
     p.add_argument('--no-plots', action='store_true', help='skip the PNG plots')
@@ -123,6 +122,10 @@ def _validate_parser() -> argparse.ArgumentParser:
     p.add_argument('--truthless', action='store_true',
                    help='simulate spins without truth (gyro rates with noise and bias) and '
                         'diagnose with the sun as a nuisance (default samples: 900)')
+    p.add_argument('--clean-runs', type=int, default=None,
+                   help='--truthless: effect-free runs (default: --runs)')
+    p.add_argument('--records', default=None,
+                   help='--truthless: append each run as a JSON line to this file as it ends')
     p.add_argument('--json', default=None, help='also write the summary as JSON')
     p.add_argument('--check', action='store_true', help='exit 1 if a bar is not met')
     p.add_argument('--quiet', action='store_true', help='no progress bar')
@@ -148,18 +151,13 @@ def diagnose_file(args: argparse.Namespace, data: str, report: str, progress: bo
         raise CalibrationError(f"--report: '{folder}' exists and is not a folder")
     ms = read_measurements(data, min_samples=MIN_SAMPLES, raw_topic=args.raw_topic,
                            truth_topic=args.truth_topic)
-    if getattr(args, 'rates_frame', 'sensor') == 'body':
-        # The sensor YAMLs hold no mounting rotation (sensor -> body) to turn rates with.
-        raise CalibrationError('--rates-frame body: the parameter file has no mounting '
-                               'rotation to turn body rates into the sensor frame; give the '
-                               'rates in the sensor frame (--rates-frame sensor)')
     apply_truth_sigma(ms, args)
     values = load_values_for(args.params, ms.sensor)
     names: Optional[List[str]] = [s.strip() for s in args.effects.split(',') if s.strip()] \
         or None
     rep = diagnose(ms, values, split=args.split, seed=args.seed,
                    test_fraction=args.test_fraction, effect_names=names,
-                   progress=progress)
+                   progress=progress, rates_frame=getattr(args, 'rates_frame', 'sensor'))
     doc = write_report(rep, folder, plots=not args.no_plots)
     return doc, ms, values
 
@@ -213,7 +211,8 @@ def _run_validate(argv: Sequence[str]) -> int:
     from sun_sensor_ros.gap.report import to_jsonable
     from sun_sensor_ros.gap.validate import default_values, format_summary, run_validation
     from sun_sensor_ros.io.atomic import atomic_write_text
-    if args.runs < 1:
+    # A truthless validation may be split into effect-free and effect runs (--runs 0).
+    if args.runs < (0 if args.truthless and args.clean_runs else 1):
         raise CalibrationError(f'--runs: {args.runs} must be at least 1')
     if not 0.0 <= args.truth_sigma_deg <= 5.0:
         raise CalibrationError(f'--truth-sigma-deg: {args.truth_sigma_deg} is not in [0, 5]')
@@ -265,8 +264,16 @@ def _run_validate_truthless(args: argparse.Namespace) -> int:
                                '(the array predicts from cached ray traces per sun vector)')
     samples = 900 if args.samples == 1500 else args.samples
     t0 = time.perf_counter()
+    if args.clean_runs is not None and args.clean_runs < 0:
+        raise CalibrationError(f'--clean-runs: {args.clean_runs} must not be negative')
+
+    def keep(record: Dict[str, Any]) -> None:
+        with open(args.records, 'a', encoding='utf-8') as f:
+            f.write(json.dumps(to_jsonable(record)) + '\n')
     s = run_truthless_validation('quadrant', args.runs, args.seed, samples,
-                                 default_values('quadrant'), progress=not args.quiet)
+                                 default_values('quadrant'), progress=not args.quiet,
+                                 clean_runs=args.clean_runs,
+                                 on_record=keep if args.records else None)
     per_run = (time.perf_counter() - t0) / max(s['n_single'] + s['n_clean'], 1)
     print(format_summary(s))
     print('not observable without truth (runs): '
