@@ -161,6 +161,7 @@ def _publisher(sensor: str, topic: str, rate_hz: float, duration_s: float, out: 
         returned[i] = time.time_ns()
         stamps[i] = now
     np.save(out, np.stack([stamps, returned]))
+    time.sleep(0.5)  # let the last samples leave before the writer is destroyed
     if joiner is not None and joiner.wait(timeout=60) != 0:
         return 1
     node.destroy_node()
