@@ -14,6 +14,7 @@ from sun_sensor_ros.calibration.run import split_holdout
 from sun_sensor_ros.cli import calibrate as cli, simulate as sim_cli
 from sun_sensor_ros.core.params import resolve_params
 from sun_sensor_ros.core.quadrant import decode_quadrant, QUADRANT_PARAMS, QuadrantConfig
+from sun_sensor_ros.core.registry import get_kind
 from sun_sensor_ros.core.result import DecodeResult
 from sun_sensor_ros.io.measurements import read_measurements
 from sun_sensor_ros.io.params import load_params_file, write_params_file
@@ -45,7 +46,7 @@ def test_yaml_loads_through_node_parameter_path(work):
     text = work.out.read_text()
     assert '/**/quadrant_sun_sensor:' in text and 'ros__parameters:' in text
     overrides = load_params_file(work.out, 'quadrant_sun_sensor', namespace='/any/ns')
-    values, unknown = resolve_params(QUADRANT_PARAMS, overrides)
+    values, unknown = resolve_params(get_kind('quadrant').specs, overrides)  # as the node does
     assert unknown == []
     cfg = QuadrantConfig.from_params(values)
     assert cfg.calibration_status == 'fitted'
@@ -207,8 +208,9 @@ def test_array_fit_cli(tmp_path):
     out = tmp_path / 'arr.yaml'
     assert cli.main(['fit', '--sensor', 'array', '--data', str(data), '--out', str(out),
                      '--no-progress']) == 0
-    from sun_sensor_ros.core.array import ARRAY_PARAMS, ArrayConfig
-    values, unknown = resolve_params(ARRAY_PARAMS, load_params_file(out, 'array_sun_sensor'))
+    from sun_sensor_ros.core.array import ArrayConfig
+    values, unknown = resolve_params(get_kind('array').specs,
+                                     load_params_file(out, 'array_sun_sensor'))
     cfg = ArrayConfig.from_params(values)
     assert unknown == [] and cfg.dead_pixels_x == (50,)
     assert abs(cfg.x.mask_offset_mm - 0.01) < 0.01

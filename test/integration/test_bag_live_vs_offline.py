@@ -55,6 +55,7 @@ def sim_bag(tmp_path_factory):
         # As rosbag2, the recorder subscribes once it sees a publisher (taking its QoS); the
         # simulator holds its first message until every topic has a subscriber.
         sim = launcher.start('sun_sensor_sim', name='sim', params={
+            'sensors': ['quadrant', 'array'],  # the recorded ones (default: every kind)
             'duration_s': 3.0, 'rate_hz': 50.0, 'publish_clock': True, 'seed': 7,
             'wait_for_subscribers': True, 'wait_timeout_s': 120.0,
             'quadrant.params_file': str(QUADRANT_YAML), 'array.params_file': str(ARRAY_YAML)})

@@ -34,6 +34,7 @@ def test_sim_publishes_raw_truth_and_clock_then_exits_zero():
         executor = SingleThreadedExecutor(context=ctx)
         executor.add_node(node)
         sim = launcher.start('sun_sensor_sim', name='sim', namespace='sat', params={
+            'sensors': ['quadrant', 'array'],  # the subscribed ones (default: every kind)
             'rate_hz': 50.0, 'duration_s': 1.0, 'publish_clock': True, 'start_time_s': 50.0,
             'wait_for_subscribers': True, 'motion.kind': 'fixed',
             'motion.fixed_angles_deg': [2.0, -1.0], 'motion.eclipse_windows_s': [0.5, 0.7]})
