@@ -34,6 +34,7 @@ __all__ = [
     'ADC_BITS',
     'CHANNEL_MAP',
     'DARK_OFFSET',
+    'FourChannelSignal',
     'FULL_SCALE',
     'GAIN',
     'NOISE',
@@ -217,6 +218,35 @@ def lsb(full_scale: float, adc_bits: int) -> float:
 def effective_sigma(noise_sigma: float, full_scale: float, adc_bits: int) -> float:
     """Per-channel 1-sigma including ADC quantisation (sqrt(sigma^2 + lsb^2 / 12))."""
     return math.sqrt(noise_sigma ** 2 + lsb(full_scale, adc_bits) ** 2 / 12.0)
+
+
+class FourChannelSignal:
+    """Properties a four-channel config derives from its front-end and pinhole fields.
+
+    A mixin of the kinds' frozen config dataclasses, which hold ``full_scale_v``,
+    ``adc_bits``, ``noise_sigma_v`` and ``pinhole_offset_x_mm`` / ``_y_mm``.
+    """
+
+    full_scale_v: float
+    adc_bits: int
+    noise_sigma_v: float
+    pinhole_offset_x_mm: float
+    pinhole_offset_y_mm: float
+
+    @property
+    def pinhole_offset_mm(self) -> Tuple[float, float]:
+        """Pinhole offset (x, y) over the detector centre (mm)."""
+        return (self.pinhole_offset_x_mm, self.pinhole_offset_y_mm)
+
+    @property
+    def lsb_v(self) -> float:
+        """ADC step (signal.unit); 0 for an analog input (``adc_bits`` 0)."""
+        return lsb(self.full_scale_v, self.adc_bits)
+
+    @property
+    def effective_sigma_v(self) -> float:
+        """Per-channel 1-sigma including ADC quantisation (sqrt(sigma^2 + lsb^2/12))."""
+        return effective_sigma(self.noise_sigma_v, self.full_scale_v, self.adc_bits)
 
 
 def fix_polarity(raw: np.ndarray, values: Mapping[str, Any]) -> Tuple[Dict[str, Any], str]:

@@ -13,7 +13,7 @@ from typing import Any, Dict, Mapping, Tuple
 
 from sun_sensor_ros.core.errors import ParameterError
 from sun_sensor_ros.core.frontend import (check_four_values, check_relative_ranges,
-                                          effective_sigma, front_end_rows, lsb)
+                                          FourChannelSignal, front_end_rows)
 from sun_sensor_ros.core.params import fields_from_table, params_from_fields, ParamSpec
 from sun_sensor_ros.core.psd.physics import LATERAL_TYPES
 from sun_sensor_ros.core.regression.params import check_regression, METHOD, regression_rows
@@ -71,7 +71,7 @@ PSD_PARAMS: Tuple[ParamSpec, ...] = tuple(ParamSpec(name=n, **kw) for n, _, kw i
 
 
 @dataclass(frozen=True)
-class PsdConfig:
+class PsdConfig(FourChannelSignal):
     """Typed, validated PSD decoder configuration (see :data:`PSD_PARAMS`).
 
     Lengths in mm, signals in the raw unit, angles in deg; channel tuples [X1, X2, Y1, Y2].
@@ -129,21 +129,6 @@ class PsdConfig:
     def half_mm(self) -> float:
         """Half the active length L / 2 (mm): the centroid's normalisation."""
         return 0.5 * self.active_length_mm
-
-    @property
-    def pinhole_offset_mm(self) -> Tuple[float, float]:
-        """Pinhole offset (x, y) over the PSD centre (mm)."""
-        return (self.pinhole_offset_x_mm, self.pinhole_offset_y_mm)
-
-    @property
-    def lsb_v(self) -> float:
-        """ADC step (signal.unit); 0 for an analog input (``adc_bits`` 0)."""
-        return lsb(self.full_scale_v, self.adc_bits)
-
-    @property
-    def effective_sigma_v(self) -> float:
-        """Per-channel 1-sigma including ADC quantisation (sqrt(sigma^2 + lsb^2/12))."""
-        return effective_sigma(self.noise_sigma_v, self.full_scale_v, self.adc_bits)
 
     @classmethod
     def from_params(cls, values: Mapping[str, Any]) -> 'PsdConfig':

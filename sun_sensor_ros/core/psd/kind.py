@@ -6,7 +6,6 @@ from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from sun_sensor_ros.core.errors import CalibrationError
 from sun_sensor_ros.core.kind import Decoder, StatusExtra
 from sun_sensor_ros.core.params import ParamSpec
 from sun_sensor_ros.core.psd.config import PSD_PARAMS, PsdConfig
@@ -65,17 +64,6 @@ class PsdKind(FourChannelKind):
         from sun_sensor_ros.core.psd.sim import simulate_psd
         return simulate_psd(sun, params, rng)
 
-    @property
-    def sim_node_specs(self) -> Tuple[ParamSpec, ...]:
-        """Return the simulator node's overrides (noise, ADC, source, albedo: the quadrant's)."""
-        from sun_sensor_ros.core.quadrant.sim import SIM_NODE_PARAMS
-        return SIM_NODE_PARAMS
-
-    def sim_node_params(self, cfg: Any, values: Mapping[str, Any]) -> Any:
-        """Return :meth:`sim_params` with the node's overrides ``values``."""
-        from sun_sensor_ros.core.quadrant.sim import sim_node_overrides
-        return self.sim_params(cfg, **sim_node_overrides(values))
-
     def effect_context(self, sun: np.ndarray, params: Any) -> Dict[str, Any]:
         """Return the noise-free peak channel over ``sun``."""
         from sun_sensor_ros.core.psd.effects import effect_context
@@ -86,20 +74,10 @@ class PsdKind(FourChannelKind):
         from sun_sensor_ros.core.psd.effects import PSD_EFFECTS
         return PSD_EFFECTS
 
-    def calibrate(self, ms: Any, base: Mapping[str, Any], fit: Optional[Sequence[str]] = None,
-                  clip_sigma: float = 4.0, progress: Optional[Callable[[int], Any]] = None,
-                  **options: Any) -> Any:
-        """Fit ``model`` 'physical' (:func:`fit_psd`) or 'regression' (the shared fit)."""
-        model = options.pop('model', self.calibration_models[0])
-        if model not in self.calibration_models:
-            raise CalibrationError(f"model '{model}' is not one of "
-                                   + ', '.join(self.calibration_models))
-        if model == 'regression':
-            if fit is not None:
-                raise CalibrationError('--fit names parameters of the physical model; the '
-                                       'regression model fits its coefficients only')
-            from sun_sensor_ros.core.regression.calibrate import fit_regression_calibration
-            return fit_regression_calibration(ms, base)
+    def calibrate_physical(self, ms: Any, base: Mapping[str, Any],
+                           fit: Optional[Sequence[str]], clip_sigma: float,
+                           progress: Optional[Callable[[int], Any]], **options: Any) -> Any:
+        """Fit the PSD model (:func:`fit_psd`)."""
         from sun_sensor_ros.core.psd.calibrate import fit_psd
         return fit_psd(ms, base, fit, clip_sigma, progress, **options)
 

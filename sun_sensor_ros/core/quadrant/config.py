@@ -12,7 +12,7 @@ from typing import Any, Dict, Mapping, Tuple
 
 from sun_sensor_ros.core.errors import ParameterError
 from sun_sensor_ros.core.frontend import (check_four_values, check_relative_ranges,
-                                          effective_sigma, front_end_rows, lsb)
+                                          FourChannelSignal, front_end_rows)
 from sun_sensor_ros.core.params import fields_from_table, params_from_fields, ParamSpec
 from sun_sensor_ros.core.regression.params import check_regression, METHOD, regression_rows
 
@@ -141,7 +141,7 @@ QUADRANT_PARAMS: Tuple[ParamSpec, ...] = tuple(ParamSpec(name=n, **kw) for n, _,
 
 
 @dataclass(frozen=True)
-class QuadrantConfig:
+class QuadrantConfig(FourChannelSignal):
     """Typed, validated quadrant decoder configuration (see :data:`QUADRANT_PARAMS`).
 
     Lengths in mm, signals in V (after dark-offset subtraction where stated), angles in deg.
@@ -223,21 +223,6 @@ class QuadrantConfig:
     def radius_mm(self) -> float:
         """Spot radius r = d / 2 (mm)."""
         return 0.5 * self.pinhole_diameter_mm
-
-    @property
-    def pinhole_offset_mm(self) -> Tuple[float, float]:
-        """Pinhole offset (x, y) over the detector centre (mm)."""
-        return (self.pinhole_offset_x_mm, self.pinhole_offset_y_mm)
-
-    @property
-    def lsb_v(self) -> float:
-        """ADC step (signal.unit); 0 for an analog input (``adc_bits`` 0)."""
-        return lsb(self.full_scale_v, self.adc_bits)
-
-    @property
-    def effective_sigma_v(self) -> float:
-        """Per-channel 1-sigma including ADC quantisation (sqrt(sigma^2 + lsb^2/12))."""
-        return effective_sigma(self.noise_sigma_v, self.full_scale_v, self.adc_bits)
 
     @classmethod
     def from_params(cls, values: Mapping[str, Any]) -> 'QuadrantConfig':

@@ -8,13 +8,14 @@ columns in raw order); the telemetry image layout is the quadrant's
 """
 
 from dataclasses import replace
-from typing import Any, List, Optional, Sequence, Tuple
+from typing import Any, Callable, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from sun_sensor_ros.core.errors import MeasurementSetError
+from sun_sensor_ros.core.errors import CalibrationError, MeasurementSetError
 from sun_sensor_ros.core.kind import SensorKind
 from sun_sensor_ros.core.measurements import missing_columns_text
+from sun_sensor_ros.core.params import ParamSpec
 from sun_sensor_ros.core.quadrant import image  # the 2x2 layout the kinds share
 from sun_sensor_ros.core.regression.params import METHOD as REGRESSION
 
@@ -76,3 +77,40 @@ class FourChannelKind(SensorKind):
     def sim_scaled(self, params: Any, factor: float) -> Any:
         """Return ``params`` with ``intensity_v`` times ``factor``."""
         return replace(params, intensity_v=params.intensity_v * factor)
+
+    @property
+    def sim_node_specs(self) -> Tuple[ParamSpec, ...]:
+        """Return the simulator node's overrides (noise, ADC, source, albedo)."""
+        from sun_sensor_ros.core.quadrant.sim import SIM_NODE_PARAMS
+        return SIM_NODE_PARAMS
+
+    def sim_node_params(self, cfg: Any, values: Mapping[str, Any]) -> Any:
+        """Return :meth:`sim_params` with :func:`sim_node_overrides` of ``values``."""
+        from sun_sensor_ros.core.quadrant.sim import sim_node_overrides
+        return self.sim_params(cfg, **sim_node_overrides(values))
+
+    def calibrate(self, ms: Any, base: Mapping[str, Any], fit: Optional[Sequence[str]] = None,
+                  clip_sigma: float = 4.0, progress: Optional[Callable[[int], Any]] = None,
+                  **options: Any) -> Any:
+        """Fit ``model``: the shared regression, or the kind's :meth:`calibrate_physical`.
+
+        The regression is :func:`~sun_sensor_ros.core.regression.calibrate.
+        fit_regression_calibration` (``fit`` names parameters of the physical model only).
+        """
+        model = options.pop('model', self.calibration_models[0])
+        if model not in self.calibration_models:
+            raise CalibrationError(f"model '{model}' is not one of "
+                                   + ', '.join(self.calibration_models))
+        if model == REGRESSION:
+            if fit is not None:
+                raise CalibrationError('--fit names parameters of the physical model; the '
+                                       'regression model fits its coefficients only')
+            from sun_sensor_ros.core.regression.calibrate import fit_regression_calibration
+            return fit_regression_calibration(ms, base)
+        return self.calibrate_physical(ms, base, fit, clip_sigma, progress, **options)
+
+    def calibrate_physical(self, ms: Any, base: Mapping[str, Any],
+                           fit: Optional[Sequence[str]], clip_sigma: float,
+                           progress: Optional[Callable[[int], Any]], **options: Any) -> Any:
+        """Fit the kind's physical model (see :meth:`SensorKind.calibrate`)."""
+        raise NotImplementedError(f'{self.name}: no physical calibration')

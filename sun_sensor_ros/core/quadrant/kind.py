@@ -6,7 +6,6 @@ from typing import Any, Callable, Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from sun_sensor_ros.core.errors import CalibrationError
 from sun_sensor_ros.core.kind import Decoder, StatusExtra
 from sun_sensor_ros.core.params import ParamSpec
 from sun_sensor_ros.core.quadrant.config import QUADRANT_PARAMS, QuadrantConfig
@@ -64,17 +63,6 @@ class QuadrantKind(FourChannelKind):
         from sun_sensor_ros.core.quadrant.sim import simulate_quadrant
         return simulate_quadrant(sun, params, rng)
 
-    @property
-    def sim_node_specs(self) -> Tuple[ParamSpec, ...]:
-        """Return the simulator node's overrides (:data:`SIM_NODE_PARAMS`)."""
-        from sun_sensor_ros.core.quadrant.sim import SIM_NODE_PARAMS
-        return SIM_NODE_PARAMS
-
-    def sim_node_params(self, cfg: Any, values: Mapping[str, Any]) -> Any:
-        """Return :meth:`sim_params` with :func:`sim_node_overrides` of ``values``."""
-        from sun_sensor_ros.core.quadrant.sim import sim_node_overrides
-        return self.sim_params(cfg, **sim_node_overrides(values))
-
     def effect_context(self, sun: np.ndarray, params: Any) -> Dict[str, Any]:
         """Return the noise-free peak channel (V) over ``sun`` (saturation draws)."""
         from sun_sensor_ros.core.quadrant.effects import effect_context
@@ -85,21 +73,10 @@ class QuadrantKind(FourChannelKind):
         from sun_sensor_ros.core.quadrant.effects import QUADRANT_EFFECTS
         return QUADRANT_EFFECTS
 
-    def calibrate(self, ms: Any, base: Mapping[str, Any], fit: Optional[Sequence[str]] = None,
-                  clip_sigma: float = 4.0, progress: Optional[Callable[[int], Any]] = None,
-                  **options: Any) -> Any:
-        """Fit ``model`` 'physical' (:func:`fit_quadrant`) or 'regression'.
-
-        'regression' is :func:`~sun_sensor_ros.core.regression.calibrate.
-        fit_regression_calibration` (``fit`` names parameters of the physical model only).
-        """
-        model = options.pop('model', self.calibration_models[0])
-        if model == 'regression':
-            if fit is not None:
-                raise CalibrationError('--fit names parameters of the physical model; the '
-                                       'regression model fits its coefficients only')
-            from sun_sensor_ros.core.regression.calibrate import fit_regression_calibration
-            return fit_regression_calibration(ms, base)
+    def calibrate_physical(self, ms: Any, base: Mapping[str, Any],
+                           fit: Optional[Sequence[str]], clip_sigma: float,
+                           progress: Optional[Callable[[int], Any]], **options: Any) -> Any:
+        """Fit the pinhole model (:func:`fit_quadrant`) after the orientation check."""
         from sun_sensor_ros.core.quadrant.calibrate import fit_quadrant
         base, finding = self._oriented(ms, base)
         out = fit_quadrant(ms, base, fit, clip_sigma, progress, **options)
