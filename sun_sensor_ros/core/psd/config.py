@@ -16,7 +16,8 @@ from sun_sensor_ros.core.frontend import (check_four_values, check_relative_rang
                                           FourChannelSignal, front_end_rows)
 from sun_sensor_ros.core.params import fields_from_table, params_from_fields, ParamSpec
 from sun_sensor_ros.core.psd.physics import LATERAL_TYPES
-from sun_sensor_ros.core.regression.params import check_regression, METHOD, regression_rows
+from sun_sensor_ros.core.regression.params import (check_regression, METHOD,
+                                                   regression_rows, RegressionFields)
 
 __all__ = ['DECODER_METHODS', 'PSD_PARAMS', 'PsdConfig']
 
@@ -71,7 +72,7 @@ PSD_PARAMS: Tuple[ParamSpec, ...] = tuple(ParamSpec(name=n, **kw) for n, _, kw i
 
 
 @dataclass(frozen=True)
-class PsdConfig(FourChannelSignal):
+class PsdConfig(RegressionFields, FourChannelSignal):
     """Typed, validated PSD decoder configuration (see :data:`PSD_PARAMS`).
 
     Lengths in mm, signals in the raw unit, angles in deg; channel tuples [X1, X2, Y1, Y2].
@@ -99,17 +100,6 @@ class PsdConfig(FourChannelSignal):
     sun_presence_v: float = 0.2
     max_position: float = 0.95
     max_sigma_deg: float = 1.0
-    reg_form: str = 'odd'
-    reg_pattern_x: Tuple[int, ...] = (-1, 1, 1, -1)
-    reg_pattern_y: Tuple[int, ...] = (1, 1, -1, -1)
-    reg_degree_x: int = 1
-    reg_degree_y: int = 1
-    reg_center: Tuple[float, ...] = (0.0, 0.0)
-    reg_scale: Tuple[float, ...] = (1.0, 1.0)
-    reg_coef_x: Tuple[float, ...] = (0.0, 1.0)
-    reg_coef_y: Tuple[float, ...] = (0.0, 1.0)
-    reg_range_margin: float = 0.05
-    reg_residual_deg: Tuple[float, ...] = (0.0, 0.0)
 
     def __post_init__(self) -> None:
         """Check cross-parameter consistency (single values are checked by the specs)."""

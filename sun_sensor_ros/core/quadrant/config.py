@@ -14,7 +14,8 @@ from sun_sensor_ros.core.errors import ParameterError
 from sun_sensor_ros.core.frontend import (check_four_values, check_relative_ranges,
                                           FourChannelSignal, front_end_rows)
 from sun_sensor_ros.core.params import fields_from_table, params_from_fields, ParamSpec
-from sun_sensor_ros.core.regression.params import check_regression, METHOD, regression_rows
+from sun_sensor_ros.core.regression.params import (check_regression, METHOD,
+                                                   regression_rows, RegressionFields)
 
 __all__ = [
     'DECODER_METHODS',
@@ -141,7 +142,7 @@ QUADRANT_PARAMS: Tuple[ParamSpec, ...] = tuple(ParamSpec(name=n, **kw) for n, _,
 
 
 @dataclass(frozen=True)
-class QuadrantConfig(FourChannelSignal):
+class QuadrantConfig(RegressionFields, FourChannelSignal):
     """Typed, validated quadrant decoder configuration (see :data:`QUADRANT_PARAMS`).
 
     Lengths in mm, signals in V (after dark-offset subtraction where stated), angles in deg.
@@ -184,17 +185,6 @@ class QuadrantConfig(FourChannelSignal):
     max_chi2: float = 30.0
     intensity_tolerance: float = 0.3
     max_sigma_deg: float = 0.5
-    reg_form: str = 'odd'
-    reg_pattern_x: Tuple[int, ...] = (-1, 1, 1, -1)
-    reg_pattern_y: Tuple[int, ...] = (1, 1, -1, -1)
-    reg_degree_x: int = 1
-    reg_degree_y: int = 1
-    reg_center: Tuple[float, ...] = (0.0, 0.0)
-    reg_scale: Tuple[float, ...] = (1.0, 1.0)
-    reg_coef_x: Tuple[float, ...] = (0.0, 1.0)
-    reg_coef_y: Tuple[float, ...] = (0.0, 1.0)
-    reg_range_margin: float = 0.05
-    reg_residual_deg: Tuple[float, ...] = (0.0, 0.0)
 
     def __post_init__(self) -> None:
         """Check cross-parameter consistency (single values are checked by the specs)."""

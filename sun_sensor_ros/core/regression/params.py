@@ -7,12 +7,14 @@ keywords)``) a kind appends to its own; the kind's configuration dataclass then 
 fields named here and :func:`check_regression` validates them together.
 """
 
+from dataclasses import dataclass
 from typing import Any, Dict, Sequence, Tuple
 
 from sun_sensor_ros.core.errors import ParameterError
 from sun_sensor_ros.core.kernels.regression import FORM_ODD, FORM_POLY2D, N_COEF
 
 __all__ = [
+    'RegressionFields',
     'FORMS',
     'MAX_DEGREE',
     'METHOD',
@@ -43,6 +45,27 @@ _COEF_MAX_DEG = 90.0 * 2816.0
 
 def _row(name: str, field: str, **spec: Any) -> Tuple[str, str, Dict[str, Any]]:
     return PREFIX + name, field, spec
+
+
+@dataclass(frozen=True)
+class RegressionFields:
+    """The regression decoder's fields of a kind's config (their rows: :func:`regression_rows`).
+
+    A base of the four-channel kinds' frozen config dataclasses (the defaults are the
+    identity calibration of an uncalibrated sensor).
+    """
+
+    reg_form: str = 'odd'
+    reg_pattern_x: Tuple[int, ...] = (-1, 1, 1, -1)
+    reg_pattern_y: Tuple[int, ...] = (1, 1, -1, -1)
+    reg_degree_x: int = 1
+    reg_degree_y: int = 1
+    reg_center: Tuple[float, ...] = (0.0, 0.0)
+    reg_scale: Tuple[float, ...] = (1.0, 1.0)
+    reg_coef_x: Tuple[float, ...] = (0.0, 1.0)
+    reg_coef_y: Tuple[float, ...] = (0.0, 1.0)
+    reg_range_margin: float = 0.05
+    reg_residual_deg: Tuple[float, ...] = (0.0, 0.0)
 
 
 def regression_rows() -> Tuple[Tuple[str, str, Dict[str, Any]], ...]:
