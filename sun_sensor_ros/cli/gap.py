@@ -248,41 +248,41 @@ def _run_validate(argv: Sequence[str]) -> int:
 
 
 def _run_validate_truthless(args: argparse.Namespace) -> int:
-    """Run ``validate --truthless``: spins without truth, quadrant only.
-
-    The array has no truthless gap model yet.
-    """
+    """Run ``validate --truthless``: spins without truth, per sensor kind."""
     import time
     from sun_sensor_ros.core.errors import CalibrationError
     from sun_sensor_ros.gap.report import to_jsonable
     from sun_sensor_ros.gap.truthless_validate import run_truthless_validation
     from sun_sensor_ros.gap.validate import default_values, format_summary
     from sun_sensor_ros.io.atomic import atomic_write_text
-    sensors = ['quadrant'] if 'all' in args.sensor else list(dict.fromkeys(args.sensor))
-    if sensors != ['quadrant']:
-        raise CalibrationError('--truthless: only the quadrant has a truthless gap model '
-                               '(the array predicts from cached ray traces per sun vector)')
+    sensors = list(kind_names()) if 'all' in args.sensor else list(dict.fromkeys(args.sensor))
     samples = 900 if args.samples == 1500 else args.samples
-    t0 = time.perf_counter()
     if args.clean_runs is not None and args.clean_runs < 0:
         raise CalibrationError(f'--clean-runs: {args.clean_runs} must not be negative')
 
     def keep(record: Dict[str, Any]) -> None:
         with open(args.records, 'a', encoding='utf-8') as f:
             f.write(json.dumps(to_jsonable(record)) + '\n')
-    s = run_truthless_validation('quadrant', args.runs, args.seed, samples,
-                                 default_values('quadrant'), progress=not args.quiet,
-                                 clean_runs=args.clean_runs,
-                                 on_record=keep if args.records else None)
-    per_run = (time.perf_counter() - t0) / max(s['n_single'] + s['n_clean'], 1)
-    print(format_summary(s))
-    print('not observable without truth (runs): '
-          + (', '.join(f'{k} ({v})' for k, v in s['unobservable'].items()) or 'none'))
-    print(f'time per run: {per_run:.1f} s ({samples} samples)')
-    s['time_per_run_s'] = per_run
+    out: Dict[str, Any] = {}
+    ok = True
+    for sensor in sensors:
+        t0 = time.perf_counter()
+        s = run_truthless_validation(sensor, args.runs, args.seed, samples,
+                                     default_values(sensor), progress=not args.quiet,
+                                     clean_runs=args.clean_runs,
+                                     on_record=keep if args.records else None)
+        per_run = (time.perf_counter() - t0) / max(s['n_single'] + s['n_clean'], 1)
+        print(format_summary(s))
+        print('not observable without truth (runs): '
+              + (', '.join(f'{k} ({v})' for k, v in s['unobservable'].items()) or 'none'))
+        print(f'time per run: {per_run:.1f} s ({samples} samples)')
+        print()
+        s['time_per_run_s'] = per_run
+        ok &= all(s['bars_met'].values())
+        out[sensor] = s
     if args.json:
-        atomic_write_text(args.json, json.dumps(to_jsonable({'quadrant': s}), indent=2) + '\n')
-    return 1 if (args.check and not all(s['bars_met'].values())) else 0
+        atomic_write_text(args.json, json.dumps(to_jsonable(out), indent=2) + '\n')
+    return 1 if (args.check and not ok) else 0
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

@@ -51,9 +51,19 @@ OBSERVABLE_FRACTION = 0.05
 #: Fewest valid decoded samples a segment needs for its start direction (or, for the grid
 #: start, samples in which the sun is seen).
 MIN_SEGMENT_SAMPLES = 5
-#: Steps (deg per axis) of the grid start: a coarse pass over the field, then a fine pass
-#: around the best coarse point.
-START_GRID_STEPS_DEG = (0.5, 0.1)
+#: Grid start: each pass has this many steps per axis across the field (first pass) or
+#: across +-2 steps of the last pass around its best point, until a step is at most
+#: START_GRID_FINE_DEG (a 5 deg field: 0.5 then 0.1 deg; a 45 deg field: 4.5, 0.9, 0.18).
+START_GRID_STEPS = 20
+START_GRID_FINE_DEG = 0.2
+
+
+def grid_steps_deg(fov_deg: float) -> Tuple[float, ...]:
+    """Return the steps (deg) of the grid-start passes over a field of +-``fov_deg``."""
+    steps = [2.0 * float(fov_deg) / START_GRID_STEPS]
+    while steps[-1] > START_GRID_FINE_DEG:
+        steps.append(steps[-1] * 4.0 / START_GRID_STEPS)
+    return tuple(steps)
 
 
 def _decoded(ms: MeasurementSet, values: Mapping[str, Any]
@@ -99,7 +109,7 @@ def _grid_start(inner: Any, att: np.ndarray, seg: np.ndarray, s: int, fov_deg: f
     """Return the start direction (3,) of segment ``s`` that the nominal model fits best.
 
     Searches tangent angles within +-``fov_deg`` per axis in the steps of
-    :data:`START_GRID_STEPS_DEG` (each pass around the best point of the last), scoring the
+    :func:`grid_steps_deg` (each pass around the best point of the last), scoring the
     squared residuals of the segment's samples with ``inner`` (the kind's gap model, whose
     sun vectors it sets) at its nominal parameters and start intensity.
     """
@@ -107,7 +117,7 @@ def _grid_start(inner: Any, att: np.ndarray, seg: np.ndarray, s: int, fov_deg: f
     nu = inner.nuisance_start()
     params = inner.with_nuisance(inner.base, nu)
     centre, half = np.zeros(2), float(fov_deg)
-    for step in START_GRID_STEPS_DEG:
+    for step in grid_steps_deg(fov_deg):
         axis = np.arange(-half, half + 0.5 * step, step)
         best = (np.inf, centre)
         for ax in centre[0] + axis:
@@ -277,9 +287,9 @@ class TruthlessGapModel:
         """Return the effects the nuisances absorb: name -> parameters and reason.
 
         At the baseline fit, the residual Jacobian (central differences, samples ``idx``)
-        of each continuous effect parameter is projected out of the span of the nuisance
-        columns; a parameter whose remaining fraction is below :data:`OBSERVABLE_FRACTION`
-        is absorbed. An effect all of whose parameters are absorbed is unobservable without
+        of each continuous effect parameter is projected out of the span of the columns of
+        the segments' sun directions and the gyro bias; a parameter whose remaining fraction
+        is below :data:`OBSERVABLE_FRACTION` is absorbed. An effect all of whose parameters are absorbed is unobservable without
         truth. Also sets :attr:`observability` (every effect's fractions).
         """
         nu0 = np.asarray(base_fit.nuisance, dtype=np.float64)
@@ -289,7 +299,10 @@ class TruthlessGapModel:
         def with_nu(x: np.ndarray) -> np.ndarray:
             return self.residuals(self.with_nuisance(base_params, x), x, idx)
         jn = []
-        for j in range(len(nu0)):
+        # Only the nuisances truth would fix: the kind's own (the source intensity) are
+        # there with truth too, bounded by their priors, and the diagnosis with truth
+        # separates them (the array's threshold offset is the intensity but for its prior).
+        for j in range(self.k_inner, len(nu0)):
             xp, xm = nu0.copy(), nu0.copy()
             xp[j] += scale[j]
             xm[j] -= scale[j]

@@ -25,8 +25,8 @@ from sun_sensor_ros.core.registry import get_kind
 from sun_sensor_ros.gap.diagnose import diagnose
 from sun_sensor_ros.gap.validate import default_values, NONE, summarise
 
-__all__ = ['GYRO_BIAS_RAD_S', 'GYRO_NOISE_RAD_S', 'GYRO_NOISE_RANGE', 'run_truthless_case',
-           'run_truthless_validation', 'simulate_spin', 'truthless_cases']
+__all__ = ['GYRO_BIAS_RAD_S', 'GYRO_NOISE_RAD_S', 'GYRO_NOISE_RANGE', 'TRUTHLESS_BARS',
+           'run_truthless_case', 'run_truthless_validation', 'simulate_spin', 'truthless_cases']
 
 #: Per-sample white noise of the simulated gyro (rad/s, 1 sigma per axis).
 GYRO_NOISE_RAD_S = 2e-4
@@ -34,6 +34,10 @@ GYRO_NOISE_RAD_S = 2e-4
 GYRO_NOISE_RANGE = (0.5, 2.0)
 #: Largest bias component of the simulated gyro (rad/s, drawn uniformly in +-this).
 GYRO_BIAS_RAD_S = 2e-3
+#: Bars of a truthless validation (issue 14): top-1 over the catalogue, "no significant
+#: gap" on effect-free spins. The held-out shrink beside an oracle's is not measured
+#: without truth (the oracle would need the true sun vectors of every nuisance).
+TRUTHLESS_BARS = {'top1': 0.8, 'no_gap_on_clean': 0.9}
 #: The prediction of a run whose set the diagnosis refused (counted as a miss).
 FAILED = 'failed'
 #: Sample step (s) and segments of a simulated spin; a pause between segments.
@@ -120,7 +124,7 @@ def run_truthless_case(sensor: str, values: Mapping[str, Any], true_effects: Seq
         rep = diagnose(ms, values, seed=seed, localise_gap=False, effect_names=effect_names)
     except SunSensorError as exc:
         # A set the diagnosis refuses is a miss of the validation, not its end.
-        return {'true': list(true_effects), 'predicted': FAILED, 'equivalent': [],
+        return {'sensor': sensor, 'true': list(true_effects), 'predicted': FAILED, 'equivalent': [],
                 'selected': [], 'verdict': f'failed: {exc}', 'shrink_pct': 0.0,
                 'oracle_shrink_pct': 0.0, 'unobservable': [], 'varying': bool(varying),
                 'seed': int(seed), 'gyro_noise_rad_s': noise,
@@ -131,7 +135,7 @@ def run_truthless_case(sensor: str, values: Mapping[str, Any], true_effects: Seq
     if rep['significant_gap'] and not rep['selected']['effects']:
         top = 'unexplained'
     hidden = sorted(rep['truthless']['unobservable'])
-    return {'true': list(true_effects), 'predicted': top,
+    return {'sensor': sensor, 'true': list(true_effects), 'predicted': top,
             'equivalent': list(rep['effects'][0].get('equivalent_to', []))
             if top not in (NONE, 'unexplained') else [],
             'selected': rep['selected']['effects'], 'verdict': rep['verdict'],
@@ -188,7 +192,7 @@ def run_truthless_validation(sensor: str, runs: int, seed: int = 0, n_samples: i
                                           effect_names))
         if on_record is not None:
             on_record(records[-1])
-    out = summarise(sensor, names, records)
+    out = summarise(sensor, names, records, bars=TRUTHLESS_BARS)
     hidden: Dict[str, int] = {}
     for r in records:
         for e in r['unobservable']:
@@ -196,7 +200,4 @@ def run_truthless_validation(sensor: str, runs: int, seed: int = 0, n_samples: i
     out['unobservable'] = hidden
     out['records'] = records
     out['truthless'] = True
-    # The held-out shrink beside an oracle's is not measured without truth (the oracle
-    # would need the true sun vectors of every nuisance): no bar on it here.
-    out['bars_met'].pop('shrink_vs_oracle', None)
     return out

@@ -251,8 +251,12 @@ def run_validation(sensor: str, runs: int, seed: int = 0, n_samples: int = 1500,
 
 
 def summarise(sensor: str, names: Sequence[str], records: Sequence[Mapping[str, Any]],
-              class_records: Sequence[Mapping[str, Any]] = ()) -> Dict[str, Any]:
+              class_records: Sequence[Mapping[str, Any]] = (),
+              bars: Optional[Mapping[str, float]] = None) -> Dict[str, Any]:
     """Confusion matrix (true single effect or 'none' -> predicted top-1) and the rates.
+
+    ``bars`` (default :data:`BARS`) are the rates checked (``bars_met``); a bar left out of
+    it is not checked.
 
     ``class_records`` (:func:`run_class_case`) give the rate of runs from another model
     class that the verdict flags, and the rate that names the true class as the best fit.
@@ -295,6 +299,9 @@ def summarise(sensor: str, names: Sequence[str], records: Sequence[Mapping[str, 
     exact = list(singles) + list(double)
     exact_rate = float(np.mean([set(r['selected']) == set(r['true']) for r in exact])) \
         if exact else float('nan')
+    bars = BARS if bars is None else bars
+    rates = {'top1': top1, 'shrink_vs_oracle': ratio, 'no_gap_on_clean': no_gap,
+             'other_class_flagged': flagged}
     return {
         'sensor': sensor, 'labels': labels, 'confusion': conf,
         'top1_rate': top1, 'top1_rate_with_equivalents': top1_eq,
@@ -316,19 +323,15 @@ def summarise(sensor: str, names: Sequence[str], records: Sequence[Mapping[str, 
                                                  for r in class_records]))
         if class_records else float('nan'),
         'class_records': list(class_records),
-        'bars_met': {
-            'top1': bool(top1 >= BARS['top1']),
-            'shrink_vs_oracle': bool(ratio >= BARS['shrink_vs_oracle']),
-            'no_gap_on_clean': bool(no_gap >= BARS['no_gap_on_clean']),
-            **({'other_class_flagged': bool(flagged >= BARS['other_class_flagged'])}
-               if class_records else {}),
-        },
+        'bars': dict(bars),
+        'bars_met': {k: bool(rates[k] >= v) for k, v in bars.items()
+                     if k != 'other_class_flagged' or class_records},
     }
 
 
 def format_summary(s: Mapping[str, Any]) -> str:
     """Text table: confusion matrix, top-1 rate, shrink beside the oracle's, bars."""
-    labels = s['labels']
+    labels, bars = s['labels'], s.get('bars', BARS)
     cols = labels + ['unexplained']
     short = {c: c[:10] for c in cols}
     w = max(len(c) for c in labels) + 2
@@ -341,7 +344,7 @@ def format_summary(s: Mapping[str, Any]) -> str:
         out.append(f'{t:<{w}}' + ' '.join(f"{s['confusion'][t][c]:>10d}" for c in cols))
     out += [
         f"top-1 identification: {100 * s['top1_rate']:.1f}% over {s['n_single']} single-effect "
-        f"runs (bar {100 * BARS['top1']:.0f}%)",
+        f"runs (bar {100 * bars['top1']:.0f}%)",
         'top-1 counting observationally equivalent effects as one: '
         f"{100 * s['top1_rate_with_equivalents']:.1f}%",
         f"top-1 over the {s['n_observable']} runs whose effect the true model shows on "
@@ -349,13 +352,15 @@ def format_summary(s: Mapping[str, Any]) -> str:
         'per effect: ' + ', '.join(f'{k} {100 * v:.0f}%'
                                    for k, v in s['per_effect_top1'].items()),
         f"effect-free data, 'no significant gap': {100 * s['no_gap_rate']:.1f}% of "
-        f"{s['n_clean']} runs (bar {100 * BARS['no_gap_on_clean']:.0f}%)",
-        f"held-out raw RMS reduction: {s['shrink_mean_pct']:.1f}% (diagnosis) vs "
-        f"{s['oracle_shrink_mean_pct']:.1f}% (oracle): ratio {s['shrink_vs_oracle']:.3f}, "
-        f"worst case {s['shrink_vs_oracle_min']:.3f}, runs >= 0.8: "
-        f"{100 * s['shrink_vs_oracle_frac_ge_0_8']:.0f}% (bar ratio "
-        f"{BARS['shrink_vs_oracle']:.2f})",
+        f"{s['n_clean']} runs (bar {100 * bars['no_gap_on_clean']:.0f}%)",
     ]
+    if 'shrink_vs_oracle' in bars:
+        out.append(
+            f"held-out raw RMS reduction: {s['shrink_mean_pct']:.1f}% (diagnosis) vs "
+            f"{s['oracle_shrink_mean_pct']:.1f}% (oracle): ratio {s['shrink_vs_oracle']:.3f}, "
+            f"worst case {s['shrink_vs_oracle_min']:.3f}, runs >= 0.8: "
+            f"{100 * s['shrink_vs_oracle_frac_ge_0_8']:.0f}% (bar ratio "
+            f"{bars['shrink_vs_oracle']:.2f})")
     if s['n_pairs']:
         out.append('two-effect runs: top-1 is one of the two in '
                    f"{100 * s['pair_top1_in_truth']:.0f}%, "
@@ -368,7 +373,7 @@ def format_summary(s: Mapping[str, Any]) -> str:
         out.append('runs from another model class: the verdict says the nominal class does '
                    f"not describe the data in {100 * s['other_class_flagged_rate']:.0f}%, "
                    f"names the true class in {100 * s['other_class_named_rate']:.0f}% of "
-                   f"{s['n_other_class']} (bar {100 * BARS['other_class_flagged']:.0f}%)")
+                   f"{s['n_other_class']} (bar {100 * bars['other_class_flagged']:.0f}%)")
     out.append('bars met: ' + ', '.join(f'{k}: {"yes" if v else "NO"}'
                                         for k, v in s['bars_met'].items()))
     return '\n'.join(out)

@@ -78,11 +78,6 @@ def test_truth_sigma_on_a_truthless_set_is_refused(tmp_path, tl_csv, capsys):
     assert 'truthless' in capsys.readouterr().err
 
 
-def test_validate_truthless_refuses_the_array(capsys):
-    assert main(['validate', '--truthless', '--sensor', 'array', '--quiet']) == 2
-    assert 'only the quadrant' in capsys.readouterr().err
-
-
 def test_validate_truthless_run_counts_are_checked(capsys):
     assert main(['validate', '--truthless', '--clean-runs', '-1', '--quiet']) == 2
     assert '--clean-runs' in capsys.readouterr().err

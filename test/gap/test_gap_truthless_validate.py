@@ -2,8 +2,9 @@
 # SPDX-License-Identifier: Apache-2.0
 """The runs of a truthless validation: counts, seeds and motions (no diagnosis run here)."""
 
-from sun_sensor_ros.gap.truthless_validate import FAILED, run_truthless_case, truthless_cases
-from sun_sensor_ros.gap.validate import default_values
+from sun_sensor_ros.gap.truthless_validate import (FAILED, run_truthless_case,
+                                                   truthless_cases, TRUTHLESS_BARS)
+from sun_sensor_ros.gap.validate import default_values, format_summary, NONE, summarise
 
 NAMES = ['dark_offset', 'albedo', 'rotation', 'channel_gain_mismatch']
 
@@ -38,3 +39,24 @@ def test_a_set_the_diagnosis_refuses_is_a_failed_run_not_the_end():
     rec = run_truthless_case('quadrant', blind, ['dark_offset'], 200, seed=3)
     assert rec['predicted'] == FAILED and rec['true'] == ['dark_offset']
     assert 'segment 0' in rec['verdict'] and 'sun seen' in rec['verdict']
+
+
+def _record(true, predicted):
+    return {'true': true, 'predicted': predicted, 'equivalent': [], 'selected': [],
+            'shrink_pct': 0.0, 'oracle_shrink_pct': 0.0}
+
+
+def test_truthless_bars_are_the_issue_s_and_carry_no_shrink_bar():
+    # 4 of 5 effect runs and 9 of 10 effect-free runs right: the truthless bars (80 %,
+    # 90 %) are met, the general top-1 bar (90 %) would not be.
+    names = ['dark_offset', 'albedo']
+    recs = [_record(['dark_offset'], 'dark_offset')] * 3 + [_record(['albedo'], 'albedo'),
+                                                           _record(['albedo'], 'dark_offset')]
+    recs += [_record([], NONE)] * 9 + [_record([], 'albedo')]
+    s = summarise('quadrant', names, recs, bars=TRUTHLESS_BARS)
+    assert s['bars_met'] == {'top1': True, 'no_gap_on_clean': True}
+    assert summarise('quadrant', names, recs)['bars_met']['top1'] is False
+    text = format_summary(s)
+    assert '(bar 80%)' in text and 'held-out raw RMS reduction' not in text
+    recs[3] = _record(['albedo'], NONE)         # 3 of 5: below 80 %
+    assert summarise('quadrant', names, recs, bars=TRUTHLESS_BARS)['bars_met']['top1'] is False

@@ -89,6 +89,8 @@ class ArrayGapModel:
     """Gap model of the DESCENT two-array sensor (raw = per-pixel codes)."""
 
     sensor = 'array'
+    #: The sun vectors (:attr:`sun`) may be set from nuisances (truthless diagnosis).
+    sun_settable = True
     nuisance_names = ('log_intensity', 'log_noise_sigma')
     raw_unit = 'px'
     #: Training samples the least squares use (the held-out scores use every sample).
@@ -233,7 +235,9 @@ class ArrayGapModel:
                'stray': (geo, lambda s: diffuse_irradiance(s, geo)),
                'earth': (earth, None if earth is None
                          else lambda s: earth_albedo_irradiance(s, earth))}
-        sun, where = self.sun[idx], (len(idx), hash(np.asarray(idx).tobytes()))
+        # Keyed by the sun vectors too: a truthless diagnosis sets them as nuisances.
+        sun = self.sun[idx]
+        where = (len(idx), hash(np.asarray(idx).tobytes()), hash(sun.tobytes()))
         out: Dict[str, Any] = {}
         for name, (cfg, fn) in fns.items():
             # Each part is cached under its own configuration: a new Earth disc reuses the
