@@ -10,7 +10,7 @@ aperture at detector-plane height ``h`` lands at ``-h * (s_x / s_z, s_y / s_z)``
 to the aperture: the spot moves *away* from the sun.
 """
 
-from typing import Dict
+from typing import Dict, Optional
 
 import numpy as np
 
@@ -26,17 +26,19 @@ __all__ = [
 ]
 
 
-def tangent_basis(sun: np.ndarray) -> np.ndarray:
+def tangent_basis(sun: np.ndarray, ref: Optional[np.ndarray] = None) -> np.ndarray:
     """Return two orthonormal tangent directions (n, 2, 3) of directions ``sun`` (n, 3).
 
-    ``e1`` lies in the plane of the vector and the sensor's X axis (``e1 = ref x s`` with
-    ``ref`` the Y axis, or X near the Y axis), ``e2 = s x e1``: near the boresight they are
-    the two angles' directions. Normalised here.
+    ``e1 = ref x s``, ``e2 = s x e1``. By default ``ref`` is the sensor's Y axis (X near
+    the Y axis), so ``e1`` lies in the plane of the vector and the sensor's X axis: near
+    the boresight they are the two angles' directions. A given ``ref`` (n, 3) is another
+    frame's Y axis (one turned with the attitude). Normalised here.
     """
     s = np.asarray(sun, dtype=np.float64)
     s = s / np.linalg.norm(s, axis=-1, keepdims=True)
-    ref = np.where(np.abs(s[:, 1:2]) < 0.9, np.array([[0.0, 1.0, 0.0]]),
-                   np.array([[1.0, 0.0, 0.0]]))
+    if ref is None:
+        ref = np.where(np.abs(s[:, 1:2]) < 0.9, np.array([[0.0, 1.0, 0.0]]),
+                       np.array([[1.0, 0.0, 0.0]]))
     e1 = np.cross(ref, s)
     e1 /= np.linalg.norm(e1, axis=-1, keepdims=True)
     return np.stack([e1, np.cross(s, e1)], axis=1)

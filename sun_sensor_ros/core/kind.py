@@ -215,8 +215,14 @@ class SensorKind(ABC):
 
     @abstractmethod
     def simulate(self, sun: np.ndarray, params: Any,
-                 rng: Optional[np.random.Generator] = None) -> np.ndarray:
-        """Simulate raw samples ``(n, *sample_shape)`` for sun vectors ``(n, 3)``."""
+                 rng: Optional[np.random.Generator] = None,
+                 earth_ref: Optional[np.ndarray] = None) -> np.ndarray:
+        """Simulate raw samples ``(n, *sample_shape)`` for sun vectors ``(n, 3)``.
+
+        ``earth_ref`` (n, 3): the frame of an extended Earth albedo's azimuth when the
+        attitude rolls (:func:`sun_sensor_ros.core.albedo.earth_centres`; default the
+        sensor's); a kind without Earth albedo has nothing to turn.
+        """
 
     @abstractmethod
     def corrupt(self, raw: np.ndarray, rng: np.random.Generator) -> np.ndarray:

@@ -28,6 +28,7 @@ from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
+from sun_sensor_ros.core.albedo import carried_y_axis
 from sun_sensor_ros.core.effects import apply_effects, Effect
 from sun_sensor_ros.core.errors import MeasurementSetError
 from sun_sensor_ros.core.flags import Flag
@@ -199,7 +200,9 @@ class TruthlessGapModel:
         """
         self.ms = MeasurementSet(ms.sensor, ms.t, propagate(self._att0, self.seg, starts),
                                  ms.raw, dict(ms.extra), dict(ms.meta))
-        return kind.gap_model(self.ms, values)
+        inner = kind.gap_model(self.ms, values)
+        inner.earth_ref = carried_y_axis(self._att0)
+        return inner
 
     def __getattr__(self, name: str) -> Any:
         """Return the inner gap model's attribute ``name``."""
@@ -223,6 +226,8 @@ class TruthlessGapModel:
 
     def _set(self, nu: np.ndarray) -> np.ndarray:
         self.inner.sun = self.sun_vectors(nu)
+        # The Earth turns with the attitude as the sun does (core/albedo.py).
+        self.inner.earth_ref = carried_y_axis(self._att)
         return np.asarray(nu)[:self.k_inner]
 
     def nuisance_start(self) -> np.ndarray:
@@ -289,8 +294,9 @@ class TruthlessGapModel:
         At the baseline fit, the residual Jacobian (central differences, samples ``idx``)
         of each continuous effect parameter is projected out of the span of the columns of
         the segments' sun directions and the gyro bias; a parameter whose remaining fraction
-        is below :data:`OBSERVABLE_FRACTION` is absorbed. An effect all of whose parameters are absorbed is unobservable without
-        truth. Also sets :attr:`observability` (every effect's fractions).
+        is below :data:`OBSERVABLE_FRACTION` is absorbed. An effect all of whose parameters
+        are absorbed is unobservable without truth. Also sets :attr:`observability` (every
+        effect's fractions).
         """
         nu0 = np.asarray(base_fit.nuisance, dtype=np.float64)
         scale = self.nuisance_scale()

@@ -4,11 +4,12 @@
 
 Each run simulates a spinning spacecraft (:func:`simulate_spin`): segments of a spin about
 an axis near the boresight, at constant rates or with a nutation and a varying spin rate,
-the sun fixed in inertial space, a gyro with white noise and a constant bias. The set keeps
-only the raw samples and the measured rates (no sun vectors) and is diagnosed with the
-nominal parameters (:func:`sun_sensor_ros.gap.diagnose.diagnose`); the confusion matrix
-and rates are those of :func:`sun_sensor_ros.gap.validate.summarise`. Effects the
-diagnosis finds unobservable without truth are left out of the top-1 rate and listed.
+the sun (and an Earth albedo's disc) fixed in inertial space, a gyro with white noise and
+a constant bias. The set keeps only the raw samples and the measured rates (no sun vectors)
+and is diagnosed with the nominal parameters (:func:`sun_sensor_ros.gap.diagnose.diagnose`);
+the confusion matrix and rates are those of :func:`sun_sensor_ros.gap.validate.summarise`
+against :data:`TRUTHLESS_BARS`. Effects the diagnosis finds unobservable without truth are
+listed; the strict top-1 rate counts their runs, a second rate leaves them out.
 """
 
 import math
@@ -16,6 +17,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
+from sun_sensor_ros.core.albedo import carried_y_axis
 from sun_sensor_ros.core.effects import apply_effects, Effect
 from sun_sensor_ros.core.errors import SunSensorError
 from sun_sensor_ros.core.frames import angles_to_vector
@@ -89,13 +91,15 @@ def simulate_spin(sensor: str, values: Mapping[str, Any], true_effects: Sequence
         t0 = float(tt[-1]) + PAUSE_S
     t, w, seg = np.concatenate(t_parts), np.concatenate(w_parts), np.concatenate(seg_parts)
     sun_start = np.array(starts)
-    sun = propagate(rate_attitudes(t, w, seg), seg, sun_start)
+    att = rate_attitudes(t, w, seg)
+    sun = propagate(att, seg, sun_start)
     base = kind.sim_params(kind.config(values))
     base = kind.sim_scaled(base, float(rng.uniform(0.85, 1.15)))
     ctx = kind.effect_context(sun, base)
     pairs = [(cat[name], cat[name].sample(rng, base, ctx)) for name in true_effects]
     truth = apply_effects(base, pairs)
-    raw = kind.measurement_raw(kind.simulate(sun, truth, rng))
+    # An Earth albedo turns with the spin as the sun does (core/albedo.py).
+    raw = kind.measurement_raw(kind.simulate(sun, truth, rng, earth_ref=carried_y_axis(att)))
     bias = rng.uniform(-gyro_bias_rad_s, gyro_bias_rad_s, 3)
     meas = w + bias + rng.normal(0.0, gyro_noise_rad_s, w.shape)
     extra = {c: meas[:, j].copy() for j, c in enumerate(RATE_COLUMNS)}
@@ -124,8 +128,8 @@ def run_truthless_case(sensor: str, values: Mapping[str, Any], true_effects: Seq
         rep = diagnose(ms, values, seed=seed, localise_gap=False, effect_names=effect_names)
     except SunSensorError as exc:
         # A set the diagnosis refuses is a miss of the validation, not its end.
-        return {'sensor': sensor, 'true': list(true_effects), 'predicted': FAILED, 'equivalent': [],
-                'selected': [], 'verdict': f'failed: {exc}', 'shrink_pct': 0.0,
+        return {'sensor': sensor, 'true': list(true_effects), 'predicted': FAILED,
+                'equivalent': [], 'selected': [], 'verdict': f'failed: {exc}', 'shrink_pct': 0.0,
                 'oracle_shrink_pct': 0.0, 'unobservable': [], 'varying': bool(varying),
                 'seed': int(seed), 'gyro_noise_rad_s': noise,
                 'gyro_bias_rad_s': [float(b) for b in motion['bias_rad_s']],

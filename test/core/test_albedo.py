@@ -7,8 +7,10 @@ import math
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
-from sun_sensor_ros.core.albedo import earth_centres, earth_directions, earth_phase
+from sun_sensor_ros.core.albedo import (carried_y_axis, earth_centres, earth_directions,
+                                        earth_phase)
 from sun_sensor_ros.core.frames import angular_error_deg
 from sun_sensor_ros.core.quadrant.effects import QUADRANT_EFFECTS
 from sun_sensor_ros.core.quadrant.sim import (earth_albedo_signals, QuadrantSimParams,
@@ -104,3 +106,14 @@ def test_the_array_catalogue_effect_shares_the_parameters_and_draws_visible_disc
         assert lo * 0.9 - 1e-9 <= peak <= hi * 0.9 + 1e-9
         assert 6.0 <= th[2] - 0.5 * th[3] <= 12.0
         assert 40.0 <= th[3] <= 80.0
+
+
+def test_the_earth_turns_with_the_attitude_given_its_frame():
+    # With the carried Y axis as its frame, the Earth is carried by any attitude exactly
+    # as the sun is: a spin turns it round the spin axis instead of holding it still.
+    att = Rotation.random(20, random_state=5).as_matrix()
+    s0 = np.array([0.03, -0.02, 1.0]) / np.linalg.norm([0.03, -0.02, 1.0])
+    e0 = earth_centres(s0[None, :], (70.0, 40.0))[0]
+    sun = att @ s0
+    got = earth_centres(sun, (70.0, 40.0), carried_y_axis(att))
+    assert np.allclose(got, att @ e0, atol=1e-12)

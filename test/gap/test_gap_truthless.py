@@ -126,3 +126,13 @@ def test_segments_the_decoder_rejects_start_from_the_grid(values):
     assert np.degrees(np.arccos(cos)).max() < 0.3         # grid steps 0.1 deg per axis
     # With the shipped thresholds every segment starts from its decoded vectors.
     assert truthless_model(ms, values).grid_segments == []
+
+
+def test_an_earth_turning_with_the_spin_is_told_from_dark_offsets(values):
+    # Held still in the sensor frame (as before the spin carried it), the limb light was a
+    # constant per channel and read as dark offsets; turning with the spin it is not.
+    from sun_sensor_ros.gap.truthless_validate import run_truthless_case
+    names = ['dark_offset', 'extended_albedo', 'channel_gain_mismatch']
+    rec = run_truthless_case('quadrant', values, ['extended_albedo'], 450, 308001,
+                             effect_names=names)
+    assert rec['predicted'] == 'extended_albedo', rec['verdict']

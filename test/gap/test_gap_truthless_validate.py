@@ -3,7 +3,7 @@
 """The runs of a truthless validation: counts, seeds and motions (no diagnosis run here)."""
 
 from sun_sensor_ros.gap.truthless_validate import (FAILED, run_truthless_case,
-                                                   truthless_cases, TRUTHLESS_BARS)
+                                                   TRUTHLESS_BARS, truthless_cases)
 from sun_sensor_ros.gap.validate import default_values, format_summary, NONE, summarise
 
 NAMES = ['dark_offset', 'albedo', 'rotation', 'channel_gain_mismatch']
@@ -50,8 +50,8 @@ def test_truthless_bars_are_the_issue_s_and_carry_no_shrink_bar():
     # 4 of 5 effect runs and 9 of 10 effect-free runs right: the truthless bars (80 %,
     # 90 %) are met, the general top-1 bar (90 %) would not be.
     names = ['dark_offset', 'albedo']
-    recs = [_record(['dark_offset'], 'dark_offset')] * 3 + [_record(['albedo'], 'albedo'),
-                                                           _record(['albedo'], 'dark_offset')]
+    recs = [_record(['dark_offset'], 'dark_offset')] * 3
+    recs += [_record(['albedo'], 'albedo'), _record(['albedo'], 'dark_offset')]
     recs += [_record([], NONE)] * 9 + [_record([], 'albedo')]
     s = summarise('quadrant', names, recs, bars=TRUTHLESS_BARS)
     assert s['bars_met'] == {'top1': True, 'no_gap_on_clean': True}

@@ -38,7 +38,7 @@ pixels, matched to the nearest simulated edge of the same polarity (capped at
 """
 
 from dataclasses import replace
-from typing import Any, Dict, Mapping, Tuple
+from typing import Any, Dict, Mapping, Optional, Tuple
 
 import numpy as np
 from scipy.special import log_ndtr
@@ -91,6 +91,10 @@ class ArrayGapModel:
     sensor = 'array'
     #: The sun vectors (:attr:`sun`) may be set from nuisances (truthless diagnosis).
     sun_settable = True
+    #: The frame of an Earth albedo's azimuth per frame (N, 3), None for the sensor's
+    #: (:func:`sun_sensor_ros.core.albedo.earth_centres`); set with the sun vectors by a
+    #: truthless diagnosis, whose spins carry the Earth round with the sun.
+    earth_ref: Optional[np.ndarray] = None
     nuisance_names = ('log_intensity', 'log_noise_sigma')
     raw_unit = 'px'
     #: Training samples the least squares use (the held-out scores use every sample).
@@ -231,13 +235,16 @@ class ArrayGapModel:
         earth = (replace(geo, earth_albedo=1.0, earth_direction_deg=params.earth_direction_deg,
                          earth_diameter_deg=params.earth_diameter_deg)
                  if params.earth_albedo else None)
+        ref = None if self.earth_ref is None else self.earth_ref[idx]
         fns = {'sun': (geo, lambda s: array_irradiance(s, geo)),
                'stray': (geo, lambda s: diffuse_irradiance(s, geo)),
                'earth': (earth, None if earth is None
-                         else lambda s: earth_albedo_irradiance(s, earth))}
-        # Keyed by the sun vectors too: a truthless diagnosis sets them as nuisances.
+                         else lambda s: earth_albedo_irradiance(s, earth, ref))}
+        # Keyed by the sun vectors and the Earth's frame too: a truthless diagnosis sets
+        # them as nuisances.
         sun = self.sun[idx]
-        where = (len(idx), hash(np.asarray(idx).tobytes()), hash(sun.tobytes()))
+        where = (len(idx), hash(np.asarray(idx).tobytes()), hash(sun.tobytes()),
+                 None if ref is None else hash(ref.tobytes()))
         out: Dict[str, Any] = {}
         for name, (cfg, fn) in fns.items():
             # Each part is cached under its own configuration: a new Earth disc reuses the

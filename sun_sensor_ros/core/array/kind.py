@@ -127,10 +127,11 @@ class ArrayKind(SensorKind):
         return ArraySimParams.from_config(cfg, **overrides)
 
     def simulate(self, sun: np.ndarray, params: Any,
-                 rng: Optional[np.random.Generator] = None) -> np.ndarray:
+                 rng: Optional[np.random.Generator] = None,
+                 earth_ref: Optional[np.ndarray] = None) -> np.ndarray:
         """Return :func:`simulate_array` codes as (n, 2, P) or (n, 2, R, P)."""
         from sun_sensor_ros.core.array.sim import simulate_array
-        cx, cy = simulate_array(sun, params, rng)
+        cx, cy = simulate_array(sun, params, rng, earth_ref)
         return np.stack([cx, cy], axis=1)
 
     def corrupt(self, raw: np.ndarray, rng: np.random.Generator) -> np.ndarray:

@@ -270,11 +270,13 @@ def diffuse_irradiance(sun: np.ndarray, p: ArraySimParams) -> Tuple[np.ndarray, 
             gain[:, None] * diffuse_view_factor(p, 'y')[None, :])
 
 
-def array_irradiance(sun: np.ndarray, p: ArraySimParams) -> Tuple[np.ndarray, np.ndarray]:
+def array_irradiance(sun: np.ndarray, p: ArraySimParams,
+                     earth_ref: Optional[np.ndarray] = None) -> Tuple[np.ndarray, np.ndarray]:
     """Analog pixel signals ``(ix, iy)``, each (N, P), as fractions of full scale.
 
     ``sun`` (N, 3) sun vectors in the sensor frame (normalised here; ``s_z <= 0`` gives a
-    dark frame). Includes the disc, mask, stray light and reflection; no noise.
+    dark frame). Includes the disc, mask, stray light, reflection and Earth albedo
+    (``earth_ref``: :func:`earth_albedo_irradiance`); no noise.
     """
     s = np.atleast_2d(np.asarray(sun, dtype=np.float64))
     if s.ndim != 2 or s.shape[1] != 3:
@@ -295,21 +297,25 @@ def array_irradiance(sun: np.ndarray, p: ArraySimParams) -> Tuple[np.ndarray, np
             sig = sig * np.minimum(held, 1.0)[:, None]
         out.append(sig + p.stray_light * stray[k])
     if p.earth_albedo:
-        ex, ey = earth_albedo_irradiance(s, p)
+        ex, ey = earth_albedo_irradiance(s, p, earth_ref)
         out = [out[0] + ex, out[1] + ey]
     return out[0], out[1]
 
 
-def earth_albedo_irradiance(sun: np.ndarray, p: ArraySimParams
+def earth_albedo_irradiance(sun: np.ndarray, p: ArraySimParams,
+                            earth_ref: Optional[np.ndarray] = None
                             ) -> Tuple[np.ndarray, np.ndarray]:
     """Return the extended Earth albedo signals ``(ix, iy)`` (N, P) for sun vectors (N, 3).
+
+    ``earth_ref`` (N, 3): the frame of the Earth's azimuth
+    (:func:`sun_sensor_ros.core.albedo.earth_centres`).
 
     Each direction of the disc is traced through the slits with its own incidence cosine
     (a wide disc is no point: each part of it lights its own pixels); under exposure
     control the signal is multiplied by the sun's exposure gain, as the stray light.
     """
     s = np.atleast_2d(np.asarray(sun, dtype=np.float64))
-    dirs, w = earth_directions(s, p.earth_direction_deg, p.earth_diameter_deg)
+    dirs, w = earth_directions(s, p.earth_direction_deg, p.earth_diameter_deg, earth_ref)
     lit = replace(p, cosine_factor=True)
     gain = (_cos_sun(s) > 0).astype(np.float64) if p.cosine_factor else _exposure_gain(s, p)
     level = (p.intensity * p.earth_albedo * earth_phase(p.earth_direction_deg)) * gain
@@ -346,15 +352,18 @@ def _readout(analog: np.ndarray, p: ArraySimParams, dead: Tuple[int, ...],
 
 
 def simulate_array(sun: np.ndarray, p: ArraySimParams,
-                   rng: Optional[np.random.Generator] = None
+                   rng: Optional[np.random.Generator] = None,
+                   earth_ref: Optional[np.ndarray] = None
                    ) -> Tuple[np.ndarray, np.ndarray]:
     """Raw codes ``(codes_x, codes_y)`` uint8 for sun vectors (N, 3).
+
+    ``earth_ref`` (N, 3): the frame of the Earth's azimuth (:func:`earth_albedo_irradiance`).
 
     Shape (N, P) for one read per frame, (N, R, P) for ``n_reads = R > 1``. ``rng``
     (seeded generator) drives noise and readout errors; None uses a fixed seed 0.
     """
     rng = rng if rng is not None else np.random.default_rng(0)
-    ix, iy = array_irradiance(sun, p)
+    ix, iy = array_irradiance(sun, p, earth_ref)
     cx = _readout(ix, p, tuple(p.dead_pixels_x), tuple(p.hot_pixels_x), rng)
     cy = _readout(iy, p, tuple(p.dead_pixels_y), tuple(p.hot_pixels_y), rng)
     if p.n_reads == 1:

@@ -8,7 +8,7 @@ intensity nuisance, errors in variables for references that are not truth;
 configuration, simulator and decoder.
 """
 
-from typing import Any, Mapping, Tuple
+from typing import Any, Mapping, Optional, Tuple
 
 import numpy as np
 
@@ -30,8 +30,9 @@ class PsdGapModel(QuadrantGapModel):
         cfg = PsdConfig.from_params(values)
         return cfg, PsdSimParams.from_config(cfg)
 
-    def _simulate(self, sun: np.ndarray, params: Any) -> np.ndarray:
-        """Return the noise-free PSD readings (n, 4) for suns (n, 3)."""
+    def _simulate(self, sun: np.ndarray, params: Any,
+                  earth_ref: Optional[np.ndarray] = None) -> np.ndarray:
+        """Return the noise-free PSD readings (n, 4) for suns (n, 3) (no Earth albedo)."""
         from sun_sensor_ros.core.psd.sim import simulate_psd
         return simulate_psd(sun, params, None)
 

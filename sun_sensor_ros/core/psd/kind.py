@@ -59,8 +59,9 @@ class PsdKind(FourChannelKind):
         return PsdSimParams.from_config(cfg, **overrides)
 
     def simulate(self, sun: np.ndarray, params: Any,
-                 rng: Optional[np.random.Generator] = None) -> np.ndarray:
-        """Return :func:`simulate_psd` readings (n, 4)."""
+                 rng: Optional[np.random.Generator] = None,
+                 earth_ref: Optional[np.ndarray] = None) -> np.ndarray:
+        """Return :func:`simulate_psd` readings (n, 4) (no Earth albedo: ``earth_ref`` unused)."""
         from sun_sensor_ros.core.psd.sim import simulate_psd
         return simulate_psd(sun, params, rng)
 

@@ -49,6 +49,10 @@ class QuadrantGapModel:
     #: Predictions read :attr:`sun` at every call, so a truthless diagnosis may replace it
     #: (:mod:`sun_sensor_ros.gap.truthless`: the sun vectors are nuisances).
     sun_settable = True
+    #: The frame of an Earth albedo's azimuth per sample (N, 3), None for the sensor's
+    #: (:func:`sun_sensor_ros.core.albedo.earth_centres`); set with the sun vectors by a
+    #: truthless diagnosis, whose spins carry the Earth round with the sun.
+    earth_ref: Optional[np.ndarray] = None
 
     def __init__(self, ms: MeasurementSet, values: Mapping[str, Any],
                  sigma_v: Optional[float] = None) -> None:
@@ -69,7 +73,8 @@ class QuadrantGapModel:
             # The reference error through the nominal model at the data's intensity (the
             # Jacobian hardly changes with an effect; computed once).
             scaled = self.with_nuisance(self.base, self.nuisance_start())
-            self._jac = reference_jacobian(lambda sun: self._predict_at(scaled, sun), self.sun)
+            self._jac = reference_jacobian(
+                lambda sun: self._predict_at(scaled, sun, self.earth_ref), self.sun)
             self._ref_var = self.sigma_ref_rad[:, None] ** 2 * np.sum(self._jac ** 2, axis=2)
         self.ref_scale, self._ref_rel_var = 1.0, 0.0
         if self._ref_var is None:
@@ -106,10 +111,11 @@ class QuadrantGapModel:
         cfg = QuadrantConfig.from_params(values)
         return cfg, QuadrantSimParams.from_config(cfg)
 
-    def _simulate(self, sun: np.ndarray, params: Any) -> np.ndarray:
+    def _simulate(self, sun: np.ndarray, params: Any,
+                  earth_ref: Optional[np.ndarray] = None) -> np.ndarray:
         """Return the noise-free raw values (n, 4) of the simulator for suns (n, 3)."""
         from sun_sensor_ros.core.quadrant.sim import simulate_quadrant
-        return simulate_quadrant(sun, params, None)
+        return simulate_quadrant(sun, params, None, earth_ref)
 
     def _decode(self, raw: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         """Decode raw values (n, 4) as the node does: (vectors (n, 3), valid (n,))."""
@@ -152,17 +158,21 @@ class QuadrantGapModel:
 
     def predict(self, params: Any, idx: Optional[np.ndarray] = None) -> np.ndarray:
         """Noise-free channel voltages (n, 4) [A, B, C, D] for samples ``idx``."""
-        return self._predict_at(params, self.sun if idx is None else self.sun[idx])
+        ref = self.earth_ref
+        if idx is None:
+            return self._predict_at(params, self.sun, ref)
+        return self._predict_at(params, self.sun[idx], None if ref is None else ref[idx])
 
-    def _predict_at(self, params: Any, sun: np.ndarray) -> np.ndarray:
-        """Noise-free channel voltages (n, 4) for sun vectors (n, 3)."""
+    def _predict_at(self, params: Any, sun: np.ndarray,
+                    earth_ref: Optional[np.ndarray] = None) -> np.ndarray:
+        """Noise-free channel voltages (n, 4) for sun vectors (n, 3) (Earth frame (n, 3))."""
         if tuple(params.source_order) == (0, 0):
             # A coarser disc quadrature than the simulator's default: its error (< 1e-4 V
             # RMS up to a 3 deg lamp) is far below the noise, and the fits run 3x faster.
             d = float(params.source_diameter_deg)
             order = (1, 1) if d <= 0 else ((2, 4) if d <= 1.0 else (3, 8))
             params = replace(params, source_order=order)
-        v = np.asarray(self._simulate(sun, params), dtype=np.float64)
+        v = np.asarray(self._simulate(sun, params, earth_ref), dtype=np.float64)
         if self._adc_range is not None:
             # The ADC clips to its range; its steps are left out (they are noise-like). Near
             # zero the mean of the clipped noisy signal is above the clipped mean:

@@ -58,10 +58,11 @@ class QuadrantKind(FourChannelKind):
         return QuadrantSimParams.from_config(cfg, **overrides)
 
     def simulate(self, sun: np.ndarray, params: Any,
-                 rng: Optional[np.random.Generator] = None) -> np.ndarray:
+                 rng: Optional[np.random.Generator] = None,
+                 earth_ref: Optional[np.ndarray] = None) -> np.ndarray:
         """Return :func:`simulate_quadrant` volts (n, 4)."""
         from sun_sensor_ros.core.quadrant.sim import simulate_quadrant
-        return simulate_quadrant(sun, params, rng)
+        return simulate_quadrant(sun, params, rng, earth_ref)
 
     def effect_context(self, sun: np.ndarray, params: Any) -> Dict[str, Any]:
         """Return the noise-free peak channel (V) over ``sun`` (saturation draws)."""

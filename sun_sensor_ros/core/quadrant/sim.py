@@ -182,25 +182,30 @@ def _spot_signals(dirs: np.ndarray, p: QuadrantSimParams) -> np.ndarray:
     return areas * scale[:, None]
 
 
-def earth_albedo_signals(sun: np.ndarray, p: QuadrantSimParams) -> np.ndarray:
+def earth_albedo_signals(sun: np.ndarray, p: QuadrantSimParams,
+                         earth_ref: Optional[np.ndarray] = None) -> np.ndarray:
     """Return the element signals (N, 4) in V of the extended Earth albedo for suns (N, 3).
 
-    Each direction of the Earth disc (:mod:`sun_sensor_ros.core.albedo`) is a point source
-    through the pinhole (spots off the detector give nothing), so a disc near the edge of
-    the field lights the quadrants unevenly, and the pattern moves with the sun.
+    ``earth_ref`` (N, 3): the frame of the Earth's azimuth
+    (:func:`sun_sensor_ros.core.albedo.earth_centres`). Each direction of the Earth disc
+    (:mod:`sun_sensor_ros.core.albedo`) is a point source through the pinhole (spots off
+    the detector give nothing), so a disc near the edge of the field lights the quadrants
+    unevenly, and the pattern moves with the sun.
     """
     sun = np.atleast_2d(np.asarray(sun, dtype=np.float64))
-    dirs, w = earth_directions(sun, p.earth_direction_deg, p.earth_diameter_deg)
+    dirs, w = earth_directions(sun, p.earth_direction_deg, p.earth_diameter_deg, earth_ref)
     n, m = dirs.shape[:2]
     sig = np.einsum('nmc,m->nc', _spot_signals(dirs.reshape(n * m, 3), p).reshape(n, m, 4), w)
     return p.earth_albedo * earth_phase(p.earth_direction_deg) * sig
 
 
 def simulate_quadrant(sun: np.ndarray, p: QuadrantSimParams,
-                      rng: Optional[np.random.Generator] = None) -> np.ndarray:
+                      rng: Optional[np.random.Generator] = None,
+                      earth_ref: Optional[np.ndarray] = None) -> np.ndarray:
     """Simulate raw channel voltages (N, 4) [A, B, C, D] for sun vectors (N, 3).
 
-    ``sun`` points from the sensor to the sun in the sensor frame (normalised here).
+    ``sun`` points from the sensor to the sun in the sensor frame (normalised here);
+    ``earth_ref`` (N, 3) is the frame of the Earth's azimuth (:func:`earth_albedo_signals`).
     Noise needs ``rng`` when ``noise_sigma_v > 0`` (a ValueError otherwise, so that no
     result is silently unseeded).
     """
@@ -213,7 +218,7 @@ def simulate_quadrant(sun: np.ndarray, p: QuadrantSimParams,
     sig = _spot_signals(dirs.reshape(n * m, 3), p).reshape(n, m, 4)
     sig = np.einsum('nmc,m->nc', sig, w)
     if p.earth_albedo:
-        sig = sig + earth_albedo_signals(sun, p)
+        sig = sig + earth_albedo_signals(sun, p, earth_ref)
     s = sig * np.asarray(p.channel_gain, dtype=np.float64)[None, :] + p.albedo_v
     s = apply_saturation(s, p.saturation_v, p.crosstalk_k)
     return front_end_output(s, p.dark_offset_v, p.polarity, p.noise_sigma_v, p.adc_bits,
