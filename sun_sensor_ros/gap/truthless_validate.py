@@ -46,6 +46,10 @@ FAILED = 'failed'
 STEP_S = 0.02
 N_SEGMENTS = 3
 PAUSE_S = 5.0
+#: Range of the sun's angle off the spin axis, as fractions of the kind's
+#: ``validation_fov_deg`` (the quadrant's +-5 deg: 1-3.5 deg; the array's +-45 deg: 9-31.5
+#: deg): a wide field is used wide, where a scale or distortion error shows.
+SUN_CONE_FRACTION = (0.2, 0.7)
 
 
 def _spin_rates(t: np.ndarray, varying: bool, rng: np.random.Generator) -> np.ndarray:
@@ -71,7 +75,7 @@ def simulate_spin(sensor: str, values: Mapping[str, Any], true_effects: Sequence
     """Simulate a truthless spin set; returns (set, true params, effects, motion truth).
 
     ``n`` samples in :data:`N_SEGMENTS` segments separated by a pause; each segment's sun
-    starts 1-3.5 deg off the spin axis. The motion truth holds ``sun`` (n, 3), the segment
+    starts :data:`SUN_CONE_FRACTION` of the kind's field off the spin axis. The motion truth holds ``sun`` (n, 3), the segment
     start directions ``sun_start`` (S, 3), ``bias_rad_s`` (3,) and ``seg`` (n,).
     """
     kind = get_kind(sensor)
@@ -85,7 +89,8 @@ def simulate_spin(sensor: str, values: Mapping[str, Any], true_effects: Sequence
         t_parts.append(tt)
         w_parts.append(_spin_rates(tt - t0, varying, rng))
         seg_parts.append(np.full(m, s))
-        cone, az = np.radians(rng.uniform(1.0, 3.5)), rng.uniform(0.0, 2.0 * np.pi)
+        cone = np.radians(rng.uniform(*SUN_CONE_FRACTION) * kind.validation_fov_deg)
+        az = rng.uniform(0.0, 2.0 * np.pi)
         starts.append(angles_to_vector(np.array([cone * np.cos(az)]),
                                        np.array([cone * np.sin(az)]))[0])
         t0 = float(tt[-1]) + PAUSE_S

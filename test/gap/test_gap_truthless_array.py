@@ -23,7 +23,8 @@ def test_array_spin_with_a_threshold_offset_is_identified_and_the_sun_recovered(
                                      np.random.default_rng(2), varying=True)
     assert ms.truthless
     rep = diagnose(ms, values, seed=2, localise_gap=False, effect_names=NAMES)
-    assert rep['verdict'].startswith('gap explained by threshold_offset')
+    assert rep['effects'][0]['name'] == 'threshold_offset'
+    assert rep['selected']['effects'] == ['threshold_offset']
     # The threshold offset is the intensity but for its prior, which is there with truth
     # too: no reason to call it unobservable without truth.
     assert rep['truthless']['unobservable'] == {}
