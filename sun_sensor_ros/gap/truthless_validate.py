@@ -50,12 +50,22 @@ PAUSE_S = 5.0
 #: ``validation_fov_deg`` (the quadrant's +-5 deg: 1-3.5 deg; the array's +-45 deg: 9-31.5
 #: deg): a wide field is used wide, where a scale or distortion error shows.
 SUN_CONE_FRACTION = (0.2, 0.7)
+#: Largest tangent of the spin axis's tilt off the boresight per axis, per degree of the
+#: kind's ``validation_fov_deg`` (the quadrant: 0.03, 1.7 deg; the PSD: 0.12, 6.8 deg; the
+#: array: 0.27, 15 deg). About the boresight itself a scale or radial-distortion error
+#: only changes the radius of the sun's circle, which is a different sun direction; off it
+#: the gyro pins the circle's centre, which such an error moves.
+SPIN_TILT_PER_FOV_DEG = 0.006
 
 
-def _spin_rates(t: np.ndarray, varying: bool, rng: np.random.Generator) -> np.ndarray:
-    """Return true body rates (n, 3) rad/s of one segment: a spin near the boresight."""
+def _spin_rates(t: np.ndarray, varying: bool, rng: np.random.Generator, tilt_max: float
+                ) -> np.ndarray:
+    """Return true body rates (n, 3) rad/s of one segment: a spin about an axis near +Z.
+
+    ``tilt_max``: the largest tangent of the axis's tilt per axis.
+    """
     spin = rng.uniform(0.3, 0.8) * rng.choice([-1.0, 1.0])
-    tilt = rng.uniform(-0.03, 0.03, 2) * abs(spin)     # the axis within ~2 deg of +Z
+    tilt = rng.uniform(-tilt_max, tilt_max, 2) * abs(spin)
     w = np.tile([tilt[0], tilt[1], spin], (len(t), 1))
     if varying:
         f = rng.uniform(0.05, 0.2, 3)
@@ -87,7 +97,8 @@ def simulate_spin(sensor: str, values: Mapping[str, Any], true_effects: Sequence
         m = min(per, n - s * per)
         tt = t0 + np.arange(m) * STEP_S
         t_parts.append(tt)
-        w_parts.append(_spin_rates(tt - t0, varying, rng))
+        w_parts.append(_spin_rates(tt - t0, varying, rng,
+                                   SPIN_TILT_PER_FOV_DEG * kind.validation_fov_deg))
         seg_parts.append(np.full(m, s))
         cone = np.radians(rng.uniform(*SUN_CONE_FRACTION) * kind.validation_fov_deg)
         az = rng.uniform(0.0, 2.0 * np.pi)
