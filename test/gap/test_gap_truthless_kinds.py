@@ -1,13 +1,13 @@
 # Copyright 2026 sun_sensor_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Truthless gap diagnosis of the DESCENT array: 1-bit codes of a spin, no reference."""
+"""Truthless gap diagnosis of the kinds beside the quadrant: the array's 1-bit codes, the PSD."""
 
 import numpy as np
 import pytest
 
 from sun_sensor_ros.gap.diagnose import diagnose
 from sun_sensor_ros.gap.truthless import grid_steps_deg
-from sun_sensor_ros.gap.truthless_validate import simulate_spin
+from sun_sensor_ros.gap.truthless_validate import run_truthless_case, simulate_spin
 from sun_sensor_ros.gap.validate import default_values
 
 NAMES = ['mask_offset', 'threshold_offset', 'stray_light']
@@ -46,3 +46,15 @@ def test_grid_start_passes_scale_with_the_field():
     steps = grid_steps_deg(45.0)
     assert steps[0] == pytest.approx(4.5) and steps[-1] <= 0.2
     assert all(b < a for a, b in zip(steps, steps[1:]))
+
+
+def test_psd_spin_with_a_scale_error_is_identified_and_an_effect_free_one_has_no_gap():
+    # The PSD's gap model is the quadrant's with its own simulator and decoder: the
+    # truthless wrapper needs nothing else of it.
+    values = default_values('psd')
+    names = ['pinhole_height_error', 'pinhole_offset', 'albedo']
+    rec = run_truthless_case('psd', values, ['pinhole_height_error'], 900, 2001,
+                             effect_names=names)
+    assert rec['predicted'] == 'pinhole_height_error', rec['verdict']
+    clean = run_truthless_case('psd', values, [], 900, 2000, effect_names=names)
+    assert clean['predicted'] == 'none', clean['verdict']
