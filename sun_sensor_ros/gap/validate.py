@@ -256,7 +256,7 @@ def summarise(sensor: str, names: Sequence[str], records: Sequence[Mapping[str, 
     """Confusion matrix (true single effect or 'none' -> predicted top-1) and the rates.
 
     ``bars`` (default :data:`BARS`) are the rates checked (``bars_met``); a bar left out of
-    it is not checked.
+    it, or whose rate has no runs, is not checked.
 
     ``class_records`` (:func:`run_class_case`) give the rate of runs from another model
     class that the verdict flags, and the rate that names the true class as the best fit.
@@ -324,8 +324,8 @@ def summarise(sensor: str, names: Sequence[str], records: Sequence[Mapping[str, 
         if class_records else float('nan'),
         'class_records': list(class_records),
         'bars': dict(bars),
-        'bars_met': {k: bool(rates[k] >= v) for k, v in bars.items()
-                     if k != 'other_class_flagged' or class_records},
+        # A rate without runs (effect-free runs only, no class runs) is not checked.
+        'bars_met': {k: bool(rates[k] >= v) for k, v in bars.items() if np.isfinite(rates[k])},
     }
 
 

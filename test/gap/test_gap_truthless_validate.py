@@ -58,5 +58,8 @@ def test_truthless_bars_are_the_issue_s_and_carry_no_shrink_bar():
     assert summarise('quadrant', names, recs)['bars_met']['top1'] is False
     text = format_summary(s)
     assert '(bar 80%)' in text and 'held-out raw RMS reduction' not in text
+    # Effect-free runs alone (a split validation): no top-1 rate, nothing to check on it.
+    clean = summarise('quadrant', names, recs[5:], bars=TRUTHLESS_BARS)
+    assert clean['bars_met'] == {'no_gap_on_clean': True}
     recs[3] = _record(['albedo'], NONE)         # 3 of 5: below 80 %
     assert summarise('quadrant', names, recs, bars=TRUTHLESS_BARS)['bars_met']['top1'] is False
