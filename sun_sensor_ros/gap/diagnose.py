@@ -171,6 +171,23 @@ def effect_significance(loss_before: np.ndarray, loss_after: np.ndarray, excess:
     return t, shrink, bool(sig and shrink >= MIN_SHRINK)
 
 
+def _baseline(model: Any, fit_idx: np.ndarray, continuations: int = 3) -> FitResult:
+    """Fit the nominal model's nuisances; continue a fit that spent its budget unconverged.
+
+    With many nuisances (a truthless set's suns and bias) the budget can end before the
+    optimum, and every effect's fit would then be credited with finishing it.
+    """
+    fit = fit_combination(model, [], fit_idx)
+    for _ in range(continuations):
+        if fit.success:
+            break
+        more = fit_combination(model, [], fit_idx, nu_start=fit.nuisance)
+        if more.train_cost >= fit.train_cost:
+            break
+        fit = more
+    return fit
+
+
 def _entry(fit: FitResult, ev: Dict[str, Any], base_ev: Dict[str, Any], n_total: int,
            model: Any, excess: float) -> Dict[str, Any]:
     t, gain, _ = heldout_significance(base_ev['loss'], ev['loss'])
@@ -268,7 +285,7 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
     n_greedy = sum(max(len(effects) - k, 0) for k in range(1, max(max_combination, 1)))
     bar = _progress(len(effects) + 1 + n_greedy, progress)
     nominal_ev = evaluate(model, model.base, np.zeros(len(model.nuisance_names)), test)
-    base_fit = fit_combination(model, [], fit_idx)
+    base_fit = _baseline(model, fit_idx)
     if truthless is not None:
         hidden = truthless.unobservable(effects, base_fit, fit_idx)
         effects = [e for e in effects if e.name not in hidden]
@@ -284,6 +301,8 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
         if on_fit:
             on_fit(eff.name)
         fit = fit_combination(model, [eff], fit_idx)
+        if fit.absent():
+            fit = fit.as_baseline(base_fit)
         ev = evaluate(model, fit.params, fit.nuisance, test)
         fits[eff.name] = fit
         e = _entry(fit, ev, base_ev, n_total, model, excess)
@@ -322,12 +341,16 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
                 combo = selected + [catalogue[name]]
                 warm = {e.name: t for e, t in zip(sel_fit.effects, sel_fit.thetas)}
                 fit = fit_combination(model, combo, fit_idx, warm=warm)
+                bar.update(1)
+                if fit.absent():
+                    continue            # adds nothing (see FitResult.as_baseline)
                 ev = evaluate(model, fit.params, fit.nuisance, test)
                 ent = _entry(fit, ev, base_ev, n_total, model, excess)
                 t_add, _, sig_add = effect_significance(sel_ev['loss'], ev['loss'], excess)
-                bar.update(1)
                 if best is None or ent['score'] < best[2]['score']:
                     best = (name, fit, ent, ev, t_add, sig_add)
+            if best is None:
+                break
             name, fit, ent, ev, t_add, sig_add = best
             if not sig_add or ent['score'] >= sel_entry['score']:
                 break

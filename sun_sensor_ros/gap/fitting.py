@@ -89,6 +89,21 @@ class FitResult:
         """Return, per effect, the names of its parameters that ended at a bound."""
         return {e.name: e.at_bound(t) for e, t in zip(self.effects, self.thetas)}
 
+    def absent(self) -> List[str]:
+        """Return the discrete effects of the fit that found nothing (no free values)."""
+        return [e.name for e, t in zip(self.effects, self.thetas)
+                if e.discrete and e.n_free(t) == 0]
+
+    def as_baseline(self, base: 'FitResult') -> 'FitResult':
+        """Return this fit's effects at the baseline's values (an effect that is absent).
+
+        Its refit can still lower the loss, but only by finishing the baseline's own
+        optimisation, which is no evidence of the effect.
+        """
+        return FitResult(self.effects, self.thetas, base.nuisance.copy(), base.params,
+                         base.train_cost, base.n_free, base.success,
+                         'nothing found: the baseline model')
+
 
 def make_split(kind: str, t: np.ndarray, angles_deg: np.ndarray, seed: int,
                test_fraction: float = 0.3) -> Tuple[np.ndarray, np.ndarray]:
@@ -163,8 +178,10 @@ def _pack(effects: Sequence[Effect]) -> Tuple[List[slice], int]:
 
 def fit_combination(model: GapModel, effects: Sequence[Effect], train_idx: np.ndarray,
                     warm: Optional[Dict[str, Any]] = None, max_nfev: int = 60,
-                    max_starts: int = 12) -> FitResult:
+                    max_starts: int = 12, nu_start: Optional[np.ndarray] = None) -> FitResult:
     """Fit ``effects`` (and the nuisance parameters) to the training samples.
+
+    ``nu_start``: the nuisances' start (default the model's ``nuisance_start``).
 
     Continuous parameters are fitted by bounded least squares (``trf``) from the best of a
     few start vectors (null, each parameter's ``starts``, the ``warm`` values of a previous
@@ -175,7 +192,7 @@ def fit_combination(model: GapModel, effects: Sequence[Effect], train_idx: np.nd
     warm = dict(warm or {})
     max_nfev = int(getattr(model, 'max_nfev', max_nfev))
     slices, k = _pack(effects)
-    nu0 = model.nuisance_start()
+    nu0 = model.nuisance_start() if nu_start is None else np.asarray(nu_start, dtype=float)
     nlo, nhi = model.nuisance_bounds()
     lo = np.concatenate([effects[i].lower() if not e.discrete else np.zeros(0)
                          for i, e in enumerate(effects)] + [nlo])

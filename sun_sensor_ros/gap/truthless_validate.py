@@ -87,7 +87,8 @@ def simulate_spin(sensor: str, values: Mapping[str, Any], true_effects: Sequence
     ``n`` samples in :data:`N_SEGMENTS` segments separated by a pause; each segment's sun
     starts :data:`SUN_CONE_FRACTION` of the kind's field off the boresight, the spin axis is
     tilted off it by up to :data:`SPIN_TILT_PER_FOV_DEG`. The motion truth holds ``sun``
-    (n, 3), the segment start directions ``sun_start`` (S, 3), ``bias_rad_s`` (3,) and ``seg`` (n,).
+    (n, 3), the segment start directions ``sun_start`` (S, 3), ``bias_rad_s`` (3,) and
+    ``seg`` (n,).
     """
     kind = get_kind(sensor)
     cat = kind.effects()

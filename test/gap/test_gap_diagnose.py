@@ -2,9 +2,12 @@
 # SPDX-License-Identifier: Apache-2.0
 """A small, seeded version of the withheld-effect validation (full matrix: bench_gap.py)."""
 
+import numpy as np
 import pytest
 
-from sun_sensor_ros.gap.validate import default_values, format_summary, NONE, run_case, summarise
+from sun_sensor_ros.gap.diagnose import diagnose
+from sun_sensor_ros.gap.validate import (default_values, format_summary, NONE, run_case,
+                                         simulate_case, summarise)
 
 
 @pytest.fixture(scope='module')
@@ -35,9 +38,7 @@ def test_quadrant_obvious_effects_are_identified(qvalues, effect):
 
 def test_quadrant_front_end_fit_finds_the_inverted_channels_and_levels(qvalues):
     # The discrete fit of the front end: which channels read inverted, about which level.
-    import numpy as np
     from sun_sensor_ros.core.quadrant.gap_model import QuadrantGapModel
-    from sun_sensor_ros.gap.validate import simulate_case
     ms, truth, pairs = simulate_case('quadrant', qvalues, ['front_end'], 500,
                                      np.random.default_rng(5))
     (effect, (channels, levels)), = pairs
@@ -91,9 +92,6 @@ def test_array_greedy_addition_that_only_refines_the_first_effect_is_pruned(aval
     # A mask height error alone: fitting a rotation together with it refines the coarse
     # height fit, which wins on held-out data; refitting the height alone from there shows
     # that the rotation itself is not needed (diagnose._prune).
-    import numpy as np
-    from sun_sensor_ros.gap.diagnose import diagnose
-    from sun_sensor_ros.gap.validate import simulate_case
     pair = ['mask_height_error', 'mask_rotation']
     ms, _, _ = simulate_case('array', avalues, ['mask_height_error'], 600,
                              np.random.default_rng(16000))
@@ -103,3 +101,18 @@ def test_array_greedy_addition_that_only_refines_the_first_effect_is_pruned(aval
     assert steps[2].get('removed') == 'mask_rotation' and abs(steps[2]['loss_t']) < 4.0
     assert rep['selected']['effects'] == ['mask_height_error']
     assert rep['verdict'] == 'gap explained by mask_height_error'
+
+
+def test_a_discrete_effect_that_finds_nothing_is_the_baseline(qvalues):
+    # No channel inverted in effect-free data: the front-end fit finds nothing, and its
+    # refit must not be credited with what it adds to the baseline's optimisation (an
+    # empty dead-pixel list was once "the gap" of an effect-free truthless array spin).
+    ms, _, _ = simulate_case('quadrant', qvalues, [], 400, np.random.default_rng(8))
+    rep = diagnose(ms, qvalues, seed=8, localise_gap=False,
+                   effect_names=['front_end', 'dark_offset'])
+    fe = next(e for e in rep['effects'] if e['name'] == 'front_end')
+    assert fe['params']['front_end']['inverted_channels'] == []
+    assert fe['heldout']['loss_gain'] == 0.0 and not fe['significant']
+    fit = rep['_fits']['single']['front_end']
+    assert fit.absent() == ['front_end']
+    assert np.array_equal(fit.nuisance, rep['_fits']['baseline'].nuisance)
