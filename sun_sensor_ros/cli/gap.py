@@ -18,9 +18,12 @@ into ``out/<satellite>/<day...>/`` and ``out/fleet.json``, ``fleet.csv``,
 
 Validate on simulated data whose effect is withheld from the model::
 
-    sun_sensor_gap validate [--sensor quadrant|array|both] [--runs 3] [--seed 0]
+    sun_sensor_gap validate [--sensor KIND [KIND ...] | all] [--runs 3] [--seed 0]
         [--samples 1500] [--pairs 0] [--classes 0] [--truth-sigma-deg 0] [--json F]
-        [--truthless [--clean-runs N] [--records F.jsonl]]
+        [--truthless [--clean-runs N] [--records F.jsonl]] [--check]
+
+``--truthless`` simulates spins without truth for each kind and checks the issue's bars
+(top-1 80 %, no gap 90 %).
 
 Exit status: 0 on success, 2 on bad input (the message names the problem), 1 when
 ``validate --check`` finds a bar not met; a fleet: 3 when some sets failed (each is a row
