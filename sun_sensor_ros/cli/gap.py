@@ -35,7 +35,7 @@ from functools import partial
 import json
 from pathlib import Path
 import sys
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from sun_sensor_ros.cli.fleet_args import add_fleet_options
 from sun_sensor_ros.cli.reference_args import add_truth_sigma_argument, apply_truth_sigma
@@ -208,12 +208,25 @@ def _run_diagnose(argv: Sequence[str]) -> int:
     return 0
 
 
+def _validation_sensors(args: argparse.Namespace) -> List[str]:
+    """Return the kinds ``--sensor`` names (every kind for 'all'), each once, in order."""
+    return list(kind_names()) if 'all' in args.sensor else list(dict.fromkeys(args.sensor))
+
+
+def _end_validation(args: argparse.Namespace, out: Mapping[str, Any]) -> int:
+    """Write ``--json`` (the summary per kind); return 1 if ``--check`` finds a bar unmet."""
+    from sun_sensor_ros.gap.report import to_jsonable
+    from sun_sensor_ros.io.atomic import atomic_write_text
+    if args.json:
+        atomic_write_text(args.json, json.dumps(to_jsonable(out), indent=2) + '\n')
+    ok = all(all(s['bars_met'].values()) for s in out.values())
+    return 1 if (args.check and not ok) else 0
+
+
 def _run_validate(argv: Sequence[str]) -> int:
     args = _validate_parser().parse_args(argv)
     from sun_sensor_ros.core.errors import CalibrationError
-    from sun_sensor_ros.gap.report import to_jsonable
     from sun_sensor_ros.gap.validate import default_values, format_summary, run_validation
-    from sun_sensor_ros.io.atomic import atomic_write_text
     # A truthless validation may be split into effect-free and effect runs (--runs 0).
     if args.runs < (0 if args.truthless and args.clean_runs else 1):
         raise CalibrationError(f'--runs: {args.runs} must be at least 1')
@@ -225,7 +238,7 @@ def _run_validate(argv: Sequence[str]) -> int:
         raise CalibrationError(f'--samples: {args.samples} must be at least 200')
     if args.truthless:
         return _run_validate_truthless(args)
-    sensors = list(kind_names()) if 'all' in args.sensor else list(dict.fromkeys(args.sensor))
+    sensors = _validation_sensors(args)
     paths: Dict[str, str] = {}
     for item in args.params:
         name, sep, path = item.partition('=')
@@ -234,7 +247,6 @@ def _run_validate(argv: Sequence[str]) -> int:
                                    f"{', '.join(kind_names())}")
         paths[name] = path
     out: Dict[str, Any] = {}
-    ok = True
     for sensor in sensors:
         path = paths.get(sensor)
         values = load_values_for(path, sensor) if path else default_values(sensor)
@@ -243,11 +255,8 @@ def _run_validate(argv: Sequence[str]) -> int:
                            ref_sigma_deg=args.truth_sigma_deg)
         print(format_summary(s))
         print()
-        ok &= all(s['bars_met'].values())
         out[sensor] = s
-    if args.json:
-        atomic_write_text(args.json, json.dumps(to_jsonable(out), indent=2) + '\n')
-    return 1 if (args.check and not ok) else 0
+    return _end_validation(args, out)
 
 
 def _run_validate_truthless(args: argparse.Namespace) -> int:
@@ -257,8 +266,7 @@ def _run_validate_truthless(args: argparse.Namespace) -> int:
     from sun_sensor_ros.gap.report import to_jsonable
     from sun_sensor_ros.gap.truthless_validate import run_truthless_validation
     from sun_sensor_ros.gap.validate import default_values, format_summary
-    from sun_sensor_ros.io.atomic import atomic_write_text
-    sensors = list(kind_names()) if 'all' in args.sensor else list(dict.fromkeys(args.sensor))
+    sensors = _validation_sensors(args)
     samples = 900 if args.samples == 1500 else args.samples
     if args.clean_runs is not None and args.clean_runs < 0:
         raise CalibrationError(f'--clean-runs: {args.clean_runs} must not be negative')
@@ -267,7 +275,6 @@ def _run_validate_truthless(args: argparse.Namespace) -> int:
         with open(args.records, 'a', encoding='utf-8') as f:
             f.write(json.dumps(to_jsonable(record)) + '\n')
     out: Dict[str, Any] = {}
-    ok = True
     for sensor in sensors:
         t0 = time.perf_counter()
         s = run_truthless_validation(sensor, args.runs, args.seed, samples,
@@ -281,11 +288,8 @@ def _run_validate_truthless(args: argparse.Namespace) -> int:
         print(f'time per run: {per_run:.1f} s ({samples} samples)')
         print()
         s['time_per_run_s'] = per_run
-        ok &= all(s['bars_met'].values())
         out[sensor] = s
-    if args.json:
-        atomic_write_text(args.json, json.dumps(to_jsonable(out), indent=2) + '\n')
-    return 1 if (args.check and not ok) else 0
+    return _end_validation(args, out)
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

@@ -83,3 +83,14 @@ def test_validate_truthless_run_counts_are_checked(capsys):
     assert '--clean-runs' in capsys.readouterr().err
     assert main(['validate', '--truthless', '--runs', '0', '--quiet']) == 2
     assert '--runs' in capsys.readouterr().err
+
+
+def test_validate_truthless_writes_the_summary_per_kind_and_checks_its_bars(tmp_path):
+    # Effect-free runs alone: only the no-gap bar is checked, and met (exit 0 with --check).
+    out = tmp_path / 'summary.json'
+    assert main(['validate', '--truthless', '--sensor', 'psd', '--runs', '0',
+                 '--clean-runs', '2', '--samples', '300', '--quiet', '--json', str(out),
+                 '--check']) == 0
+    doc = json.loads(out.read_text())
+    assert list(doc) == ['psd'] and doc['psd']['bars_met'] == {'no_gap_on_clean': True}
+    assert doc['psd']['n_clean'] == 2
