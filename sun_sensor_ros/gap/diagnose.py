@@ -32,33 +32,21 @@ from sun_sensor_ros.core.reference import reference_sigma_rad
 from sun_sensor_ros.core.registry import get_kind
 from sun_sensor_ros.gap.classes import (alternative_classes, fit_class, MAX_UNEXPLAINED,
                                         model_class_check)
-from sun_sensor_ros.gap.fitting import fit_combination, FitResult, make_split, paired_t
+from sun_sensor_ros.gap.fitting import fit_combination, FitResult, make_split
 from sun_sensor_ros.gap.regions import localise
+from sun_sensor_ros.gap.significance import (effect_significance, GAIN_SIGNIFICANT,
+                                             heldout_significance, MIN_SHRINK, paired_t,
+                                             score, T_SIGNIFICANT, Z_GOF)
 
 __all__ = [
     'MIN_SAMPLES',
-    'MIN_SHRINK',
-    'T_SIGNIFICANT',
-    'Z_GOF',
     'diagnose',
-    'effect_significance',
     'evaluate',
-    'gap_shrink',
-    'heldout_significance',
     'make_model',
 ]
 
 #: Fewest samples a diagnosis accepts.
 MIN_SAMPLES = 50
-#: Paired t (held-out loss, baseline minus candidate) above which an effect is significant.
-T_SIGNIFICANT = 4.0
-#: Total held-out loss gain that, with t > 2, also makes an effect significant.
-GAIN_SIGNIFICANT = 25.0
-#: Goodness-of-fit z of the baseline above which the residual exceeds the noise level.
-Z_GOF = 5.0
-#: Effect size: the fewest of the held-out gap (the baseline's excess loss over its noise
-#: expectation) an effect or an addition must remove to be significant.
-MIN_SHRINK = 0.05
 
 
 def make_model(ms: MeasurementSet, values: Mapping[str, Any]) -> Any:
@@ -127,50 +115,6 @@ def evaluate(model: Any, params: Any, nu: np.ndarray, idx: np.ndarray) -> Dict[s
     }
 
 
-def _score(loss_test: np.ndarray, n_total: int, n_free: int) -> float:
-    # Held-out loss scaled to the whole set plus a BIC-like penalty per free parameter, so
-    # a 4-parameter effect must beat a 1-parameter one by more than overfitting noise.
-    return float(np.sum(loss_test) * n_total / max(len(loss_test), 1)
-                 + n_free * np.log(max(n_total, 2)))
-
-
-def heldout_significance(loss_before: np.ndarray, loss_after: np.ndarray
-                         ) -> Tuple[float, float, bool]:
-    """Held-out evidence that the second model is better: (t, total gain, significant).
-
-    Significant when the paired t of the per-sample losses exceeds T_SIGNIFICANT, or when
-    the total held-out gain (twice a log-likelihood ratio on unseen data) exceeds
-    GAIN_SIGNIFICANT with t > 2: sparse effects (a few corrupted readouts) give a large
-    gain on few samples, which a t statistic under-rates.
-    """
-    t = paired_t(loss_before, loss_after)
-    gain = float(np.sum(loss_before) - np.sum(loss_after))
-    return t, gain, bool(t > T_SIGNIFICANT or (gain > GAIN_SIGNIFICANT and t > 2.0))
-
-
-def gap_shrink(loss_before: np.ndarray, loss_after: np.ndarray, excess: float) -> float:
-    """Return the fraction (<= 1) of the held-out gap ``excess`` that the second model removes.
-
-    ``excess`` is the baseline's summed held-out loss over its noise expectation; the
-    denominator is never below the gain itself (an estimated excess can fall short of what
-    an effect removes when the noise estimate is a little high).
-    """
-    gain = float(np.sum(loss_before) - np.sum(loss_after))
-    return gain / max(float(excess), gain, 1e-12)
-
-
-def effect_significance(loss_before: np.ndarray, loss_after: np.ndarray, excess: float
-                        ) -> Tuple[float, float, bool]:
-    """Return :func:`heldout_significance` with the effect size: (t, shrink, significant).
-
-    Losses (n,) of the held-out samples before and after; significant needs the t test
-    *and* a shrink of at least ``MIN_SHRINK`` of the held-out gap ``excess``.
-    """
-    t, _, sig = heldout_significance(loss_before, loss_after)
-    shrink = gap_shrink(loss_before, loss_after, excess)
-    return t, shrink, bool(sig and shrink >= MIN_SHRINK)
-
-
 def _baseline(model: Any, fit_idx: np.ndarray, continuations: int = 3) -> FitResult:
     """Fit the nominal model's nuisances; continue a fit that spent its budget unconverged.
 
@@ -213,7 +157,7 @@ def _entry(fit: FitResult, ev: Dict[str, Any], base_ev: Dict[str, Any], n_total:
             'gap_shrink_pct': 100.0 * shrink,
         },
         'significant': sig,
-        'score': _score(ev['loss'], n_total, fit.n_free),
+        'score': score(ev['loss'], n_total, fit.n_free),
     }
 
 
@@ -287,6 +231,7 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
     nominal_ev = evaluate(model, model.base, np.zeros(len(model.nuisance_names)), test)
     base_fit = _baseline(model, fit_idx)
     if truthless is not None:
+        truthless.start_at(base_fit.nuisance)
         hidden = truthless.unobservable(effects, base_fit, fit_idx)
         effects = [e for e in effects if e.name not in hidden]
     base_ev = evaluate(model, base_fit.params, base_fit.nuisance, test)
@@ -309,7 +254,7 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
         e['_loss'] = ev['loss']
         entries.append(e)
         bar.update(1)
-    base_score = _score(base_ev['loss'], n_total, 0)
+    base_score = score(base_ev['loss'], n_total, 0)
     entries.sort(key=lambda e: e['score'])
     for r, e in enumerate(entries):
         e['rank'] = r + 1

@@ -28,7 +28,6 @@ __all__ = [
     'SPLITS',
     'fit_combination',
     'make_split',
-    'paired_t',
 ]
 
 SPLITS = ('random', 'fov', 'time')
@@ -155,18 +154,6 @@ def make_split(kind: str, t: np.ndarray, angles_deg: np.ndarray, seed: int,
     return train, test
 
 
-def paired_t(loss_a: np.ndarray, loss_b: np.ndarray) -> float:
-    """One-sided paired t statistic that model b has a lower per-sample loss than model a."""
-    d = np.asarray(loss_a, dtype=np.float64) - np.asarray(loss_b, dtype=np.float64)
-    d = d[np.isfinite(d)]
-    if d.size < 3:
-        return 0.0
-    sd = float(np.std(d, ddof=1))
-    if sd <= 0.0:
-        return 0.0 if float(np.mean(d)) <= 0 else float('inf')
-    return float(np.mean(d) / (sd / np.sqrt(d.size)))
-
-
 def _pack(effects: Sequence[Effect]) -> Tuple[List[slice], int]:
     slices, k = [], 0
     for e in effects:
@@ -279,9 +266,11 @@ def fit_combination(model: GapModel, effects: Sequence[Effect], train_idx: np.nd
                                         float(warm[e.name][j]) + prm.sample_high / 4])
                               if e.name in warm else _grid(prm, lo[col], hi[col], None))
 
+    coupled = bool(getattr(model, 'coupled_nuisances', False))
+
     def run(x0s: List[np.ndarray]) -> Tuple[np.ndarray, float, bool, str]:
         if expensive.any():
-            return _profiled(fun, x0s, lo, hi, scale, expensive, grids)
+            return _profiled(fun, x0s, lo, hi, scale, expensive, grids, coupled)
         return run_lsq(x0s)
 
     x, cost, ok, msg = run(starts)
@@ -333,15 +322,37 @@ def _inner(fun: Any, x: np.ndarray, lo: np.ndarray, hi: np.ndarray, scale: np.nd
     return y, float(sol.cost)
 
 
+def _valley(fun: Any, x: np.ndarray, j: int, step: float, lo: np.ndarray, hi: np.ndarray,
+            scale: np.ndarray, free: np.ndarray) -> np.ndarray:
+    """Return the search direction of coordinate ``j`` with the ``free`` ones following it.
+
+    The free coordinates are re-optimised once with ``j`` moved by ``step``; the direction
+    is the secant from ``x`` to that point, so a scan along it follows the valley of the
+    cost rather than crossing it. (Finite differences at the free coordinates' own scales
+    do not do: the likelihood of 1-bit codes is flat between pixel crossings.)
+    """
+    v = x[j] + step if x[j] + step <= hi[j] else x[j] - step
+    y = x.copy()
+    y[j] = float(np.clip(v, lo[j], hi[j]))
+    if abs(y[j] - x[j]) < 1e-12:
+        return np.eye(len(x))[j]
+    y, _ = _inner(fun, y, lo, hi, scale, free)
+    d = (y - x) / (y[j] - x[j])
+    d[j] = 1.0
+    return d
+
+
 def _profiled(fun: Any, x0s: List[np.ndarray], lo: np.ndarray, hi: np.ndarray,
-              scale: np.ndarray, expensive: np.ndarray, grids: Dict[int, np.ndarray]
-              ) -> Tuple[np.ndarray, float, bool, str]:
+              scale: np.ndarray, expensive: np.ndarray, grids: Dict[int, np.ndarray],
+              coupled: bool = False) -> Tuple[np.ndarray, float, bool, str]:
     """Fit with a coordinate search over the expensive (geometry) parameters.
 
     The likelihood of 1-bit codes is rough at the micrometre scale, and every change of the
     geometry costs a ray trace, so the geometry parameters are scanned on a coarse grid and
-    refined by halving steps (the cheap parameters - nuisances, readout effects - held),
-    and the cheap parameters are re-optimised by least squares after each coordinate.
+    refined by halving steps (the cheap parameters - nuisances, readout effects - held, or
+    with ``coupled`` following the geometry along :func:`_valley`, and then refined in a
+    second sweep), and the cheap parameters are re-optimised by least squares after each
+    coordinate.
     """
     free = ~expensive
     costs = []
@@ -357,26 +368,27 @@ def _profiled(fun: Any, x0s: List[np.ndarray], lo: np.ndarray, hi: np.ndarray,
         return 0.5 * float(r @ r)
 
     # Scan and refine each geometry coordinate with the cheap parameters held at their
-    # current values (one ray trace per point), then re-optimise the cheap parameters.
-    for sweep in range(2 if len(cols) > 1 else 1):
+    # current values or along the valley (one ray trace per point), then re-optimise the
+    # cheap parameters.
+    for sweep in range(2 if len(cols) > 1 or coupled else 1):
         for j in cols:
             g = grids[j]
+            step = float(np.median(np.diff(g))) / 2.0 if len(g) > 1 else scale[j]
+            if sweep:
+                step /= 4.0
+            d = _valley(fun, x, j, 2.0 * step, lo, hi, scale, free) if coupled \
+                else np.eye(len(x))[j]
             cands = g if (sweep == 0 and len(g) > 2) else np.array([])
             for v in cands:
                 if abs(v - x[j]) < 1e-12:
                     continue
-                y = x.copy()
-                y[j] = v
+                y = np.clip(x + (float(v) - x[j]) * d, lo, hi)
                 c = cost_at(y)
                 if c < cost:
                     x, cost = y, c
-            step = float(np.median(np.diff(g))) / 2.0 if len(g) > 1 else scale[j]
-            if sweep:
-                step /= 4.0
             for _ in range(4):
                 for v in (x[j] - step, x[j] + step):
-                    y = x.copy()
-                    y[j] = float(np.clip(v, lo[j], hi[j]))
+                    y = np.clip(x + (float(np.clip(v, lo[j], hi[j])) - x[j]) * d, lo, hi)
                     c = cost_at(y)
                     if c < cost:
                         x, cost = y, c

@@ -142,6 +142,11 @@ class TruthlessGapModel:
     loss first. Other attributes are the inner model's.
     """
 
+    #: The sun directions follow any change of geometry (a mask turned about the boresight
+    #: turns every decoded sun), so a geometry scan moves them along with it
+    #: (:func:`sun_sensor_ros.gap.fitting.fit_combination`).
+    coupled_nuisances = True
+
     def __init__(self, ms: MeasurementSet, values: Mapping[str, Any],
                  segment_gap_s: Optional[float] = None, rates_frame: str = 'sensor') -> None:
         """Build from a truthless set ``ms`` and the resolved parameter ``values``.
@@ -191,6 +196,7 @@ class TruthlessGapModel:
             self.nuisance_names[self.k_inner:]
         self._bias_key: Optional[Tuple[float, ...]] = None
         self._att = self._att0
+        self._nu_start: Optional[np.ndarray] = None
 
     def _inner(self, kind: Any, ms: MeasurementSet, values: Mapping[str, Any],
                starts: np.ndarray) -> Any:
@@ -231,8 +237,26 @@ class TruthlessGapModel:
         return np.asarray(nu)[:self.k_inner]
 
     def nuisance_start(self) -> np.ndarray:
-        """Inner nuisance start, then zero sun corrections and zero bias."""
-        return np.concatenate([self.inner.nuisance_start(), np.zeros(2 * self.n_seg + 3)])
+        """Inner nuisance start, then the suns and bias of :meth:`start_at` (else zeros)."""
+        inner = self.inner.nuisance_start()
+        if self._nu_start is not None:
+            return np.concatenate([inner, self._nu_start[self.k_inner:]])
+        return np.concatenate([inner, np.zeros(2 * self.n_seg + 3)])
+
+    def start_at(self, nu: np.ndarray) -> None:
+        """Start every later fit at the suns and bias of nuisances ``nu`` (the baseline's).
+
+        From the decoded start the suns and bias take a fit's whole budget (the baseline
+        spends several), so an effect fitted from there would be judged by a worse fit of
+        them than the baseline's. The kind's own nuisances start where they do with truth:
+        the baseline's intensity absorbs part of an intensity-like effect (the array's
+        threshold offset), and a fit started there fell short of it (0.19 of 0.27).
+        """
+        nu = np.asarray(nu, dtype=np.float64)
+        if nu.shape != (len(self.nuisance_names),):
+            raise ValueError(f'start_at: {nu.shape} nuisances, expected '
+                             f'{len(self.nuisance_names)}')
+        self._nu_start = nu.copy()
 
     def nuisance_bounds(self) -> Tuple[np.ndarray, np.ndarray]:
         """Inner bounds, +-SUN_BOUND_RAD per tangent angle, +-BIAS_BOUND_RAD_S per axis."""

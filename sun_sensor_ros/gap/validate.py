@@ -27,7 +27,8 @@ from sun_sensor_ros.core.measurements import MeasurementSet
 from sun_sensor_ros.core.model_class import ModelClass
 from sun_sensor_ros.core.reference import perturb_reference, with_reference_sigma
 from sun_sensor_ros.core.registry import get_kind, model_classes
-from sun_sensor_ros.gap.diagnose import diagnose, evaluate, heldout_significance
+from sun_sensor_ros.gap.diagnose import diagnose, evaluate
+from sun_sensor_ros.gap.significance import heldout_significance
 
 __all__ = [
     'BARS',

@@ -8,8 +8,7 @@ import pytest
 from sun_sensor_ros.core.measurements import MeasurementSet
 from sun_sensor_ros.core.model_class import ModelClass
 from sun_sensor_ros.core.registry import model_classes
-from sun_sensor_ros.gap.diagnose import (diagnose, effect_significance, gap_shrink,
-                                         heldout_significance, MIN_SHRINK)
+from sun_sensor_ros.gap.diagnose import diagnose
 from sun_sensor_ros.gap.validate import (default_values, other_classes, run_class_case,
                                          simulate_case, summarise)
 
@@ -103,20 +102,3 @@ def test_wrongly_signed_data_is_not_more_confident_than_correct_data(qvalues):
     assert bad['unexplained_fraction'] > good['unexplained_fraction']
     for e in bad['effects']:
         assert isinstance(e['at_bound'], list)
-
-
-def test_significance_needs_an_effect_size():
-    rng = np.random.default_rng(34)
-    before = rng.chisquare(4, 20000) + 0.2            # a gap of 0.2 per sample over noise
-    tiny = before - 0.005                             # removes 2.5 % of it, very consistently
-    t, _, sig_t = heldout_significance(before, tiny)
-    assert sig_t and t > 100                          # a t statistic alone would call it real
-    excess = 0.2 * len(before)
-    assert gap_shrink(before, tiny, excess) == pytest.approx(0.025)
-    assert gap_shrink(before, tiny, excess) < MIN_SHRINK
-    assert not effect_significance(before, tiny, excess)[2]
-    big = before - 0.05
-    assert gap_shrink(before, big, excess) == pytest.approx(0.25)
-    assert effect_significance(before, big, excess)[2]
-    # The denominator is never below the gain: a shrink is at most 1.
-    assert gap_shrink(before, before - 0.3, excess) == pytest.approx(1.0)

@@ -2,11 +2,12 @@
 # SPDX-License-Identifier: Apache-2.0
 """Splits, the paired t statistic and the fitting machinery of the gap diagnosis."""
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pytest
 
+from sun_sensor_ros.core.effects import Effect, EffectParam
 from sun_sensor_ros.core.errors import CalibrationError
 from sun_sensor_ros.core.frames import angles_to_vector
 from sun_sensor_ros.core.measurements import MeasurementSet
@@ -14,7 +15,7 @@ from sun_sensor_ros.core.noise import nn_noise_sigma, nn_pairs
 from sun_sensor_ros.core.quadrant.effects import QUADRANT_EFFECTS
 from sun_sensor_ros.core.quadrant.gap_model import QuadrantGapModel
 from sun_sensor_ros.core.quadrant.sim import simulate_quadrant
-from sun_sensor_ros.gap.fitting import fit_combination, make_split, paired_t
+from sun_sensor_ros.gap.fitting import fit_combination, make_split
 
 
 def _angles(n, seed=0):
@@ -53,14 +54,6 @@ def test_split_errors_name_the_problem():
         make_split('sideways', np.arange(100.0), _angles(100), 0)
     with pytest.raises(CalibrationError, match='at least 10'):
         make_split('random', np.arange(20.0), _angles(20), 0)
-
-
-def test_paired_t_sign_and_size():
-    rng = np.random.default_rng(0)
-    a = rng.normal(5.0, 1.0, 400)
-    assert paired_t(a, a - 1.0 + rng.normal(0, 0.1, 400)) > 50    # b clearly better
-    assert paired_t(a, a + 1.0 + rng.normal(0, 0.1, 400)) < -50
-    assert paired_t(a, a) == 0.0
 
 
 def test_nn_noise_estimate_recovers_sigma():
@@ -110,3 +103,58 @@ class QuadrantGapModelBase:
         from sun_sensor_ros.core.quadrant.sim import QuadrantSimParams
         return replace(QuadrantSimParams.from_config(QuadrantConfig.from_params(values)),
                        adc_bits=0)
+
+
+@dataclass(frozen=True)
+class _Geometry:
+    turn_deg: float = 0.0
+
+
+class _CoupledModel:
+    """A gap model whose nuisance must follow its expensive geometry parameter.
+
+    The data hold a turn of 1.5 deg; the nuisance ``u`` is the direction the turn moves
+    (tightly constrained: ``u = 2 turn``), as a truthless sun follows a mask rotation.
+    """
+
+    sensor = 'test'
+    base = _Geometry()
+    nuisance_names = ('u',)
+
+    def __init__(self, coupled):
+        self.coupled_nuisances = coupled
+
+    def nuisance_start(self):
+        return np.zeros(1)
+
+    def nuisance_bounds(self):
+        return np.array([-10.0]), np.array([10.0])
+
+    def nuisance_scale(self):
+        return np.array([0.1])
+
+    def with_nuisance(self, params, nu):
+        return params
+
+    def residuals(self, params, nu, idx):
+        return np.array([100.0 * (nu[0] - 2.0 * params.turn_deg), params.turn_deg - 1.5])
+
+    def is_expensive(self, effect):
+        return True
+
+
+_TURN = Effect('turn', 'test', 'a turn', (
+    EffectParam('turn_deg', 'deg', 0.0, -5.0, 5.0, 1.0, 2.5, True, 0.5),),
+    lambda base, th: replace(base, turn_deg=float(th[0])))
+
+
+@pytest.mark.parametrize('coupled', [False, True])
+def test_profile_search_follows_coupled_nuisances_along_their_valley(coupled):
+    fit = fit_combination(_CoupledModel(coupled), [_TURN], np.arange(2))
+    turn = float(fit.thetas[0][0])
+    if coupled:
+        assert turn == pytest.approx(1.5, abs=0.02)
+        assert float(fit.nuisance[0]) == pytest.approx(3.0, abs=0.05)
+    else:
+        # Each step of the turn with the nuisance held costs far more than it gains.
+        assert abs(turn) < 0.1

@@ -36,6 +36,15 @@ def test_varying_spin_with_withheld_effect_identified(values):
     sun = model.sun_vectors(rep['_fits']['selected'].nuisance)
     err_deg = np.degrees(np.arccos(np.clip(np.sum(sun * motion['sun'], axis=1), -1, 1)))
     assert float(np.median(err_deg)) < 0.05
+    # Every effect's fit started where the baseline left the suns and bias, and where a
+    # fit with truth starts the kind's own nuisances.
+    k = model.k_inner
+    np.testing.assert_array_equal(model.nuisance_start()[k:],
+                                  rep['_fits']['baseline'].nuisance[k:])
+    np.testing.assert_array_equal(model.nuisance_start()[:k], model.inner.nuisance_start())
+    assert not np.array_equal(model.nuisance_start()[-3:], np.zeros(3))
+    with pytest.raises(ValueError, match='nuisances'):
+        model.start_at(model.nuisance_start()[:-1])
 
 
 def test_effect_free_constant_spin_has_no_gap(values):

@@ -58,3 +58,15 @@ def test_psd_spin_with_a_scale_error_is_identified_and_an_effect_free_one_has_no
     assert rec['predicted'] == 'pinhole_height_error', rec['verdict']
     clean = run_truthless_case('psd', values, [], 900, 2000, effect_names=names)
     assert clean['predicted'] == 'none', clean['verdict']
+
+
+def test_array_spin_with_a_mask_rotation_is_identified_with_the_suns_following_the_mask(values):
+    # A mask turned about the boresight turns every decoded sun: only a geometry scan that
+    # moves the segments' suns along with the mask (fitting._valley) sees the rotation's
+    # gain, not just what it costs at the suns of the unturned mask.
+    rec = run_truthless_case('array', values, ['mask_rotation'], 600, 8001,
+                             effect_names=['mask_rotation', 'source_angular_size'])
+    assert rec['predicted'] == 'mask_rotation', rec['verdict']
+    true_deg = rec['true_params']['mask_rotation']['rotation_deg']
+    fitted_deg = rec['fitted_params']['mask_rotation']['rotation_deg']
+    assert abs(fitted_deg - true_deg) < 0.3
