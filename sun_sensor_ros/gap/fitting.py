@@ -342,6 +342,12 @@ def _valley(fun: Any, x: np.ndarray, j: int, step: float, lo: np.ndarray, hi: np
     return d
 
 
+def _along(x: np.ndarray, j: int, v: float, d: np.ndarray, lo: np.ndarray, hi: np.ndarray
+           ) -> np.ndarray:
+    """Return ``x`` with coordinate ``j`` at ``v`` (within its bounds), the others along ``d``."""
+    return np.clip(x + (float(np.clip(v, lo[j], hi[j])) - x[j]) * d, lo, hi)
+
+
 def _profiled(fun: Any, x0s: List[np.ndarray], lo: np.ndarray, hi: np.ndarray,
               scale: np.ndarray, expensive: np.ndarray, grids: Dict[int, np.ndarray],
               coupled: bool = False) -> Tuple[np.ndarray, float, bool, str]:
@@ -382,13 +388,13 @@ def _profiled(fun: Any, x0s: List[np.ndarray], lo: np.ndarray, hi: np.ndarray,
             for v in cands:
                 if abs(v - x[j]) < 1e-12:
                     continue
-                y = np.clip(x + (float(v) - x[j]) * d, lo, hi)
+                y = _along(x, j, v, d, lo, hi)
                 c = cost_at(y)
                 if c < cost:
                     x, cost = y, c
             for _ in range(4):
                 for v in (x[j] - step, x[j] + step):
-                    y = np.clip(x + (float(np.clip(v, lo[j], hi[j])) - x[j]) * d, lo, hi)
+                    y = _along(x, j, v, d, lo, hi)
                     c = cost_at(y)
                     if c < cost:
                         x, cost = y, c

@@ -196,7 +196,8 @@ class TruthlessGapModel:
             self.nuisance_names[self.k_inner:]
         self._bias_key: Optional[Tuple[float, ...]] = None
         self._att = self._att0
-        self._nu_start: Optional[np.ndarray] = None
+        # The sun corrections and bias every fit starts at (start_at: the baseline's).
+        self._sun_bias_start = np.zeros(2 * self.n_seg + 3)
 
     def _inner(self, kind: Any, ms: MeasurementSet, values: Mapping[str, Any],
                starts: np.ndarray) -> Any:
@@ -238,10 +239,7 @@ class TruthlessGapModel:
 
     def nuisance_start(self) -> np.ndarray:
         """Inner nuisance start, then the suns and bias of :meth:`start_at` (else zeros)."""
-        inner = self.inner.nuisance_start()
-        if self._nu_start is not None:
-            return np.concatenate([inner, self._nu_start[self.k_inner:]])
-        return np.concatenate([inner, np.zeros(2 * self.n_seg + 3)])
+        return np.concatenate([self.inner.nuisance_start(), self._sun_bias_start])
 
     def start_at(self, nu: np.ndarray) -> None:
         """Start every later fit at the suns and bias of nuisances ``nu`` (the baseline's).
@@ -256,7 +254,7 @@ class TruthlessGapModel:
         if nu.shape != (len(self.nuisance_names),):
             raise ValueError(f'start_at: {nu.shape} nuisances, expected '
                              f'{len(self.nuisance_names)}')
-        self._nu_start = nu.copy()
+        self._sun_bias_start = nu[self.k_inner:].copy()
 
     def nuisance_bounds(self) -> Tuple[np.ndarray, np.ndarray]:
         """Inner bounds, +-SUN_BOUND_RAD per tangent angle, +-BIAS_BOUND_RAD_S per axis."""
