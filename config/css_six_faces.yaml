@@ -32,6 +32,7 @@
       earth_diameter_deg: 136.0
       model_error: 0.1
       unmodelled_sigma: 0.05
+      earth_max_age_s: 0.2
     calibration:
       status: nominal-model
     decoder:

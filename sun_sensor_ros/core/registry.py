@@ -27,6 +27,7 @@ _KINDS = {
     'quadrant': 'sun_sensor_ros.core.quadrant',
     'array': 'sun_sensor_ros.core.array',
     'psd': 'sun_sensor_ros.core.psd',
+    'css': 'sun_sensor_ros.core.css',
 }
 
 # name -> module exporting MODEL (a model class without a kind).

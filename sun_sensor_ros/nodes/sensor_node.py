@@ -10,6 +10,9 @@ The message path itself is ROS-free and shared with ``sun_sensor_bag process``
   (geometry_msgs/Vector3Stamped: unit vector in the sensor frame, NaN components when
   invalid) and ``status`` (diagnostic_msgs/DiagnosticArray with one DiagnosticStatus), both
   with the input's ``header.stamp`` and the configured ``frame_id``;
+* with a decoder that corrects for the Earth's albedo (the CSS kind), subscribes to the
+  optional ``earth_vector`` (Vector3Stamped, body frame;
+  :mod:`sun_sensor_ros.nodes.earth_input`);
 * publishes ``/diagnostics`` every ``diagnostics.period_s`` with the input rate, validity
   rate and calibration status.
 
@@ -36,10 +39,12 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Image
 
-from sun_sensor_ros.core.errors import ParameterError
+from sun_sensor_ros.core.errors import InputError, ParameterError
 from sun_sensor_ros.core.kind import SensorKind
+from sun_sensor_ros.core.params import MOUNTING_RPY_DEG
 from sun_sensor_ros.core.registry import get_kind, kinds
 from sun_sensor_ros.io.status import diagnostics_fields, RateCounter, StatusFields
+from sun_sensor_ros.nodes.earth_input import earth_setter, EARTH_TOPIC, EarthInput
 from sun_sensor_ros.nodes.latency_trace import trace_from_env
 from sun_sensor_ros.nodes.parameters import declare_specs, read_overrides, RuntimeParameters
 from sun_sensor_ros.nodes.process import run_node
@@ -145,10 +150,35 @@ class SensorNode(Node):
                                                  qos_from_params(values, 'raw'), raw=True)
         self._diag_timer = self.create_timer(float(values['diagnostics.period_s']),
                                              self._on_diagnostics)
+        self._earth = self._earth_input(values)
         self.get_logger().info(
             f'{kind.name} sun sensor ready: raw -> sun_vector, status; frame_id '
             f"'{self._state.frame_id}', decoder '{self._state.decoder_method}', "
             f"calibration '{self._state.calibration_status}'")
+
+    def _earth_input(self, values: Mapping[str, Any]) -> Optional[EarthInput]:
+        """Subscribe to ``earth_vector`` when the decoder corrects for the Earth's albedo."""
+        if earth_setter(self._state.decoder) is None:
+            return None
+        rpy_deg = list(values.get(MOUNTING_RPY_DEG, []))
+        if len(rpy_deg) != 3:
+            self.get_logger().warning(
+                f'{EARTH_TOPIC} not subscribed: {MOUNTING_RPY_DEG} is empty, so a body-frame '
+                'Earth direction cannot be turned into the sensor frame (no albedo '
+                'correction)')
+            return None
+        earth = EarthInput(rpy_deg)
+        self._earth_sub = self.create_subscription(Vector3Stamped, EARTH_TOPIC,
+                                                   self._on_earth, 10)
+        return earth
+
+    def _on_earth(self, msg: Vector3Stamped) -> None:
+        try:
+            self._earth.on_message(msg, self._state.decoder)
+        except InputError as exc:
+            self._warn('earth', f'{EARTH_TOPIC} ignored: {exc}')
+        except Exception as exc:  # never let an exception escape into the executor
+            self._warn('earth', f'unexpected error handling {EARTH_TOPIC}: {exc!r}')
 
     def _build_state(self, values: Mapping[str, Any]) -> SensorState:
         """Build config and decoder from full values; raises ParameterError if invalid."""
@@ -157,6 +187,8 @@ class SensorNode(Node):
     def _apply_state(self, values: Dict[str, Any], state: SensorState,
                      changed: List[str]) -> None:
         self._state = state
+        if self._earth is not None:
+            self._earth.apply_to(state.decoder)
         self._pipeline.set_state(state)
         what = f"parameters updated ({', '.join(changed)})" if changed else \
             'parameters set to the values in force'

@@ -69,6 +69,10 @@ _TABLE = (
          max=1.0,
          description='per-diode 1-sigma of the albedo as a fraction of the sun when no Earth '
                      'direction is given (added to the noise: it weighs the fit and sigma)'),
+    _row('albedo.earth_max_age_s', 'earth_max_age_s', default=0.2, min=0.0, max=3600.0,
+         description='largest stamp difference (s) between a reading and the Earth '
+                     'direction it is corrected with (the earth_vector input); an older '
+                     'one is not used (the reading then decodes as without one)'),
     _row('calibration.status', 'calibration_status', default='uncalibrated',
          description="origin of the calibration values ('nominal-model', 'fitted', ...)"),
     _row('decoder.method', 'decoder_method', default='wls', choices=DECODER_METHODS,
@@ -115,6 +119,7 @@ class CssConfig:
     earth_diameter_deg: float = _EARTH_DIAMETER_DEG
     albedo_model_error: float = 0.1
     albedo_unmodelled_sigma: float = 0.05
+    earth_max_age_s: float = 0.2
     calibration_status: str = 'uncalibrated'
     decoder_method: str = 'wls'
     iterations: int = 8

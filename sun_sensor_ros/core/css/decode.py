@@ -155,21 +155,62 @@ def _earth_rows(earth: Optional[np.ndarray], n: int) -> np.ndarray:
 class CssDecoder:
     """The CSS kind's decoder (:class:`~sun_sensor_ros.core.kind.Decoder`): no history.
 
-    The Earth direction is an optional second input (the node's ``earth_vector`` topic,
-    in the sensor frame); :meth:`decode` takes it per call.
+    The Earth direction is an optional second input: :meth:`decode` takes it per call, or
+    it holds the latest one given to :meth:`set_earth` (the node's ``earth_vector`` topic,
+    turned into the sensor frame) and corrects the readings stamped within
+    ``albedo.earth_max_age_s`` of it.
     """
 
     def __init__(self, cfg: CssConfig) -> None:
         """Decode with configuration ``cfg``."""
         self.cfg = cfg
+        self._earth: Optional[np.ndarray] = None
+        self._earth_stamp_ns = 0
+
+    def set_earth(self, stamp_ns: int, earth: Optional[np.ndarray]) -> None:
+        """Hold ``earth`` (3,), the Earth direction in the sensor frame at ``stamp_ns``.
+
+        None forgets it. Raises InputError('earth') for a zero or non-finite vector (the
+        one held is kept then).
+        """
+        if earth is None:
+            self._earth = None
+            return
+        e = np.asarray(earth, dtype=np.float64).reshape(-1)
+        norm = float(np.linalg.norm(e)) if e.shape == (3,) else math.nan
+        if not math.isfinite(norm) or norm <= 0.0:
+            raise InputError('earth', f'expected a finite non-zero 3-vector, got {e.tolist()}')
+        self._earth = e / norm
+        self._earth_stamp_ns = int(stamp_ns)
+
+    def held_earth(self, stamps_ns: Optional[np.ndarray], n: int) -> Optional[np.ndarray]:
+        """Return the held Earth direction per sample (n, 3), NaN rows where it is too old.
+
+        None when none is held or the samples have no stamps (their age is unknown).
+        """
+        if self._earth is None or stamps_ns is None:
+            return None
+        age_ns = np.abs(np.asarray(stamps_ns, dtype=np.int64) - self._earth_stamp_ns)
+        fresh = age_ns <= int(round(self.cfg.earth_max_age_s * 1e9))
+        out = np.full((n, 3), np.nan)
+        out[fresh[:n]] = self._earth
+        return out
 
     def decode(self, raw: np.ndarray, stamps_ns: Optional[np.ndarray] = None,
                earth: Optional[np.ndarray] = None) -> DecodeResult:
-        """Decode readings (n, N) (:func:`decode_css`); ``stamps_ns`` is unused."""
+        """Decode readings (n, N) (:func:`decode_css`).
+
+        ``earth`` None: the held one where fresh (:meth:`held_earth`); ``stamps_ns`` is
+        used for that only.
+        """
+        if earth is None:
+            n = int(np.shape(raw)[0]) if np.ndim(raw) == 2 else 1
+            earth = self.held_earth(stamps_ns, n)
         return decode_css(raw, self.cfg, earth)
 
     def reset(self) -> None:
-        """Do nothing: the decoder keeps no history."""
+        """Forget the held Earth direction (the decoder keeps no other history)."""
+        self._earth = None
 
 
 def warm_up(cfg: Optional[CssConfig] = None) -> float:

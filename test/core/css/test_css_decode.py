@@ -5,7 +5,7 @@
 import numpy as np
 import pytest
 
-from sun_sensor_ros.core.css import CssConfig, decode_css, EXTRAS
+from sun_sensor_ros.core.css import CssConfig, CssDecoder, decode_css, EXTRAS
 from sun_sensor_ros.core.css.nominal import pyramid
 from sun_sensor_ros.core.css.sim import CssSimParams, simulate_css
 from sun_sensor_ros.core.errors import InputError
@@ -206,3 +206,26 @@ def test_channel_map_polarity_and_gains_are_undone():
     wrong = decode_css(raw, cfg.replace(channel_map=tuple(range(6))))
     assert np.sqrt(np.nanmean(angular_error_deg(wrong.vector, sun) ** 2)) > 5.0 \
         or wrong.valid.mean() < 0.5
+
+
+def test_a_held_earth_direction_corrects_the_readings_stamped_close_to_it():
+    sun, earth = _outside_eclipse(400, 31)
+    raw = simulate_css(sun, CssSimParams.from_config(CFG, earth_albedo=0.3),
+                       np.random.default_rng(32), earth=earth)
+    dec = CssDecoder(CFG)
+    stamps = np.full(len(raw), 5_000_000_000, np.int64)
+    assert np.all(dec.decode(raw, stamps).extras['earth_corrected'] == 0)   # none held
+    per_row = dec.decode(raw, stamps, earth)
+    # one Earth direction held (a tumbling spacecraft: one sample each), fresh and stale
+    dec.set_earth(5_100_000_000, 3.0 * earth[0])        # any length
+    near = dec.decode(raw[:1], stamps[:1])
+    assert near.extras['earth_corrected'][0] == 1
+    np.testing.assert_array_equal(near.vector[0], per_row.vector[0])
+    late = stamps[:1] + int(CFG.earth_max_age_s * 1e9) + 100_000_001
+    assert dec.decode(raw[:1], late).extras['earth_corrected'][0] == 0
+    assert dec.decode(raw[:1]).extras['earth_corrected'][0] == 0            # no stamps
+    with pytest.raises(InputError, match="'earth'"):
+        dec.set_earth(0, np.array([0.0, np.nan, 1.0]))
+    assert dec.decode(raw[:1], stamps[:1]).extras['earth_corrected'][0] == 1  # kept
+    dec.reset()
+    assert dec.decode(raw[:1], stamps[:1]).extras['earth_corrected'][0] == 0
