@@ -11,6 +11,7 @@ core uses.
 """
 
 from dataclasses import dataclass
+import math
 from typing import Any, Dict, Mapping, Sequence, Tuple
 
 import numpy as np
@@ -20,9 +21,15 @@ from sun_sensor_ros.core.errors import ParameterError
 from sun_sensor_ros.core.params import MOUNTING_RPY_DEG, ParamSpec, resolve_params
 from sun_sensor_ros.core.rates import mounting_matrix
 
-__all__ = ['FUSION_PARAMS', 'FusionConfig', 'SensorMount', 'fusion_specs', 'sensor_specs']
+__all__ = ['FUSION_PARAMS', 'FusionConfig', 'MOUNTING_SIGMA_DEG', 'NODE_NAME', 'SensorMount',
+           'fusion_specs', 'sensor_specs']
+
+#: The fusion node's name (its YAML is keyed ``/**/<NODE_NAME>``).
+NODE_NAME = 'sun_sensor_fusion'
 
 SENSORS = 'sensors'
+#: Per-sensor key of the mounting's 1-sigma (deg about the body axes).
+MOUNTING_SIGMA_DEG = 'mounting.sigma_deg'
 
 #: The fusion's own parameters (the per-sensor ones: :func:`sensor_specs`).
 FUSION_PARAMS: Tuple[ParamSpec, ...] = (
@@ -61,6 +68,10 @@ def sensor_specs(name: str) -> Tuple[ParamSpec, ...]:
                   'sensor frame in the body frame (URDF roll, pitch, yaw deg; as the sensor '
                   "node's own mounting.rpy_deg)", kind='double_array', min=-180.0, max=180.0,
                   lengths=(3,), read_only=True),
+        ParamSpec(f'{name}.{MOUNTING_SIGMA_DEG}', [], f'1-sigma (deg) of the {name} '
+                  'mounting about the body x, y, z (a relative mounting calibration writes '
+                  'it; added to the sigma floor)', kind='double_array', min=0.0, max=90.0,
+                  lengths=(0, 3), read_only=True),
         ParamSpec(f'{name}.sigma_floor_deg', 0.0, f'smallest 1-sigma (deg) the {name} is '
                   'trusted to (added in quadrature to the sigma it reports: mounting '
                   'knowledge)', min=0.0, max=90.0, read_only=True),
@@ -82,7 +93,7 @@ class SensorMount:
     name: str
     namespace: str
     rpy_deg: Tuple[float, float, float]
-    sigma_floor_deg: float = 0.0
+    sigma_floor_deg: float = 0.0       # with the mounting's 1-sigma in quadrature
 
     @property
     def matrix(self) -> np.ndarray:
@@ -131,7 +142,9 @@ class FusionConfig:
         full, _ = resolve_params(fusion_specs(names), given)
         mounts = tuple(SensorMount(n, str(full[f'{n}.namespace']),
                                    tuple(float(a) for a in full[f'{n}.{MOUNTING_RPY_DEG}']),
-                                   float(full[f'{n}.sigma_floor_deg'])) for n in names)
+                                   math.hypot(float(full[f'{n}.sigma_floor_deg']),
+                                              *full[f'{n}.{MOUNTING_SIGMA_DEG}']))
+                       for n in names)
         own: Dict[str, Any] = {s.name: full[s.name] for s in FUSION_PARAMS[1:]}
         own['rejoin_samples'] = int(own['rejoin_samples'])
         return cls(sensors=mounts, **own)
