@@ -35,6 +35,7 @@ setup(
             'array_sun_sensor = sun_sensor_ros.nodes.executables:sun_sensor_node',
             'css_sun_sensor = sun_sensor_ros.nodes.executables:sun_sensor_node',
             'sun_sensor_sim = sun_sensor_ros.nodes.executables:sun_sensor_sim',
+            'sun_sensor_fusion = sun_sensor_ros.nodes.executables:sun_sensor_fusion',
             'sun_sensor_demo = sun_sensor_ros.cli.demo:main',
             'sun_sensor_simulate = sun_sensor_ros.cli.simulate:main',
             'sun_sensor_calibrate = sun_sensor_ros.cli.calibrate:main',

@@ -12,7 +12,7 @@ import importlib
 
 from sun_sensor_ros.nodes.signals import StopSignals
 
-__all__ = ['sun_sensor_node', 'sun_sensor_sim']
+__all__ = ['sun_sensor_fusion', 'sun_sensor_node', 'sun_sensor_sim']
 
 
 def _run(module: str) -> int:
@@ -33,3 +33,8 @@ def sun_sensor_node() -> int:
 def sun_sensor_sim() -> int:
     """Run the ``sun_sensor_sim`` executable."""
     return _run('sun_sensor_ros.nodes.sim_node')
+
+
+def sun_sensor_fusion() -> int:
+    """Run the ``sun_sensor_fusion`` executable (the body-frame fusion)."""
+    return _run('sun_sensor_ros.nodes.fusion_node')

@@ -35,6 +35,8 @@ MOUNTING_SIGMA_DEG = 'mounting.sigma_deg'
 FUSION_PARAMS: Tuple[ParamSpec, ...] = (
     ParamSpec(SENSORS, ['css'], 'names of the fused sensors (each a <name>.* block)',
               read_only=True, min_length=1),
+    ParamSpec('trigger', [], 'sensors whose samples are fused and published at their stamp '
+              '(empty: the first of sensors)', kind='string_array', read_only=True),
     ParamSpec('frame_id', 'base_link', 'frame_id of body/sun_vector (the body frame)',
               read_only=True),
     ParamSpec('time_tolerance_s', 0.02, 'without rates: a sample older (or newer) than this '
@@ -106,6 +108,7 @@ class FusionConfig:
     """The frozen fusion configuration (see :data:`FUSION_PARAMS`)."""
 
     sensors: Tuple[SensorMount, ...]
+    trigger: Tuple[str, ...] = ()
     frame_id: str = 'base_link'
     time_tolerance_s: float = 0.02
     rate_max_age_s: float = 0.1
@@ -147,4 +150,8 @@ class FusionConfig:
                        for n in names)
         own: Dict[str, Any] = {s.name: full[s.name] for s in FUSION_PARAMS[1:]}
         own['rejoin_samples'] = int(own['rejoin_samples'])
+        own['trigger'] = tuple(own['trigger']) or (names[0],)
+        bad = [n for n in own['trigger'] if n not in names]
+        if bad:
+            raise ParameterError('trigger', f"'{bad[0]}' is not one of {', '.join(names)}")
         return cls(sensors=mounts, **own)
