@@ -18,6 +18,10 @@ YAML (``<kind>.params_file``, empty: nominal defaults) so that geometry and cali
 match the node decoding it; the kind's ``<kind>.*`` overrides change the YAML when set
 (:meth:`SensorKind.sim_node_specs`).
 
+With ``body_frame_file`` (a fusion YAML) the motion's sun is the spacecraft body's: each
+kind sees it through its mounting in that file (``<kind>.mounting.rpy_deg``), its truth
+is in its own frame, and ``body/truth`` carries the body-frame sun.
+
 Time: stamps are the node clock (``use_sim_time`` as usual). With ``publish_clock`` the
 simulator is the time source: it publishes ``/clock`` at every step, starting at
 ``start_time_s``, and stamps with that time. With ``duration_s`` > 0 it stops after that
@@ -87,6 +91,10 @@ SIM_PARAMS: Tuple[ParamSpec, ...] = (
               'long (s)', min=0.0, read_only=True),
     ParamSpec('reliable', True, 'publish raw and truth reliable (else best effort)',
               read_only=True),
+    ParamSpec('body_frame_file', '', "fusion YAML: the motion's sun is then the BODY's and each "
+              "kind sees it through that file's <kind>.mounting.rpy_deg (a spacecraft); "
+              "also publishes body/truth. Empty: every kind's sensor frame is the motion's",
+              read_only=True),
 ) + _kind_params() + _prefixed('', MOTION_PARAMS)
 
 
@@ -126,6 +134,23 @@ def _sensor_values(kind: SensorKind, path: str) -> Dict[str, Any]:
     return values
 
 
+def _body_turns(path: str, sensors: List[str]) -> Dict[str, np.ndarray]:
+    """Return each kind's body-from-sensor rotation of fusion YAML ``path`` ({} if none)."""
+    if not path:
+        return {}
+    from sun_sensor_ros.core.fusion import FusionConfig
+    from sun_sensor_ros.core.fusion.config import NODE_NAME as FUSION_NODE
+    try:
+        cfg = FusionConfig.from_params(load_params_file(path, FUSION_NODE))
+    except ParameterError as exc:
+        raise ParameterError('body_frame_file', f"'{path}': {exc}") from None
+    missing = [s for s in sensors if s not in cfg.names]
+    if missing:
+        raise ParameterError('body_frame_file', f"'{path}' names no mounting of "
+                             f"{', '.join(missing)}")
+    return {m.name: m.matrix for m in cfg.sensors}
+
+
 class SunSensorSimNode(Node):
     """The simulator node (see the module docstring)."""
 
@@ -158,6 +183,12 @@ class SunSensorSimNode(Node):
         qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE
                          if values['reliable'] else ReliabilityPolicy.BEST_EFFORT)
         self._sims: List[Tuple[str, Any, Any, Any, Image, Vector3Stamped]] = []
+        turns = _body_turns(str(values['body_frame_file']), values['sensors'])
+        self._body_pub = (self.create_publisher(Vector3Stamped, 'body/truth', qos)
+                          if turns else None)
+        self._body_msg = Vector3Stamped()
+        self._body_msg.header.frame_id = 'base_link'
+        self._turns = turns
         for name in dict.fromkeys(values['sensors']):
             sim = _KindSim(get_kind(name), values)
             img = Image()
@@ -217,7 +248,15 @@ class SunSensorSimNode(Node):
             stamp = self.get_clock().now().to_msg()
         sun = self.motion.sun(np.array([t_s]))[0]
         lit = bool(self.motion.illuminated(np.array([t_s]))[0])
-        for _, sim, raw_pub, truth_pub, img, truth in self._sims:
+        if self._body_pub is not None:
+            self._body_msg.header.stamp = stamp
+            self._body_msg.vector.x, self._body_msg.vector.y, self._body_msg.vector.z = (
+                float(c) for c in sun)
+            self._body_pub.publish(self._body_msg)
+        body_sun = sun
+        for name, sim, raw_pub, truth_pub, img, truth in self._sims:
+            if self._turns:
+                sun = self._turns[name].T @ body_sun    # the sensor frame of its mounting
             sim.image(sun, lit, self._rng, img)
             img.header.stamp = stamp
             truth.header.stamp = stamp
