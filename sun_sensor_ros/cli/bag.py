@@ -9,16 +9,19 @@ Sub-commands::
                            [--copy-inputs] [--storage sqlite3|mcap]
     sun_sensor_bag process FOLDER|'GLOB' ... OUT --params YAML [--workers N]
                            [--scheduler tcp://host:8786] [--name-pattern REGEX]
+    sun_sensor_bag process IN OUT --fusion FUSION_YAML [--sensor-params NAME=YAML ...]
     sun_sensor_bag play IN [--rate R] [--loop] [--clock] [--topics T ...]
     sun_sensor_bag record OUT --topics T ... [--duration S] [--count N]
 
 ``process`` decodes every raw message offline exactly as the node does
 (:mod:`sun_sensor_ros.pipeline.bags`) and writes ``sun_vector`` and ``status`` beside the raw
 topic (``/quadrant/raw`` -> ``/quadrant/sun_vector``, ``/quadrant/status``) with the input's
-log time and header stamp. Given a folder or a glob of bags (a fleet, docs/fleet.md) it
-processes each on dask into ``OUT/<path below the folder>`` and writes the fleet report
-``OUT/fleet.json``, ``fleet.csv`` and ``fleet_trend.png``. ``play`` publishes the recorded
-serialized bytes as they are, at the recorded timing, with ``/clock`` for nodes run with
+log time and header stamp; with ``--fusion`` every raw topic of the fusion YAML's
+sensors is decoded and fused into ``/body/sun_vector`` and ``/body/status``
+(:mod:`sun_sensor_ros.pipeline.fusion`, the fusion node's own path). Given a folder or a
+glob of bags (a fleet, docs/fleet.md) it processes each on dask into ``OUT/<path below
+the folder>`` and writes the fleet report ``OUT/fleet.json``, ``fleet.csv`` and
+``fleet_trend.png``. ``play`` publishes the recorded serialized bytes as they are, at the recorded timing, with ``/clock`` for nodes run with
 ``use_sim_time``. ``record`` subscribes with ``raw=True`` and writes the serialized bytes.
 ``play`` and ``record`` accept ``--ros-args ...`` (for example ``-p use_sim_time:=true``).
 
@@ -78,6 +81,14 @@ def _parser() -> argparse.ArgumentParser:
     pr.add_argument('--truth-topic', default=None,
                     help="fleet: the reference Vector3Stamped topic for the report's error "
                          '(default: <namespace>/truth where the bag has it)')
+    pr.add_argument('--fusion', metavar='YAML', help="the fusion node's YAML: decode every "
+                    'raw topic of its sensors (<namespace>/raw) and fuse them into '
+                    '/body/sun_vector and /body/status, as the live graph does')
+    pr.add_argument('--sensor-params', nargs='*', default=[], metavar='NAME=YAML',
+                    help="with --fusion: a sensor's node YAML (default: its kind's shipped "
+                         'file)')
+    pr.add_argument('--imu-topic', default='/imu',
+                    help='with --fusion: the body rates (sensor_msgs/Imu; default /imu)')
     add_fleet_options(pr)
     pl = sub.add_parser('play', help='replay a bag onto the ROS graph')
     pl.add_argument('bag')
@@ -127,6 +138,8 @@ def cmd_process(args: argparse.Namespace) -> int:
                'copy_inputs': args.copy_inputs, 'storage': args.storage,
                'namespace': args.namespace, 'node_name': args.node_name}
     quiet = args.quiet or args.no_progress
+    if args.fusion:
+        return _fuse(args)
     if is_fleet_input(args.bag):
         from sun_sensor_ros.fleet import process_fleet
         fleet = process_fleet(args.bag, args.out, options, args.truth_topic,
@@ -142,6 +155,28 @@ def cmd_process(args: argparse.Namespace) -> int:
     if not args.quiet:
         print(summary.text())
     return EXIT_DAMAGED if summary.damaged else EXIT_OK
+
+
+def _fuse(args: argparse.Namespace) -> int:
+    """Run ``process --fusion``: every fused sensor's raw topic of one bag, then the fusion."""
+    from sun_sensor_ros.pipeline.fusion import fuse_bag
+    params = {}
+    for item in args.sensor_params:
+        name, sep, path = item.partition('=')
+        if not sep or not name or not path:
+            raise ParameterError('--sensor-params', f"'{item}' is not NAME=YAML")
+        params[name] = path
+    if len(args.bag) != 1:
+        raise ParameterError('bag', '--fusion takes one bag')
+    summary = fuse_bag(args.bag[0], args.out, args.fusion, params, args.imu_topic,
+                       args.storage, args.overwrite)
+    if not args.quiet:
+        counts = ', '.join(f'{n} {c}' for n, c in summary.raw.items())
+        print(f'{PROG} process --fusion: raw messages {counts}; {summary.rates} rates; '
+              f'{summary.fused} fused -> /body/sun_vector, /body/status')
+        for p in summary.problems:
+            print(f'  problem: {p}')
+    return EXIT_OK
 
 
 def _raise_interrupt(signum: int, frame: Any) -> None:

@@ -17,30 +17,23 @@ Callbacks never raise: a malformed input is a warning and nothing else.
 Run: ``ros2 run sun_sensor_ros sun_sensor_fusion --ros-args --params-file <fusion yaml>``.
 """
 
-import math
-from typing import Any, List, Optional
+from typing import Any, List, Optional, Tuple
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Vector3Stamped
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu
 
-from sun_sensor_ros.core.fusion import FusionConfig, FusionCore
+from sun_sensor_ros.core.fusion import FusionConfig
 from sun_sensor_ros.core.fusion.config import fusion_specs, NODE_NAME
-from sun_sensor_ros.core.fusion.report import fused_status, Paired, SamplePairs
 from sun_sensor_ros.nodes.parameters import declare_specs, read_overrides
 from sun_sensor_ros.nodes.process import run_node
 from sun_sensor_ros.nodes.signals import StopSignals
+from sun_sensor_ros.pipeline.fusion import FusionPipeline
 from sun_sensor_ros.pipeline.path import resolve_node_params
 
 __all__ = ['FusionNode', 'main']
-
-_LEVELS = (DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR)
-
-
-def _ns(stamp: Any) -> int:
-    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
 class FusionNode(Node):
@@ -66,10 +59,8 @@ class FusionNode(Node):
                 self.get_logger().warning(f"unknown parameter '{name}' ignored")
         self.cfg = FusionConfig.from_params(values)
         declare_specs(self, specs, values)
-        self.core = FusionCore(self.cfg)
-        self._pairs = SamplePairs()
-        self._trigger = set(self.cfg.trigger)
-        self.fused = 0
+        # The bag tool's path (the same bytes offline); the node only wires it to ROS.
+        self.pipeline = FusionPipeline(self.cfg, self.get_fully_qualified_name())
         qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
         self._vec_pub = self.create_publisher(Vector3Stamped, 'body/sun_vector', qos)
         self._status_pub = self.create_publisher(DiagnosticArray, 'body/status', qos)
@@ -87,54 +78,39 @@ class FusionNode(Node):
             f"fusing {', '.join(self.cfg.names)} (trigger {', '.join(self.cfg.trigger)}) -> "
             f"body/sun_vector, body/status in frame '{self.cfg.frame_id}'")
 
+    @property
+    def fused(self) -> int:
+        """Return the number of fused outputs published."""
+        return self.pipeline.fused
+
     def _guard(self, handler: Any, name: str, msg: Any) -> None:
         try:
-            handler(name, msg)
+            self._publish(handler(name, msg))
         except Exception as exc:  # never let an exception escape into the executor
             self.get_logger().warning(f'{name}: input ignored: {exc!r}',
                                       throttle_duration_sec=2.0)
 
-    def _on_vector(self, name: str, msg: Vector3Stamped) -> None:
-        got = self._pairs.vector(name, _ns(msg.header.stamp),
-                                 (msg.vector.x, msg.vector.y, msg.vector.z))
-        self._take(got)
+    def _on_vector(self, name: str, msg: Vector3Stamped) -> Optional[Tuple[bytes, bytes]]:
+        st = msg.header.stamp
+        return self.pipeline.vector(name, st.sec, st.nanosec,
+                                    (msg.vector.x, msg.vector.y, msg.vector.z))
 
-    def _on_status(self, name: str, msg: DiagnosticArray) -> None:
+    def _on_status(self, name: str, msg: DiagnosticArray) -> Optional[Tuple[bytes, bytes]]:
         values = {kv.key: kv.value for st in msg.status[:1] for kv in st.values}
-        self._take(self._pairs.status(name, _ns(msg.header.stamp), values))
+        st = msg.header.stamp
+        return self.pipeline.status(name, st.sec, st.nanosec, values)
 
     def _on_imu(self, msg: Imu) -> None:
         try:
             w = msg.angular_velocity
-            self.core.add_rate(_ns(msg.header.stamp), (w.x, w.y, w.z))
+            self.pipeline.imu(msg.header.stamp.sec, msg.header.stamp.nanosec, (w.x, w.y, w.z))
         except Exception as exc:
             self.get_logger().warning(f'imu ignored: {exc}', throttle_duration_sec=2.0)
 
-    def _take(self, got: Optional[Paired]) -> None:
-        if got is None:
-            return
-        name, stamp_ns, vec, sigma, no_sun = got
-        self.core.add_sample(name, stamp_ns, vec, sigma if math.isfinite(sigma) else math.nan,
-                             no_sun)
-        if name in self._trigger:
-            self._publish(stamp_ns)
-
-    def _publish(self, stamp_ns: int) -> None:
-        out = self.core.fuse(stamp_ns)
-        sec, nsec = divmod(stamp_ns, 1_000_000_000)
-        vec = Vector3Stamped()
-        vec.header.stamp.sec, vec.header.stamp.nanosec = int(sec), int(nsec)
-        vec.header.frame_id = self.cfg.frame_id
-        vec.vector.x, vec.vector.y, vec.vector.z = (float(c) for c in out.vector)
-        level, message, values = fused_status(out)
-        arr = DiagnosticArray()
-        arr.header = vec.header
-        arr.status = [DiagnosticStatus(level=_LEVELS[level], name=self.get_fully_qualified_name(),
-                                       message=message, hardware_id=self.cfg.frame_id,
-                                       values=[KeyValue(key=k, value=v) for k, v in values])]
-        self._vec_pub.publish(vec)
-        self._status_pub.publish(arr)
-        self.fused += 1
+    def _publish(self, encoded: Optional[Tuple[bytes, bytes]]) -> None:
+        if encoded is not None:
+            self._vec_pub.publish(encoded[0])
+            self._status_pub.publish(encoded[1])
 
 
 def main(args: Optional[List[str]] = None, stop: Optional[StopSignals] = None) -> int:
