@@ -19,6 +19,7 @@ $(STAMP): requirements.txt setup.py package.xml
 
 demo: $(STAMP)
 	$(VENV)/bin/sun_sensor_demo $(DEMO_ARGS)
+	$(VENV)/bin/sun_sensor_demo --spacecraft $(DEMO_ARGS)
 
 test: $(STAMP)
 	$(PY) -m pytest -q -p no:cacheprovider test $(TEST_ARGS)

@@ -23,9 +23,15 @@ def main(argv: Optional[List[str]] = None) -> int:
     parser.add_argument('--seed', type=int, default=0, help='simulator noise seed')
     parser.add_argument('--sensors', nargs='+', choices=kind_names(),
                         help='sensor kinds to run (default: all)')
+    parser.add_argument('--spacecraft', action='store_true',
+                        help='the simulated tumbling spacecraft and its body-frame fusion '
+                             '(spacecraft.launch.py sim:=true) instead')
     args = parser.parse_args(argv)
     if args.duration <= 0 or args.rate <= 0:
         parser.error('--duration and --rate must be positive')
+    if args.spacecraft:
+        from sun_sensor_ros.nodes.spacecraft_demo import run_spacecraft_demo
+        return run_spacecraft_demo(args.duration)
     from sun_sensor_ros.nodes.demo import run_demo
     return run_demo(args.duration, args.rate, args.seed, sensors=args.sensors)
 

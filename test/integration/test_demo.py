@@ -9,8 +9,9 @@ import sys
 from sun_sensor_ros.core.registry import kind_names
 
 # Mean error bar near boresight per kind (the PSD's 5 mm half length over a 5 mm height
-# trades angle resolution for its +-25 deg field: ~0.4 deg at the shared 6.6 mV noise).
-_BAR_DEG = {'psd': 0.6}
+# trades angle resolution for its +-25 deg field: ~0.4 deg at the shared 6.6 mV noise;
+# the coarse sun sensor's six cosine-law diodes at its shipped 1 % noise: ~0.9 deg).
+_BAR_DEG = {'psd': 0.6, 'css': 1.5}
 
 
 def test_short_demo_prints_table_and_summary():
