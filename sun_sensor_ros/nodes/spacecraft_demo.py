@@ -103,7 +103,10 @@ def _error(f: Dict[str, Any], t: Optional[np.ndarray]) -> float:
 
 def _row(fused: Dict[int, Dict[str, Any]], truth: Dict[int, np.ndarray], t_s: float,
          out: TextIO) -> None:
-    stamp = max(k for k, f in fused.items() if 'v' in f and 'state' in f)
+    whole = [k for k, f in fused.items() if 'v' in f and 'state' in f]
+    if not whole:           # a vector whose status is still on its way
+        return
+    stamp = max(whole)
     f = fused[stamp]
     v = f['v']
     vec = ' '.join(f'{c:+.4f}' for c in v) if np.isfinite(v).all() else '(none)'
