@@ -21,8 +21,9 @@ sensors is decoded and fused into ``/body/sun_vector`` and ``/body/status``
 (:mod:`sun_sensor_ros.pipeline.fusion`, the fusion node's own path). Given a folder or a
 glob of bags (a fleet, docs/fleet.md) it processes each on dask into ``OUT/<path below
 the folder>`` and writes the fleet report ``OUT/fleet.json``, ``fleet.csv`` and
-``fleet_trend.png``. ``play`` publishes the recorded serialized bytes as they are, at the recorded timing, with ``/clock`` for nodes run with
-``use_sim_time``. ``record`` subscribes with ``raw=True`` and writes the serialized bytes.
+``fleet_trend.png``. ``play`` publishes the recorded serialized bytes as they are, at the
+recorded timing, with ``/clock`` for nodes run with ``use_sim_time``. ``record`` subscribes
+with ``raw=True`` and writes the serialized bytes.
 ``play`` and ``record`` accept ``--ros-args ...`` (for example ``-p use_sim_time:=true``).
 
 Exit codes: 0 success (also after Ctrl-C in play/record); 1 bad arguments or parameters;
