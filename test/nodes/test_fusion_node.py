@@ -135,3 +135,60 @@ def test_fusion_node_fuses_in_the_body_frame_and_names_a_biased_sensor(tmp_path)
         codes = launcher.stop()
         output = proc.output()
     assert codes['fusion'] == 0, output
+
+
+def test_live_outputs_are_the_offline_pipelines_bytes(tmp_path):
+    from sun_sensor_ros.core.fusion import FusionConfig
+    from sun_sensor_ros.io.params import load_params_file
+    from sun_sensor_ros.pipeline.fusion import FusionPipeline
+    path = _yaml(tmp_path)
+    # every sensor a trigger: each pair answers, so the node's input order is the test's
+    path.write_text(path.read_text(encoding='utf-8') + '    trigger: [css, quadrant, array]\n',
+                    encoding='utf-8')
+    offline = FusionPipeline(FusionConfig.from_params(load_params_file(path, NODE_NAME)),
+                             '/' + NODE_NAME)
+    rng = np.random.default_rng(9)
+    expected, got = [], []
+    with Launcher() as launcher:
+        launcher.start('sun_sensor_ros.nodes.fusion_node', python_module=True,
+                       name='fusion', params_files=[path])
+        client = _Client(launcher)
+        raw = []
+        client.node.create_subscription(DiagnosticArray, '/body/status', raw.append,
+                                        QoSProfile(depth=1000,
+                                                   reliability=ReliabilityPolicy.RELIABLE),
+                                        raw=True)
+        client.spin_until(lambda: client.node.count_publishers('/body/status') >= 1)
+        try:
+            for k in range(30):
+                sun = np.array([1.0, 0.03, -0.02]) + rng.normal(0.0, 0.01, 3)
+                sun /= np.linalg.norm(sun)
+                for name in ('quadrant', 'array', 'css'):
+                    v = mounting_matrix(MOUNT[name]).T @ sun
+                    if k >= 20 and name == 'quadrant':
+                        v = rotate(v, np.array([1.0, 0.0, 0.0]) * math.radians(5.0))
+                    msg = Vector3Stamped()
+                    msg.header.stamp.sec, msg.header.stamp.nanosec = 50 + k, 1000 * k
+                    msg.vector.x, msg.vector.y, msg.vector.z = (float(c) for c in v)
+                    st = DiagnosticArray()
+                    st.header = msg.header
+                    st.status = [DiagnosticStatus(name=name, values=[
+                        KeyValue(key='flag_names', value=''),
+                        KeyValue(key='sigma_deg', value=f'{SIGMA[name]}')])]
+                    before = len(raw)
+                    client.pubs[name][0].publish(msg)
+                    client.pubs[name][1].publish(st)
+                    client.spin_until(lambda: len(raw) > before)
+                    offline.vector(name, 50 + k, 1000 * k, tuple(float(c) for c in v))
+                    expected.append(offline.status(name, 50 + k, 1000 * k,
+                                                   {'flag_names': '',
+                                                    'sigma_deg': f'{SIGMA[name]}'})[1])
+            got = list(raw)
+        finally:
+            client.close()
+        codes = launcher.stop()
+    assert codes['fusion'] == 0
+    assert len(got) == len(expected) == 90
+    # the same bytes; the middleware pads a payload to 4 bytes (zeros, CDR ignores them)
+    for a, b in zip(got, expected):
+        assert a[:len(b)] == b and a[len(b):] == bytes(len(a) - len(b)) and len(a) - len(b) < 4
