@@ -87,6 +87,15 @@ def _parser() -> argparse.ArgumentParser:
                        'calibration recomputed on the nominal simulator)')
     n.add_argument('--sensor', required=True, choices=kind_names())
     n.add_argument('--out', required=True, help='parameter YAML to write')
+    m = sub.add_parser('mounting', help="fit a sensor's mounting relative to another from "
+                       'samples where both see the sun; write it into the fusion YAML')
+    m.add_argument('--fusion', required=True, help='the fusion YAML (sensors, namespaces, '
+                   'mountings)')
+    m.add_argument('--data', required=True, help="bag of both sensors' outputs (sun_sensor_bag "
+                   'process --fusion writes them)')
+    m.add_argument('--reference', required=True, help='the sensor whose mounting is kept')
+    m.add_argument('--sensor', required=True, help='the sensor whose mounting is fitted')
+    m.add_argument('--out', required=True, help='fusion YAML to write')
     return p
 
 
@@ -239,10 +248,26 @@ def _nominal(args: argparse.Namespace) -> int:
     return 0
 
 
+def _mounting(args: argparse.Namespace) -> int:
+    from sun_sensor_ros.calibration.relative_mounting import (pairs_from_bag,
+                                                              write_relative_mounting)
+    from sun_sensor_ros.core.fusion.mounting import relative_mounting
+    fit = relative_mounting(*pairs_from_bag(args.data, args.fusion, args.reference,
+                                            args.sensor))
+    values = write_relative_mounting(args.fusion, args.out, args.reference, args.sensor, fit)
+    print(f'{args.sensor} against {args.reference}: {fit.pairs} samples, residual RMS '
+          f'{fit.rms_deg:.4f} deg, chi2/dof {fit.chi2_per_dof:.2f}; mounting.rpy_deg '
+          f"{values[f'{args.sensor}.mounting.rpy_deg']}, 1-sigma "
+          f"{values[f'{args.sensor}.mounting.sigma_deg']} deg")
+    print(f'wrote {args.out}')
+    return 0
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run the tool; return the exit status."""
     args = _parser().parse_args(argv)
-    commands = {'fit': _fit, 'evaluate': _evaluate, 'nominal': _nominal}
+    commands = {'fit': _fit, 'evaluate': _evaluate, 'nominal': _nominal,
+                'mounting': _mounting}
     try:
         return commands[args.command](args)
     except SunSensorError as exc:
