@@ -26,7 +26,9 @@ Per fused stamp ``t`` (:meth:`FusionCore.fuse`):
    sigma grown by their last disagreement.
 4. With rates, a sensor whose sample leaves its own oldest sample of ``track_window_s``
    carried by the gyro is excluded too (stuck: each step may be below its sigma, the
-   window is not), and is never used alone then.
+   window is not), and is never used alone then; so is one whose reading has repeated bit
+   for bit while the gyro turned the body by more than half its sigma (frozen telemetry:
+   a noisy reading never repeats exactly).
 5. An excluded sensor stays out until it agrees with the fused output (the same test)
    ``rejoin_samples`` fused samples in a row.
 """
@@ -214,8 +216,19 @@ class FusionCore:
         """
         track = self._track.get(m.name) or []
         gap_ns = int(self.cfg.rate_max_age_s * 1e9)
-        if len(track) < 2 or not len(self.rates) or not self.rates.covers(track[0][0], t,
-                                                                          gap_ns):
+        if len(track) < 2 or not len(self.rates):
+            return False
+        t2, b2, var2 = track[-1]
+        k = len(track) - 1
+        while k > 0 and np.array_equal(track[k - 1][1], b2):
+            k -= 1
+        t1 = track[k][0]
+        if t1 != t2 and self.rates.covers(t1, t2, gap_ns):
+            # frozen: the same bits since t1 while the body turned by more than half a
+            # sigma (a noisy reading never repeats exactly)
+            if _angle(self.rates.carry(b2, t1, t2), b2) > 0.5 * math.sqrt(var2):
+                return True
+        if not self.rates.covers(track[0][0], t, gap_ns):
             return False
         t0, b0, var0 = track[0]
         grow = math.radians(self.cfg.gyro_noise_deg_s) ** 2 * abs(t - t0) * 1e-9

@@ -130,16 +130,9 @@ def _onset(valid, margin=5):
                 if valid[k - margin:k + 3 * margin].all())
 
 
-# A stuck CSS alone (the fine sensors out of view) drifts beyond 5 of its sigma before its
-# own carried track (track_window_s) shows it: measured 14 of 3230 valid outputs above
-# max(0.5 deg, 5 sigma), at most 5.8 sigma (5.4 deg). The bar is not reached there.
-_CSS_STUCK = pytest.param('css', 'stuck', marks=pytest.mark.xfail(
-    strict=True, reason='stuck CSS alone: 14/3230 outputs above 5 sigma (max 5.8)'))
-
-
 @pytest.mark.parametrize('name, fault', [('quadrant', 'bias'), ('quadrant', 'stuck'),
                                          ('array', 'bias'), ('array', 'stuck'),
-                                         ('css', 'bias'), _CSS_STUCK])
+                                         ('css', 'bias'), ('css', 'stuck')])
 def test_a_biased_or_stuck_sensor_is_excluded_within_one_sample(passes, name, fault):
     traj, res = passes
     start = _onset(res[name].valid & res['css'].valid)
