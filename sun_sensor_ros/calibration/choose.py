@@ -19,14 +19,14 @@ truth angles or it decodes too few samples.
 
 from dataclasses import dataclass, field
 import math
-from typing import Any, Dict, List, Optional, Sequence
+from typing import Any, Dict, List, Mapping, Optional, Sequence
 
 from sun_sensor_ros.calibration.common import ErrorStats
 from sun_sensor_ros.core.fitting import FitParam
 
 __all__ = ['ABSURD_FRACTION', 'ABSURD_MAX_DEG', 'Candidate', 'MIN_VALID_FRACTION',
            'VALID_SHARE', 'absurd_reason', 'at_bound', 'choice_reason', 'choose',
-           'describe_failure']
+           'describe_failure', 'rejection_reason', 'scale_hint']
 
 #: A candidate must keep this share of the best candidate's valid fraction to compete.
 VALID_SHARE = 0.9
@@ -60,6 +60,17 @@ class Candidate:
     common_rms: float = math.nan
     #: the kind whose decoder scored it and whose node loads its parameter file
     sensor: str = ''
+    #: raw-signal residual RMS over the noise of a fit of raw signals (nan: not such a fit)
+    gof: float = math.nan
+    #: what its values decode of suns outside the set's field
+    #: (:func:`~sun_sensor_ros.calibration.outside.outside_check`; None: not checked)
+    outside: Optional[Dict[str, Any]] = None
+
+    @property
+    def describes(self) -> bool:
+        """Return True when its fit describes the raw signals at the noise level."""
+        from sun_sensor_ros.calibration.outside import DESCRIBES_GOF
+        return math.isfinite(self.gof) and self.gof <= DESCRIBES_GOF
 
     @property
     def score(self) -> Optional[ErrorStats]:
@@ -72,7 +83,9 @@ class Candidate:
                 'train': None if self.train is None else self.train.as_dict(),
                 'holdout': None if self.holdout is None else self.holdout.as_dict(),
                 'common_rms': None if not math.isfinite(self.common_rms) else self.common_rms,
-                'finding': self.finding, 'at_bound': list(self.at_bound)}
+                'finding': self.finding, 'at_bound': list(self.at_bound),
+                'raw_gof': None if not math.isfinite(self.gof) else self.gof,
+                'outside': self.outside}
 
     @staticmethod
     def header() -> str:
@@ -89,8 +102,12 @@ class Candidate:
         tr = self.train.rms if self.train is not None else math.nan
         mark = '  <- chosen' if self.chosen else ''
         bound = f" (at bound: {', '.join(self.at_bound)})" if self.at_bound else ''
+        raw = f' (raw signals {self.gof:.2f}x noise)' if math.isfinite(self.gof) else ''
+        out = '' if self.outside is None else (
+            f" (outside the field: {self.outside['n_wrong']} of {self.outside['n']} wrong)")
         return (f'{self.model:{MODEL_WIDTH}s} {tr:10.4f} {s.rms:10.4f} '
-                f'{100 * s.valid_fraction:7.1f}% {self.common_rms:10.4f}{mark}{bound}')
+                f'{100 * s.valid_fraction:7.1f}% {self.common_rms:10.4f}{mark}{bound}{raw}'
+                f'{out}')
 
 
 def at_bound(params: Sequence[FitParam], specs: Sequence[Any]) -> List[str]:
@@ -111,16 +128,26 @@ def at_bound(params: Sequence[FitParam], specs: Sequence[Any]) -> List[str]:
 def choose(cands: Sequence[Candidate]) -> Optional[Candidate]:
     """Mark and return the competitive candidate of the lowest RMS on the common samples.
 
-    Competitive: scored, with a finite RMS and at least VALID_SHARE of the best valid
-    fraction; the RMS is over the samples valid for every competitive candidate (its own
-    RMS when they share none). None when no candidate was scored.
+    Scored candidates with a finite RMS compete, less those whose values decode a sun
+    outside the field wrongly (:attr:`Candidate.outside`, when any was checked: a class
+    that cannot tell such a sun from one inside does not win, whatever its error inside).
+    A competitor keeps at least VALID_SHARE of the best valid fraction, where the best is
+    that of a class that describes the raw signals at the noise level if there is one
+    (:attr:`Candidate.describes`: the samples it declares ambiguous are ambiguous, and no
+    class wins by decoding them). The RMS is over the samples valid for every competitor
+    (its own RMS when they share none). None when no candidate was scored.
     """
     import numpy as np
     scored = [c for c in cands if c.score is not None and math.isfinite(c.score.rms)]
     if not scored:
         return None
-    best_valid = max(c.score.valid_fraction for c in scored)
-    pool = [c for c in scored if c.score.valid_fraction >= VALID_SHARE * best_valid]
+    safe = [c for c in scored if c.outside is None or c.outside['ok']]
+    if any(c.outside is not None for c in scored) and safe:
+        scored = safe
+    trusted = [c for c in scored if c.describes]
+    best_valid = max(c.score.valid_fraction for c in (trusted or scored))
+    pool = [c for c in scored
+            if c in trusted or c.score.valid_fraction >= VALID_SHARE * best_valid]
     common = np.logical_and.reduce([np.asarray(c.valid, dtype=bool) for c in pool])
     for c in pool:
         e = np.asarray(c.errors_deg, dtype=np.float64)
@@ -143,6 +170,10 @@ def choice_reason(best: Candidate, cands: Sequence[Candidate], on: str) -> str:
             f"'{c.model}' {c.common_rms:.4g} deg" if math.isfinite(c.common_rms)
             else f"'{c.model}' out ({100 * c.score.valid_fraction:.1f}% valid)"
             for c in others)
+    unsafe = [c.model for c in others if c.outside is not None and not c.outside['ok']]
+    if unsafe:
+        text += (f"; out: {', '.join(unsafe)} (decodes suns outside the field wrongly, "
+                 f"{best.outside['by'] if best.outside else 'see the candidate table'})")
     failed = [c.model for c in cands if c.score is None]
     if failed:
         text += f"; not usable: {', '.join(failed)}"
@@ -164,11 +195,59 @@ def absurd_reason(stats: ErrorStats, angles_deg: Any) -> str:
     return ''
 
 
-def describe_failure(model: str, exc: Exception) -> str:
-    """Return the finding of a candidate whose fit failed with ``exc``."""
-    text = str(exc)
+def describe_failure(model: str, exc: Exception, raw: Any = None,
+                     values: Optional[Mapping[str, Any]] = None) -> str:
+    """Return the finding of a candidate whose fit failed with ``exc``.
+
+    With the raw samples and the values the fit started from, a front end that cannot be
+    the data's is named (:func:`scale_hint`).
+    """
+    text = str(exc) or type(exc).__name__
+    hint = scale_hint(raw, values) if raw is not None and values is not None else ''
     if any(k in text for k in ('rejected by the parameter spec', 'is below the minimum',
                                'is above the maximum', ' is outside ')):
-        return f'{text}: a fitted value outside its range, this model does not describe ' \
+        text = f'{text}: a fitted value outside its range, this model does not describe ' \
                'the data'
-    return f'fit failed: {text}'
+    else:
+        text = f'fit failed: {text}'
+    return f'{text}; {hint}' if hint else text
+
+
+def scale_hint(raw: Any, values: Mapping[str, Any]) -> str:
+    """Return why raw samples (N, C) cannot be read with the front end of ``values`` ('')."""
+    import numpy as np
+    from sun_sensor_ros.core import frontend as fe
+    if fe.FULL_SCALE not in values:
+        return ''
+    x = np.asarray(raw, dtype=np.float64)
+    fs = float(values[fe.FULL_SCALE])
+    unit = values.get(fe.UNIT, '')
+    if x.size and np.all(x > fs):
+        return (f'every value is above the full scale {fs:g} {unit}: the data are not in '
+                f'{unit or "this unit"} (state signal.unit and signal.full_scale_v, or let '
+                'the fit read them: no signal.* in the base YAML)')
+    if fe.DARK_OFFSET in values and fe.POLARITY in values:
+        light = fe.light_signals(x, values[fe.DARK_OFFSET], values[fe.POLARITY], None,
+                                 values.get(fe.CHANNEL_MAP, tuple(range(x.shape[1]))))
+        neg = [k for k in range(light.shape[1]) if np.mean(light[:, k] < 0.0) >= 0.9]
+        if neg:
+            return (f"channel(s) {', '.join(str(k) for k in neg)} read negative light in 90 % "
+                    f'of the samples with {fe.POLARITY} {list(values[fe.POLARITY])} and '
+                    f'{fe.DARK_OFFSET} {list(values[fe.DARK_OFFSET])}: the polarity or the '
+                    "reference level is not the data's")
+    return ''
+
+
+def rejection_reason(flags: Any, raw: Any, values: Mapping[str, Any]) -> str:
+    """Return which checks rejected every sample (the flags' counts) and a front-end hint."""
+    import numpy as np
+    from sun_sensor_ros.core.flags import Flag, INVALID
+    f = np.asarray(flags, dtype=np.int64)
+    counts = [(int(np.count_nonzero(f & int(b))), b.name) for b in Flag
+              if int(b) & int(INVALID) and np.count_nonzero(f & int(b))]
+    counts.sort(reverse=True)
+    text = (f'none of the {f.size} scored samples decodes as valid: '
+            + ', '.join(f'{name} on {n}' for n, name in counts)) if counts else \
+        f'none of the {f.size} scored samples decodes as valid'
+    hint = scale_hint(raw, values)
+    return f'{text}; {hint}' if hint else text

@@ -39,6 +39,7 @@ __all__ = [
     'load_sensor_params',
     'make_config',
     'sample_errors',
+    'stated_params',
 ]
 
 
@@ -57,6 +58,18 @@ def load_sensor_params(path: Optional[Union[str, os.PathLike]], sensor: str,
     if overrides:
         flat.update(overrides)
     return resolve_params(kind.specs, flat)
+
+
+def stated_params(path: Optional[Union[str, os.PathLike]], sensor: str) -> List[str]:
+    """Return the parameter names a YAML states for ``sensor``'s node (aliases resolved).
+
+    No file states nothing: the calibration then reads the whole front end from the data.
+    """
+    if path is None:
+        return []
+    kind = get_kind(sensor)
+    alias_of = {a: s.name for s in kind.specs for a in s.aliases}
+    return sorted({alias_of.get(k, k) for k in load_params_file(path, kind.node_name)})
 
 
 def make_config(sensor: str, values: Mapping[str, Any]) -> Any:

@@ -53,6 +53,8 @@ class CalibrationResult:
         data_sensor: the kind the data were given as (``--sensor``); ``sensor`` is the
             chosen candidate's kind, whose node loads the written file ('' : the same).
         params_path: where the parameter file is written (set by the tool; '' unknown).
+        front_end: what of the front end was read from the data, and how.
+        outside: the chosen values' decoding of suns outside the field.
 
     """
 
@@ -76,6 +78,8 @@ class CalibrationResult:
     candidate_lines: List[str] = field(default_factory=list)
     data_sensor: str = ''
     params_path: str = ''
+    front_end: Optional[Dict[str, Any]] = None
+    outside: Dict[str, Any] = field(default_factory=dict)
 
     def node_command(self) -> str:
         """Return the command of the node that decodes the written parameter file."""
@@ -108,6 +112,8 @@ class CalibrationResult:
             'candidates': self.candidates,
             'choice': self.choice,
             'absurd': self.absurd,
+            'front_end': self.front_end,
+            'outside': self.outside,
             'values': dict(self.values),
         }
 
@@ -116,6 +122,9 @@ def format_report(res: CalibrationResult) -> str:
     """Plain-text report: fitted values +- 2 sigma, kept values, errors, rejections."""
     k = COVERAGE_FACTOR
     lines = []
+    if res.front_end is not None:
+        lines += ['front end read from the data:'] + [
+            f'  {t}' for t in res.front_end['findings']] + ['']
     if res.candidate_lines:
         lines += [f'{res.data_sensor or res.sensor} data: candidate model classes (RMS deg)',
                   '', Candidate.header()]

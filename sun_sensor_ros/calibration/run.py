@@ -8,24 +8,34 @@ series when the set is one, else sample by sample (:func:`set_decoding`; the rep
 which).
 """
 
-from typing import Any, Mapping, Optional, Sequence, Tuple
+import math
+from typing import Any, Collection, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
 from sun_sensor_ros.calibration.candidates import (as_kind, kind_base, model_choices,
                                                    ModelChoice)
 from sun_sensor_ros.calibration.choose import (absurd_reason, at_bound, Candidate,
-                                               choice_reason, choose, describe_failure)
+                                               choice_reason, choose, describe_failure,
+                                               rejection_reason)
 from sun_sensor_ros.calibration.common import (check_values, decode_set, error_stats,
                                                make_config, sample_errors)
+from sun_sensor_ros.calibration.frontend import front_end_of, front_end_values, FrontEnd
+from sun_sensor_ros.calibration.outside import (class_describers, Describer, DESCRIBES_GOF,
+                                                kind_describer, outside_check,
+                                                outside_directions)
 from sun_sensor_ros.calibration.report import CalibrationResult
+from sun_sensor_ros.core import frontend as fe
 from sun_sensor_ros.core.errors import CalibrationError, ParameterError
 from sun_sensor_ros.core.measurements import MeasurementSet, set_decoding
+from sun_sensor_ros.core.params import CALIBRATION_STATUS
 from sun_sensor_ros.core.registry import get_kind
 
-__all__ = ['HOLDOUT_MODES', 'calibrate', 'split_holdout']
+__all__ = ['HOLDOUT_MODES', 'UNCHECKED_STATUS', 'calibrate', 'split_holdout']
 
 HOLDOUT_MODES = ('random', 'time', 'checker')
+#: calibration.status of values that no model could check outside their field.
+UNCHECKED_STATUS = 'fitted-in-field'
 
 
 def split_holdout(ms: MeasurementSet, fraction: float, mode: str = 'random', seed: int = 0,
@@ -67,8 +77,8 @@ def calibrate(ms: MeasurementSet, base: Mapping[str, Any], holdout_fraction: flo
               holdout_mode: str = 'random', seed: int = 0,
               holdout_set: Optional[MeasurementSet] = None,
               fit: Optional[Sequence[str]] = None, clip_sigma: float = 4.0,
-              progress: bool = False, options: Optional[Mapping[str, Any]] = None
-              ) -> CalibrationResult:
+              progress: bool = False, options: Optional[Mapping[str, Any]] = None,
+              stated: Optional[Collection[str]] = None) -> CalibrationResult:
     """Fit ``ms.sensor``'s data on the training part of ``ms`` and score it.
 
     Args:
@@ -87,11 +97,15 @@ def calibrate(ms: MeasurementSet, base: Mapping[str, Any], holdout_fraction: flo
             those kinds is fitted (:mod:`sun_sensor_ros.calibration.candidates`) and the
             one of the lowest held-out error is chosen
             (:mod:`sun_sensor_ros.calibration.choose`).
+        stated: the parameter names the base YAML states. The front end it does not
+            state is read from the training samples
+            (:mod:`sun_sensor_ros.calibration.frontend`); None: ``base`` is the front end.
 
     Returns:
         :class:`CalibrationResult` with validated values ready to write (of the chosen
         candidate's kind, ``sensor``; ``data_sensor`` is ``ms.sensor``), the candidate
-        table, the reason of the choice and, when the chosen calibration is absurd, why
+        table, the reason of the choice, the front end read from the data, what the
+        values decode outside the field and, when the chosen calibration is absurd, why
         (``absurd``: the caller must not write it as a usable calibration).
 
     """
@@ -119,15 +133,26 @@ def calibrate(ms: MeasurementSet, base: Mapping[str, Any], holdout_fraction: flo
     else:
         hold, split = split_holdout(ms, holdout_fraction, holdout_mode, seed)
     train = ms.subset(~hold)
+    front = front_end_of(train, stated) if kind.fixed_sample_shape is not None else None
     choices = model_choices(kind, ms.sample_shape, options.get('model'), fit is not None)
+    # Models of their own kind's physics first: one that describes the raw signals settles
+    # the front end the shared (geometry-free) models then start from.
+    choices.sort(key=lambda c: c.model in c.kind.shared_models)
     bar = tqdm(desc=f'fitting {ms.sensor}', unit='round', disable=not progress, leave=False)
+    run = _Run(kind, ms, train, hold, holdout_set, base, fit, clip_sigma, bar.update, options,
+               len(choices) > 1, front, stated)
     cands = []
     try:
         for choice in choices:
-            cands.append(_candidate(choice, kind, ms, train, hold, holdout_set, base, fit,
-                                    clip_sigma, bar.update, options, len(choices) > 1))
+            cands.append(run.candidate(choice))
     finally:
         bar.close()
+    describer = run.describer(cands)
+    if describer is not None:
+        directions = outside_directions(train, seed=seed)
+        for c in cands:
+            if c.score is not None and math.isfinite(c.score.rms):
+                c.outside = outside_check(c.sensor, c.values, describer, directions, seed)
     best = choose(cands)
     if best is None:
         raise CalibrationError('no candidate model could be fitted: ' + '; '.join(
@@ -148,15 +173,124 @@ def calibrate(ms: MeasurementSet, base: Mapping[str, Any], holdout_fraction: flo
     notes += [f"candidate '{c.model}': {c.finding}" for c in cands if c.finding]
     notes += [f"candidate '{c.model}': {', '.join(c.at_bound)} fitted at a bound of the "
               'parameter range' for c in cands if c.at_bound]
-    truth = (holdout_set if holdout_set is not None else ms.subset(hold) if hold.any()
-             else ms).angles_deg()
-    return CalibrationResult(win.name, values, out.params, best.train, best.holdout, split,
-                             notes, out.rejected, out.reject_reason, out.stages, dec,
-                             hold if hold.any() else None, decoding.text, hold_decoding,
-                             [c.row() for c in cands] if len(cands) > 1 else [],
-                             reason, absurd_reason(best.score, truth),
-                             [c.line() for c in cands] if len(cands) > 1 else [],
-                             data_sensor=ms.sensor)
+    outside = _outside_verdict(best, describer, run.describers)
+    notes.append(outside)
+    absurd = absurd_reason(best.score, (holdout_set if holdout_set is not None
+                                        else ms.subset(hold) if hold.any()
+                                        else ms).angles_deg())
+    if best.outside is None and front is not None:
+        # (nothing vouches for it beyond its calibrated field: the node's diagnostics say so)
+        values = dict(values, **{CALIBRATION_STATUS: UNCHECKED_STATUS})
+    if not absurd and best.outside is not None and not best.outside['ok']:
+        absurd = ('every candidate decodes suns outside the field wrongly: '
+                  f"{best.model}: {best.outside['text']}")
+    res = CalibrationResult(win.name, values, out.params, best.train, best.holdout, split,
+                            notes, out.rejected, out.reject_reason, out.stages, dec,
+                            hold if hold.any() else None, decoding.text, hold_decoding,
+                            [c.row() for c in cands] if len(cands) > 1 else [],
+                            reason, absurd,
+                            [c.line() for c in cands] if len(cands) > 1 else [],
+                            data_sensor=ms.sensor)
+    res.front_end = None if front is None else front.as_dict()
+    res.outside = dict(best.outside or {}, verdict=outside)
+    return res
+
+
+def _outside_verdict(best: Candidate, describer: Optional[Describer],
+                     tried: Sequence[Describer]) -> str:
+    """Return the report's sentence on what the chosen values do outside the field."""
+    if best.outside is not None:
+        return f"outside the field: {best.outside['text']}"
+    fits = ', '.join(f'{d.name} {d.gof:.2f}x noise' for d in tried if math.isfinite(d.gof))
+    return ('outside the field: NOT CHECKED - no model class describes the raw signals at '
+            f'the noise level (raw residual within {DESCRIBES_GOF:g}x the noise'
+            + (f'; {fits}' if fits else '') + '), so nothing says what this calibration '
+            'decodes of a sun outside the directions it was fitted on; it is valid only '
+            'where its ratios were calibrated')
+
+
+class _Run:
+    """One calibration's candidates: their common inputs and the front end they share."""
+
+    def __init__(self, kind: Any, ms: MeasurementSet, train: MeasurementSet, hold: np.ndarray,
+                 holdout_set: Optional[MeasurementSet], base: Mapping[str, Any],
+                 fit: Optional[Sequence[str]], clip_sigma: float, progress: Any,
+                 options: Mapping[str, Any], several: bool, front: Optional[FrontEnd],
+                 stated: Optional[Collection[str]]) -> None:
+        self.kind, self.ms, self.train, self.hold = kind, ms, train, hold
+        self.holdout_set, self.base, self.fit = holdout_set, base, fit
+        self.clip_sigma, self.progress, self.options = clip_sigma, progress, options
+        self.several, self.front, self.stated = several, front, stated
+        #: the front end of a candidate that describes the raw signals (set by the first)
+        self.settled: Optional[Dict[str, Any]] = None
+        self.describers: List[Describer] = []
+
+    def candidate(self, choice: ModelChoice) -> Candidate:
+        """Fit and score one candidate with the front end it is due (module docstring)."""
+        own = choice.kind
+        start = front_end_values(self.front, kind_base(own, self.kind, self.base),
+                                 self.train.raw, self.stated)
+        shared = choice.model in own.shared_models
+        if shared and self.settled is not None:
+            start.update({k: v for k, v in self.settled.items() if k in start})
+        cand = self._fit(choice, start)
+        if not shared and self.front is not None and self.front.sign_open:
+            flipped = front_end_values(self.front, kind_base(own, self.kind, self.base),
+                                       self.train.raw, self.stated,
+                                       self.front.estimate.flipped(self.train.raw))
+            other = self._fit(choice, flipped)
+            better = other if _gof(other) < _gof(cand) else cand
+            if math.isfinite(_gof(better)):
+                worse = other if better is cand else cand
+                better.finding = '; '.join(t for t in (better.finding, (
+                    f'global polarity {list(better.values[fe.POLARITY])} settled by this '
+                    f'model: raw signals {_gof(better):.2f}x noise against '
+                    f'{_gof(worse):.2f}x with every channel the other way round')) if t)
+            cand = better
+        if cand.describes and self.settled is None and cand.values is not None:
+            self.settled = {k: cand.values[k] for k in _FRONT_END if k in cand.values}
+            if self.front is not None:
+                self.front.findings.append(
+                    f'front end of {cand.model} (its raw-signal fit {cand.gof:.2f}x the noise) '
+                    'used by the geometry-free models: ' + ', '.join(
+                        f'{k} {_short(self.settled[k])}' for k in self.settled))
+        return cand
+
+    def _fit(self, choice: ModelChoice, start: Mapping[str, Any]) -> Candidate:
+        return _candidate(choice, self.kind, self.ms, self.train, self.hold,
+                          self.holdout_set, start, self.fit, self.clip_sigma, self.progress,
+                          self.options, self.several)
+
+    def describer(self, cands: Sequence[Candidate]) -> Optional[Describer]:
+        """Return the model that best describes the raw signals at the noise level, if any.
+
+        The candidates whose fits were of raw signals, then the registered model classes
+        of the raw layout; their fit qualities are kept for the report.
+        """
+        out = [kind_describer(c.model, c.sensor, c.values, c.gof) for c in cands
+               if math.isfinite(c.gof) and c.values is not None]
+        if self.kind.fixed_sample_shape is not None and not any(d.describes for d in out):
+            start = front_end_values(self.front, self.base, self.train.raw, self.stated)
+            noise = float(start.get(fe.NOISE, 0.0))
+            lsb = fe.lsb(float(start.get(fe.FULL_SCALE, 0.0)), int(start.get(fe.ADC_BITS, 0)))
+            out += class_describers(self.train, noise, lsb)
+        self.describers = out
+        good = [d for d in out if d.describes]
+        return min(good, key=lambda d: d.gof) if good else None
+
+
+#: The front-end parameters a describing physical fit hands to the geometry-free models.
+_FRONT_END = (fe.POLARITY, fe.DARK_OFFSET, fe.NOISE)
+
+
+def _gof(c: Candidate) -> float:
+    return c.gof if math.isfinite(c.gof) else math.inf
+
+
+def _short(v: Any) -> str:
+    if isinstance(v, (list, tuple)):
+        return '[' + ', '.join(f'{float(x):.5g}' for x in v) + ']'
+    return f'{float(v):.5g}'
 
 
 def _candidate(choice: ModelChoice, kind: Any, ms: MeasurementSet, train: MeasurementSet,
@@ -165,9 +299,10 @@ def _candidate(choice: ModelChoice, kind: Any, ms: MeasurementSet, train: Measur
                progress: Any, options: Mapping[str, Any], several: bool) -> Candidate:
     """Fit one model class of ``choice.kind`` on ``train`` and score it as its node decodes.
 
-    ``kind`` is the requested kind (of ``base`` and ``options``); the sets are read as
-    ``choice.kind``'s data. With ``several`` candidates a failed fit is a finding of the
-    candidate; alone it raises.
+    ``kind`` is the requested kind (of ``options``); ``base`` is already the candidate
+    kind's (its front end applied); the sets are read as ``choice.kind``'s data. With
+    ``several`` candidates a failed fit is a finding of the candidate; alone it raises.
+    A candidate that decodes nothing says which check rejected the samples.
     """
     own = choice.kind
     opts = {k: v for k, v in options.items() if k in own.calibration_options}
@@ -177,14 +312,14 @@ def _candidate(choice: ModelChoice, kind: Any, ms: MeasurementSet, train: Measur
     label = choice.label
     ms, train, holdout_set = as_kind(ms, own), as_kind(train, own), as_kind(holdout_set, own)
     try:
-        out = own.calibrate(train, kind_base(own, kind, base), fit, clip_sigma, progress,
-                            **opts)
+        out = own.calibrate(train, base, fit, clip_sigma, progress, **opts)
         values = check_values(own.name, out.values)
         cfg = make_config(own.name, values)
     except (CalibrationError, ParameterError) as exc:
         if not several:
             raise
-        return Candidate(label, finding=describe_failure(label, exc), sensor=own.name)
+        return Candidate(label, finding=describe_failure(label, exc, train.raw, base),
+                         sensor=own.name)
     dec = decode_set(ms, values, cfg, set_decoding(ms, cfg))
     train_stats = error_stats(ms, dec, ~hold)
     score_ms, score_dec, rows = ms, dec, ~hold
@@ -199,6 +334,10 @@ def _candidate(choice: ModelChoice, kind: Any, ms: MeasurementSet, train: Measur
     else:
         hold_stats = None
     err = sample_errors(score_ms, score_dec)['err_deg'][rows]
-    return Candidate(label, out, values, train_stats, hold_stats,
+    finding = ''
+    if not np.any(score_dec.valid[rows]):
+        finding = rejection_reason(score_dec.flags[rows], score_ms.raw[rows], values)
+    return Candidate(label, out, values, train_stats, hold_stats, finding=finding,
                      at_bound=at_bound(out.params, own.specs), errors_deg=err,
-                     valid=score_dec.valid[rows] & np.isfinite(err), sensor=own.name)
+                     valid=score_dec.valid[rows] & np.isfinite(err), sensor=own.name,
+                     gof=out.raw_gof)

@@ -107,7 +107,7 @@ def _check_yaml_has_node(path: str, sensor: str) -> None:
 
 
 def _fit(args: argparse.Namespace) -> int:
-    from sun_sensor_ros.calibration.common import load_sensor_params
+    from sun_sensor_ros.calibration.common import load_sensor_params, stated_params
     from sun_sensor_ros.calibration.report import format_report, write_fit_report, write_params
     from sun_sensor_ros.calibration.run import calibrate
     from sun_sensor_ros.io.measurements import read_measurements
@@ -128,7 +128,8 @@ def _fit(args: argparse.Namespace) -> int:
     options = {k: v for k, v in (('uncertainty', args.uncertainty), ('model', args.model))
                if v is not None}
     res = calibrate(ms, base, args.holdout, args.holdout_mode, args.seed, hold, fit,
-                    args.clip_sigma, progress=not args.no_progress, options=options)
+                    args.clip_sigma, progress=not args.no_progress, options=options,
+                    stated=stated_params(args.base_params, args.sensor))
     res.params_path = str(args.out)
     text = format_report(res)
     print(text, end='')
@@ -143,6 +144,8 @@ def _fit(args: argparse.Namespace) -> int:
               f'{args.data} ({len(ms)} samples)\n{res.split}\n'
               + (f'{res.choice}\n' if res.choice else '')
               + f'decode with: {res.node_command()}\n'
+              + ''.join(f'front end: {t}\n' for t in (res.front_end or {}).get('findings', []))
+              + f"{res.outside.get('verdict', '')}\n"
               f'training: {res.train.line()}; {res.decoding}\n'
               + (f'held out: {res.holdout.line()}; {res.holdout_decoding or res.decoding}\n'
                  if res.holdout is not None else ''))

@@ -13,6 +13,7 @@ its square root (1 sigma) and the reports quote intervals with :data:`COVERAGE_F
 """
 
 from dataclasses import dataclass, field
+import math
 from typing import Any, Callable, Dict, List, Optional, Sequence
 
 import numpy as np
@@ -71,6 +72,9 @@ class CalibrationFit:
     stages: List[Dict[str, Any]] = field(default_factory=list)
     rejected: int = 0
     reject_reason: str = ''
+    #: a fit of the raw signals: its residual RMS over the noise estimated from the data
+    #: (nan: not such a fit, or no noise estimate)
+    raw_gof: float = math.nan
 
 
 @dataclass

@@ -33,6 +33,7 @@ from sun_sensor_ros.core.errors import ParameterError
 __all__ = [
     'ADC_BITS',
     'CHANNEL_MAP',
+    'COUNTS_TO_UNIT',
     'DARK_OFFSET',
     'FourChannelSignal',
     'FULL_SCALE',
@@ -40,6 +41,9 @@ __all__ = [
     'NOISE',
     'POLARITY',
     'RELATIVE_RANGES',
+    'SATURATION_LEVEL',
+    'SUN_PRESENCE',
+    'U_MAX',
     'UNIT',
     'UNITS',
     'check_four_values',
@@ -63,6 +67,11 @@ CHANNEL_MAP = 'signal.channel_map'
 GAIN = 'signal.channel_gain'
 DARK_OFFSET = 'signal.dark_offset_v'
 NOISE = 'signal.noise_sigma_v'
+COUNTS_TO_UNIT = 'signal.counts_to_v'
+# The level parameters in the raw unit that a kind may have (bounded by RELATIVE_RANGES).
+SUN_PRESENCE = 'thresholds.sun_presence_v'
+SATURATION_LEVEL = 'saturation.u_sat_v'
+U_MAX = 'saturation.u_max_v'
 
 #: Level parameters bounded relative to the full scale: name -> (lowest, highest) as
 #: multiples of ``signal.full_scale_v``. A dark reading outside the range cannot be read;
@@ -70,9 +79,9 @@ NOISE = 'signal.noise_sigma_v'
 RELATIVE_RANGES: Dict[str, Tuple[float, float]] = {
     DARK_OFFSET: (-1.0, 1.0),
     NOISE: (0.0, 1.0),
-    'saturation.u_sat_v': (0.0, 2.0),
-    'saturation.u_max_v': (0.0, 4.0),
-    'thresholds.sun_presence_v': (0.0, 4.0),
+    SATURATION_LEVEL: (0.0, 2.0),
+    U_MAX: (0.0, 4.0),
+    SUN_PRESENCE: (0.0, 4.0),
 }
 
 # Static bounds of the level parameters: only a sanity limit, the real check is relative.
@@ -99,7 +108,7 @@ def front_end_rows(full_scale: float, adc_bits: int, noise: float
                          'are bounded relative to it'),
         _row(ADC_BITS, 'adc_bits', default=int(adc_bits), min=0, max=32,
              description='ADC resolution (bits; 0 = analog input)'),
-        _row('signal.counts_to_v', 'counts_to_v',
+        _row(COUNTS_TO_UNIT, 'counts_to_v',
              default=float(full_scale) / 4095.0, min=1e-12, max=_LEVEL_MAX,
              description='raw units per count for integer (16UC1/mono16) raw images'),
         _row(POLARITY, 'polarity', default=[1, 1, 1, 1], min=-1, max=1, length=4,

@@ -383,7 +383,8 @@ def fit_signal_stage(ms: MeasurementSet, base: Mapping[str, Any], fit_names: Opt
                      'node flags them invalid')
     stage = {'name': 'signal (raw volts, simulator fit)', 'n_used': int(lsq.kept.sum()),
              'n_rejected': lsq.n_rejected, 'rms': res_rms, 'unit': 'V'}
-    fit = CalibrationFit(values, params, notes, [stage], lsq.n_rejected, lsq.rejected_reason)
+    fit = CalibrationFit(values, params, notes, [stage], lsq.n_rejected, lsq.rejected_reason,
+                         res_rms / noise if noise else math.nan)
     fit.extra_lsq = lsq  # type: ignore[attr-defined]
     fit.lit_index = idx_all  # type: ignore[attr-defined]
     return fit
@@ -417,8 +418,9 @@ def fit_polynomial_stage(ms: MeasurementSet, values_in: Mapping[str, Any],
     span = ang.max(axis=0) - ang.min(axis=0)
     names: List[str] = []
     kept_params: List[FitParam] = []
-    gain = np.asarray(values['signal.channel_gain'])
-    sig = (ms.raw - np.asarray(values['signal.dark_offset_v'])[None, :]) / gain[None, :]
+    # the light through the front end (an inverting stage falls as light rises)
+    sig = light_signals(ms.raw, values['signal.dark_offset_v'], values['signal.polarity'],
+                        values['signal.channel_gain'], values['signal.channel_map'])
     x0, y0 = ratios(sig)
     h = values['geometry.pinhole_height_mm']
     off = np.array([values['geometry.pinhole_offset_x_mm'],
@@ -543,4 +545,4 @@ def fit_quadrant(ms: MeasurementSet, base: Mapping[str, Any],
         rejected = max(rejected, s2.rejected)
         reason = '; '.join(r for r in (reason, s2.reject_reason) if r)
     values['calibration.status'] = 'fitted'
-    return CalibrationFit(values, params, notes, stages, rejected, reason)
+    return CalibrationFit(values, params, notes, stages, rejected, reason, s1.raw_gof)
