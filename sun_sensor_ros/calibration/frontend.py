@@ -94,8 +94,8 @@ def _settle_scale(scale: Scale, raw: np.ndarray, est: FrontEndEstimate) -> Scale
         return Scale('counts', fs, bits, 1.0, f'{scale.text}; {bits} bits for room above the '
                      f'brightest light ({HEADROOM:g}x)')
     level = next((v for v in ANALOG_LEVELS_V if v >= need), None)
-    if level is None or scale.unit != 'V':
-        return scale
+    if level is None or scale.unit != 'V' or scale.adc_bits > 0:
+        return scale          # (a converter's steps fix its full scale)
     if level == scale.full_scale:
         return scale
     return Scale('V', float(level), 0, float(level) / 4095.0,

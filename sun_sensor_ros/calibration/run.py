@@ -234,11 +234,14 @@ class _Run:
         if shared and self.settled is not None:
             start.update({k: v for k, v in self.settled.items() if k in start})
         cand = self._fit(choice, start)
-        if not shared and self.front is not None and self.front.sign_open:
+        if not shared and self.front is not None and self.front.sign_open \
+                and math.isfinite(cand.gof):
+            # (only a fit of the raw signals can tell the two signs apart; a failed trial
+            # of the other sign is a finding, never the candidate's failure)
             flipped = front_end_values(self.front, kind_base(own, self.kind, self.base),
                                        self.train.raw, self.stated,
                                        self.front.estimate.flipped(self.train.raw))
-            other = self._fit(choice, flipped)
+            other = self._fit(choice, flipped, several=True)
             better = other if _gof(other) < _gof(cand) else cand
             if math.isfinite(_gof(better)):
                 worse = other if better is cand else cand
@@ -256,10 +259,11 @@ class _Run:
                         f'{k} {_short(self.settled[k])}' for k in self.settled))
         return cand
 
-    def _fit(self, choice: ModelChoice, start: Mapping[str, Any]) -> Candidate:
+    def _fit(self, choice: ModelChoice, start: Mapping[str, Any],
+             several: Optional[bool] = None) -> Candidate:
         return _candidate(choice, self.kind, self.ms, self.train, self.hold,
                           self.holdout_set, start, self.fit, self.clip_sigma, self.progress,
-                          self.options, self.several)
+                          self.options, self.several if several is None else several)
 
     def describer(self, cands: Sequence[Candidate]) -> Optional[Describer]:
         """Return the model that best describes the raw signals at the noise level, if any.

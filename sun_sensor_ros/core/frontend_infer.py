@@ -135,6 +135,13 @@ def infer_scale(raw: np.ndarray) -> Scale:
                f'(full scale {fs:.0f}, the smallest standard width holding them'
                + (f'; {at_top} readings at its ceiling' if at_top >= 3 else '') + ')')
         return Scale('counts', fs, bits, 1.0, why)
+    quantised = _converter(v, top)
+    if quantised is not None:
+        level, bits = quantised
+        return Scale('V', level, bits, level / (2 ** bits - 1),
+                     f'values {lo:.4g} .. {hi:.4g} on the steps of a {bits}-bit converter of '
+                     f'full scale {level:g} V (every value a multiple of {level:g} / '
+                     f'{2 ** bits - 1})')
     level = next((x for x in ANALOG_LEVELS_V if x >= top), None)
     if level is not None:
         return Scale('V', float(level), 0, float(level) / 4095.0,
@@ -144,6 +151,26 @@ def infer_scale(raw: np.ndarray) -> Scale:
     return Scale('arb', fs, 0, fs / 4095.0,
                  f'values {lo:.4g} .. {hi:.4g} beyond the usual voltage levels: arbitrary '
                  f'units, full scale {fs:g}')
+
+
+def _converter(v: np.ndarray, top: float) -> Optional[Tuple[float, int]]:
+    """Return (full scale V, bits) of the converter whose steps every value sits on, or None.
+
+    The fewest bits first, then the lowest usual level holding the values; a value's step
+    count may be off an integer by the CSV's printing precision only.
+    """
+    u = np.unique(v)
+    if u.size < 16:
+        return None
+    for bits in ADC_WIDTHS:
+        for level in ANALOG_LEVELS_V:
+            if level < top:
+                continue
+            k = u * ((2 ** bits - 1) / level)
+            tol = np.maximum(1e-4, 1e-8 * np.abs(k))
+            if np.all(np.abs(k - np.round(k)) <= tol):
+                return float(level), bits
+    return None
 
 
 # -- shapes over the sun directions -------------------------------------------------------
