@@ -8,7 +8,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from sun_sensor_ros.calibration.lab_sensors import cosine_diodes_light, lab_set, sweep_deg
+from sun_sensor_ros.calibration.lab_sensors import cosine_diodes_light, grid_deg, lab_set
 from sun_sensor_ros.cli import calibrate as cli
 from sun_sensor_ros.core.measurements import MeasurementSet
 from sun_sensor_ros.io.measurements import write_measurements_csv
@@ -23,7 +23,7 @@ _BASE = {'signal.unit': 'counts', 'signal.full_scale_v': 1023.0, 'signal.adc_bit
 
 
 def _cosine_set(seed, intensities=(1.0,)):
-    return lab_set(sweep_deg(35.0, 0.25), lambda s: cosine_diodes_light(
+    return lab_set(grid_deg(20.0, 1.0), lambda s: cosine_diodes_light(
         s, 35.0, (1.0, 1.05, 0.97, 1.02)), 250.0, _BASE['signal.dark_offset_v'],
         _BASE['signal.polarity'], 1.0, 10, 1023.0, seed, intensities)
 

@@ -286,8 +286,15 @@ def test_default_fit_is_never_worse_held_out_than_the_regression(work):
     assert set(rows) == {'quadrant/physical', 'quadrant/regression', 'psd/physical'}
     chosen = next(r for r in rows.values() if r['chosen'])
     assert report['holdout']['rms'] == chosen['holdout']['rms']
-    # the choice compares the classes on the samples both decode
-    assert chosen['common_rms'] <= rows['quadrant/regression']['common_rms']
+    # the choice compares the classes on the samples both decode, among those that pass the
+    # out-of-field check (the regression extrapolates on suns beyond the +-5 deg sweep)
+    reg = rows['quadrant/regression']
+    if reg['outside'] is not None and not reg['outside']['ok']:
+        assert reg['common_rms'] is None and reg['outside']['n_wrong'] > 0
+        assert 'quadrant/regression (decodes suns outside the field wrongly' in report['choice']
+    else:
+        assert chosen['common_rms'] <= reg['common_rms']
+    assert chosen['outside']['ok']
     # On its own simulator the physical model is the better class.
     assert chosen['model'] == 'quadrant/physical' and chosen['kind'] == 'quadrant'
     assert report['sensor'] == report['data_sensor'] == 'quadrant'

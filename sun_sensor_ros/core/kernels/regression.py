@@ -131,14 +131,11 @@ def regression_decode(s, fp, base, sigma_v):
     res_x = fp[base + R_RESIDUAL2]
     res_y = fp[base + R_RESIDUAL2 + 1]
     sigma = math.sqrt(var + (res_x * res_x + res_y * res_y))
-    # a ratio no polynomial uses (odd form, degree 0: a single-axis sensor) is not checked
-    odd = int(fp[base + R_FORM]) == FORM_ODD
+    # every ratio is checked, the one no polynomial uses too (odd form, degree 0: a
+    # single-axis sweep): beyond its calibrated spread the sun left the swept line, and
+    # decoding that axis as its constant would be an unflagged error
     limit = fp[base + R_LIMIT]
-    ok = math.isfinite(ax) and math.isfinite(ay)
-    if not odd or fp[base + R_DEGREE_X] > 0.0:
-        ok = ok and abs(tx) <= limit
-    if not odd or fp[base + R_DEGREE_Y] > 0.0:
-        ok = ok and abs(ty) <= limit
+    ok = math.isfinite(ax) and math.isfinite(ay) and abs(tx) <= limit and abs(ty) <= limit
     return ax, ay, sigma, math.sqrt(var), ok
 
 

@@ -87,19 +87,24 @@ def test_flags_outside_the_range_clipped_and_uncalibrated(fitted):
     assert np.all(res.flags & int(Flag.NOT_CALIBRATED))
 
 
-def test_single_axis_sweep_decodes_without_checking_the_unused_ratio():
-    # A rotation stage sweeping x only: y is a constant, its ratio noise never flags a row.
+def test_single_axis_sweep_flags_suns_off_the_swept_line():
+    # A rotation stage sweeping x only: the calibration knows nothing of y but its spread at
+    # y = 0, so a sun 1 deg off the line is outside the calibrated range, not decoded as y = 0.
     cfg = QuadrantConfig()
     ax = np.radians(np.linspace(-4.0, 4.0, 2000))
     sun = angles_to_vector(ax, np.zeros_like(ax))
-    raw = simulate_quadrant(sun, QuadrantSimParams.from_config(cfg), np.random.default_rng(15))
+    sim = QuadrantSimParams.from_config(cfg)
+    raw = simulate_quadrant(sun, sim, np.random.default_rng(15))
     reg, fit = _with_fit(cfg, raw, sun)
     assert fit.form == 'odd' and fit.degrees[1] == 0
-    dim = simulate_quadrant(sun[::10], QuadrantSimParams.from_config(cfg).replace(
-        intensity_v=0.5 * QuadrantSimParams.from_config(cfg).intensity_v),
-        np.random.default_rng(16))
-    res = decode_quadrant(dim, reg)
-    assert res.valid.mean() > 0.97
+    on_line = decode_quadrant(simulate_quadrant(sun[::10], sim, np.random.default_rng(16)), reg)
+    assert on_line.valid.mean() > 0.97
+    # the range is one spread over the whole sweep (the y ratio drifts by 0.017 towards
+    # x = -4 deg), so 0.5 deg off passes only there; 1 deg off never does
+    for off_deg, most in ((0.5, 0.1), (1.0, 0.0)):
+        off = angles_to_vector(ax[::10], np.full(ax[::10].shape, np.radians(off_deg)))
+        res = decode_quadrant(simulate_quadrant(off, sim, np.random.default_rng(17)), reg)
+        assert res.valid.mean() <= most
 
 
 def test_inconsistent_regression_parameters_name_the_parameter():
