@@ -18,17 +18,18 @@ signs and keeps the one whose raw signals it describes better
 
 from dataclasses import dataclass, field
 import math
-from typing import Any, Collection, Dict, List, Mapping, Optional
+from typing import Any, Callable, Collection, Dict, List, Mapping, Optional
 
 import numpy as np
 
 from sun_sensor_ros.core import frontend as fe
+from sun_sensor_ros.core.channel_order import channel_order, in_model_order
 from sun_sensor_ros.core.frontend_infer import (ADC_WIDTHS, ANALOG_LEVELS_V, estimate_front_end,
                                                 FrontEndEstimate, Scale)
 from sun_sensor_ros.core.measurements import MeasurementSet
 from sun_sensor_ros.core.series_noise import channel_noise
 
-__all__ = ['FrontEnd', 'LEVELS', 'front_end_of', 'front_end_values']
+__all__ = ['FrontEnd', 'LEVELS', 'front_end_of', 'front_end_values', 'with_channel_order']
 
 #: The front-end quantities and the parameters each one sets.
 QUANTITIES: Dict[str, tuple] = {
@@ -172,4 +173,36 @@ def front_end_values(front: Optional[FrontEnd], base: Mapping[str, Any], raw: np
             put(name, float(value))
     front.values = {k: out[k] for k in inferred}
     front.inferred = inferred
+    return out
+
+
+def with_channel_order(front: Optional[FrontEnd], values: Mapping[str, Any], raw: np.ndarray,
+                       sun: np.ndarray, nominal: Callable[[Mapping[str, Any]], np.ndarray],
+                       stated: Optional[Collection[str]]) -> Dict[str, Any]:
+    """Return ``values`` with the channel order read from the data, where it is not stated.
+
+    ``values`` carry the front end in raw-column order (identity ``signal.channel_map``);
+    ``nominal(values)`` returns the model's light (N, C) in model order for ``sun`` (N, 3)
+    (the kind's simulator). A permutation the data settle
+    (:func:`~sun_sensor_ros.core.channel_order.channel_order`) becomes the channel map, and
+    the per-channel reference, polarity and gain are rearranged into model order with it.
+    """
+    out = dict(values)
+    ident = list(range(raw.shape[1]))
+    if front is None or _stated(stated, (fe.CHANNEL_MAP,)) or fe.CHANNEL_MAP not in out \
+            or list(out[fe.CHANNEL_MAP]) != ident:
+        return out
+    light = fe.light_signals(raw, out[fe.DARK_OFFSET], out[fe.POLARITY], None, ident)
+    order, how = channel_order(light, nominal(out))
+    if how not in front.findings:
+        front.findings.append(how)
+    if order is None or list(order) == ident:
+        return out
+    out[fe.CHANNEL_MAP] = list(order)
+    for name in (fe.DARK_OFFSET, fe.POLARITY, fe.GAIN):
+        if name in out:
+            out[name] = in_model_order(list(out[name]), order)
+    front.values[fe.CHANNEL_MAP] = list(order)
+    if fe.CHANNEL_MAP not in front.inferred:
+        front.inferred.append(fe.CHANNEL_MAP)
     return out

@@ -20,7 +20,8 @@ from sun_sensor_ros.calibration.choose import (absurd_reason, at_bound, Candidat
                                                rejection_reason)
 from sun_sensor_ros.calibration.common import (check_values, decode_set, error_stats,
                                                make_config, sample_errors)
-from sun_sensor_ros.calibration.frontend import front_end_of, front_end_values, FrontEnd
+from sun_sensor_ros.calibration.frontend import (front_end_of, front_end_values, FrontEnd,
+                                                 with_channel_order)
 from sun_sensor_ros.calibration.outside import (class_describers, Describer, DESCRIBES_GOF,
                                                 kind_describer, outside_check,
                                                 outside_directions)
@@ -191,6 +192,9 @@ def calibrate(ms: MeasurementSet, base: Mapping[str, Any], holdout_fraction: flo
                             reason, absurd,
                             [c.line() for c in cands] if len(cands) > 1 else [],
                             data_sensor=ms.sensor)
+    if front is not None:
+        # (each candidate read the front end anew: the report shows the chosen one's)
+        front.values = {k: values[k] for k in front.inferred if k in values}
     res.front_end = None if front is None else front.as_dict()
     res.outside = dict(best.outside or {}, verdict=outside)
     return res
@@ -233,6 +237,8 @@ class _Run:
         shared = choice.model in own.shared_models
         if shared and self.settled is not None:
             start.update({k: v for k, v in self.settled.items() if k in start})
+        if not shared:
+            start = self._ordered(own, start)
         cand = self._fit(choice, start)
         if not shared and self.front is not None and self.front.sign_open \
                 and math.isfinite(cand.gof):
@@ -241,7 +247,14 @@ class _Run:
             flipped = front_end_values(self.front, kind_base(own, self.kind, self.base),
                                        self.train.raw, self.stated,
                                        self.front.estimate.flipped(self.train.raw))
-            other = self._fit(choice, flipped, several=True)
+            flipped = self._ordered(own, flipped)
+            # (a trial on a subsample tells a wrong sign, many times the noise, from the
+            # right one; only a better trial is fitted on every sample)
+            step = max(1, -(-len(self.train) // SIGN_TRIAL_SAMPLES))
+            other = self._fit(choice, flipped, several=True,
+                              train=self.train.subset(slice(None, None, step)))
+            if step > 1 and _gof(other) < _gof(cand):
+                other = self._fit(choice, flipped, several=True)
             better = other if _gof(other) < _gof(cand) else cand
             if math.isfinite(_gof(better)):
                 worse = other if better is cand else cand
@@ -259,9 +272,28 @@ class _Run:
                         f'{k} {_short(self.settled[k])}' for k in self.settled))
         return cand
 
+    def _ordered(self, own: Any, start: Mapping[str, Any]) -> Dict[str, Any]:
+        """Return ``start`` with the channel order of the data against ``own``'s model."""
+        sun, ident = self.train.sun, list(range(self.train.raw.shape[1]))
+
+        def nominal(values: Mapping[str, Any]) -> np.ndarray:
+            sim = own.simulate(sun, own.sim_params(make_config(own.name, values)),
+                               np.random.default_rng(0))
+            return fe.light_signals(sim, values[fe.DARK_OFFSET], values[fe.POLARITY], None,
+                                    ident)
+        try:
+            return with_channel_order(self.front, start, self.train.raw, sun, nominal,
+                                      self.stated)
+        except (ValueError, ParameterError) as exc:
+            # (a model that cannot simulate these values cannot read the order either)
+            if self.front is not None:
+                self.front.findings.append(f'channel order not read with {own.name}: {exc}')
+            return dict(start)
+
     def _fit(self, choice: ModelChoice, start: Mapping[str, Any],
-             several: Optional[bool] = None) -> Candidate:
-        return _candidate(choice, self.kind, self.ms, self.train, self.hold,
+             several: Optional[bool] = None, train: Optional[MeasurementSet] = None
+             ) -> Candidate:
+        return _candidate(choice, self.kind, self.ms, train or self.train, self.hold,
                           self.holdout_set, start, self.fit, self.clip_sigma, self.progress,
                           self.options, self.several if several is None else several)
 
@@ -283,8 +315,10 @@ class _Run:
         return min(good, key=lambda d: d.gof) if good else None
 
 
+#: The other global sign is tried on at most this many training samples first.
+SIGN_TRIAL_SAMPLES = 2000
 #: The front-end parameters a describing physical fit hands to the geometry-free models.
-_FRONT_END = (fe.POLARITY, fe.DARK_OFFSET, fe.NOISE)
+_FRONT_END = (fe.CHANNEL_MAP, fe.POLARITY, fe.DARK_OFFSET, fe.GAIN, fe.NOISE)
 
 
 def _gof(c: Candidate) -> float:

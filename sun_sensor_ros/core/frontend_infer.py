@@ -225,8 +225,7 @@ def relative_polarity(raw: np.ndarray, sun: np.ndarray) -> Tuple[Tuple[int, ...]
         return (), (f'no sign pattern makes the channel sum clearly even in the sun angles '
                     f'(best {best[1]} score {best[0]:.3f}, next {nxt[1]} {nxt[0]:.3f})')
     return best[1], (f'the sum with signs {list(best[1])} is an even function of the sun '
-                     f'angles (score {best[0]:.3f}, next {nxt[0]:.3f}): the relative '
-                     'relative polarity')
+                     f'angles (score {best[0]:.3f}, next {nxt[0]:.3f})')
 
 
 def darkest_reading(raw: np.ndarray, polarity: Sequence[int], noise: Optional[float] = None

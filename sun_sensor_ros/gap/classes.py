@@ -10,13 +10,19 @@ of naming the effect that happened to explain most. :func:`model_class_check` de
 
 * the class is **not** ok when, after the best combination of effects, a large part of the
   held-out gap is left (``unexplained > MAX_UNEXPLAINED`` while the remaining residual is
-  itself above the noise, goodness-of-fit ``z > z_gof``); when a selected effect's
+  itself above the noise, goodness-of-fit ``z > z_gof``); when the held-out loss after
+  that combination stays more than :data:`MAX_LOSS_RATIO` times what the noise alone
+  gives (a Gaussian residual twice the noise estimated from the data: three quarters of
+  it is structure the class with its effects does not model, however much of the gap the
+  effects explained; ``z > z_gof`` too, so a small set does not trip it); when a selected
+  effect's
   parameter or a hard nuisance (not a prior) ended at its bound; or when another
   registered model class of the same sample shape
   (:func:`sun_sensor_ros.core.registry.model_classes`) describes the held-out samples
   significantly better than the nominal class with its selected effects;
 * then the report names the class that fits best (the lowest held-out loss among the
-  nominal one and the alternatives), with every candidate's held-out figures.
+  nominal one and the alternatives), with every candidate's held-out figures, and what it
+  takes to calibrate data of that class (:func:`class_advice`).
 
 Alternatives are fitted by least squares on the training samples with the gap model's own
 noise weighting (``raw_whitened``) and scored with its loss (``raw_loss``), so their
@@ -32,11 +38,29 @@ from scipy.optimize import least_squares
 from sun_sensor_ros.core.model_class import ModelClass
 from sun_sensor_ros.core.registry import model_classes
 
-__all__ = ['MAX_UNEXPLAINED', 'alternative_classes', 'fit_class', 'model_class_check']
+__all__ = ['MAX_LOSS_RATIO', 'MAX_UNEXPLAINED', 'alternative_classes', 'class_advice',
+           'fit_class', 'model_class_check']
 
 #: Fraction of the held-out gap left after the best combination beyond which the nominal
 #: class does not describe the data.
 MAX_UNEXPLAINED = 0.5
+#: Held-out loss over its noise-only expectation beyond which the class does not describe
+#: the data (module docstring).
+MAX_LOSS_RATIO = 4.0
+
+
+def class_advice(best: str, nominal: str, kind: str) -> str:
+    """Return what it takes to calibrate data whose best class is ``best``.
+
+    ``kind``: the kind whose physics ``best`` is ('' for a class without a kind);
+    ``nominal``: the kind diagnosed.
+    """
+    if kind and kind != nominal:
+        return (f'calibrate it as that kind (sun_sensor_calibrate fit --sensor {kind}), or '
+                'let the default fit choose among the classes')
+    return (f"no kind of the package decodes {best} by its physics: the default fit's "
+            'geometry-free regression (sun_sensor_calibrate fit --model regression) decodes '
+            'it within its calibrated field')
 
 
 def alternative_classes(model: Any) -> List[ModelClass]:
@@ -74,7 +98,8 @@ def fit_class(model: Any, cls: ModelClass, fit_idx: np.ndarray, test: np.ndarray
     pred = cls.predict(theta, sun[test])
     loss = model.raw_loss(pred, test)
     res = raw[test] - pred
-    return {'name': cls.name, 'title': cls.title, 'params': cls.describe(theta),
+    return {'name': cls.name, 'title': cls.title, 'kind': cls.kind,
+            'params': cls.describe(theta),
             'at_bound': cls.at_bound(theta),
             'heldout': {'loss_mean': float(np.mean(loss)),
                         'raw_rms': float(np.sqrt(np.mean(res * res)))},
@@ -94,12 +119,13 @@ def _nuisance_at_bound(model: Any, fit: Any) -> List[str]:
 
 
 def model_class_check(model: Any, significant: bool, unexplained: float, z_final: float,
-                      z_gof: float, sel_fit: Optional[Any], base_fit: Any,
+                      loss_ratio: float, z_gof: float, sel_fit: Optional[Any], base_fit: Any,
                       alternatives: Sequence[Dict[str, Any]], sel_loss: np.ndarray,
                       better: Any) -> Dict[str, Any]:
     """Decide whether the nominal class describes the data (see the module docstring).
 
-    ``z_final``: held-out goodness of fit of the selected model; ``alternatives``: entries of
+    ``z_final``, ``loss_ratio``: held-out goodness of fit of the selected model (its z and
+    its loss over the noise-only expectation); ``alternatives``: entries of
     :func:`fit_class`; ``sel_loss``: the selected model's held-out losses; ``better(a, b)``
     returns True when losses ``b`` are significantly lower than ``a`` (the diagnosis's own
     test, effect size included). Returns ``model_class_ok``, ``model_class_reason``,
@@ -117,6 +143,11 @@ def model_class_check(model: Any, significant: bool, unexplained: float, z_final
     if unexplained > MAX_UNEXPLAINED and z_final > z_gof:
         reasons.append(f'{100 * unexplained:.0f}% of the held-out gap is left after the best '
                        f'combination of effects (goodness of fit z = {z_final:.1f})')
+    if loss_ratio > MAX_LOSS_RATIO and z_final > z_gof:
+        reasons.append(f'the held-out residual after the best combination of effects is '
+                       f'{loss_ratio:.3g}x the loss of the noise alone (at most '
+                       f'{MAX_LOSS_RATIO:g}x for a class that describes the data; goodness '
+                       f'of fit z = {z_final:.1f})')
     fits = [('selected', sel_fit)] if sel_fit is not None else []
     for label, fit in fits + [('baseline', base_fit)]:
         bounds = {k: v for k, v in fit.at_bound().items() if v}
@@ -140,7 +171,8 @@ def model_class_check(model: Any, significant: bool, unexplained: float, z_final
                 alternatives else 'no alternative model class of this sample shape is '
                 'registered')
     else:
-        tail = f"best fitting class: {best['name']} ({best['title']})"
+        tail = (f"best fitting class: {best['name']} ({best['title']}): "
+                + class_advice(best['name'], model.sensor, best.get('kind', '')))
     return {'model_class_ok': False, 'model_class_best': best['name'], 'model_classes': table,
             'model_class_reason': f'{own} does not describe the data: '
                                   + '; '.join(reasons) + f'; {tail}'}

@@ -30,8 +30,8 @@ from sun_sensor_ros.core.errors import CalibrationError, MeasurementSetError
 from sun_sensor_ros.core.measurements import MeasurementSet
 from sun_sensor_ros.core.reference import reference_sigma_rad
 from sun_sensor_ros.core.registry import get_kind
-from sun_sensor_ros.gap.classes import (alternative_classes, fit_class, MAX_UNEXPLAINED,
-                                        model_class_check)
+from sun_sensor_ros.gap.classes import (alternative_classes, fit_class, MAX_LOSS_RATIO,
+                                        MAX_UNEXPLAINED, model_class_check)
 from sun_sensor_ros.gap.fitting import fit_combination, FitResult, make_split
 from sun_sensor_ros.gap.regions import localise
 from sun_sensor_ros.gap.significance import (effect_significance, GAIN_SIGNIFICANT,
@@ -314,11 +314,13 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
     final_ev = evaluate(model, sel_fit.params, sel_fit.nuisance, test) if sel_fit else base_ev
     unexplained = _unexplained(model, base_fit, base_ev, sel_fit, final_ev, test) \
         if significant else 0.0
-    z_final = _gof(model, sel_fit, test, final_ev['loss'])['z'] if sel_fit else gof['z']
+    gof_final = _gof(model, sel_fit, test, final_ev['loss']) if sel_fit else gof
+    z_final = gof_final['z']
     alternatives = [fit_class(model, c, fit_idx, test) for c in alternative_classes(model)] \
         if significant else []
     check = model_class_check(
-        model, significant, unexplained, z_final, z_gof, sel_fit, base_fit, alternatives,
+        model, significant, unexplained, z_final, gof_final['loss_ratio'], z_gof, sel_fit,
+        base_fit, alternatives,
         final_ev['loss'], lambda a, b: effect_significance(a, b, excess)[2])
     if not significant:
         verdict = 'no significant gap'
@@ -356,6 +358,7 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
             'params': sel_fit.described() if sel_fit else {},
             'at_bound': sel_fit.at_bound() if sel_fit else {},
             'goodness_of_fit_z': float(z_final),
+            'loss_ratio': float(gof_final['loss_ratio']),
             'steps': steps,
             'heldout': _metrics(final_ev),
             'raw_reduction_pct': _reduction(base_ev['raw_rms'], final_ev['raw_rms']),
@@ -371,7 +374,7 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
         'verdict': verdict,
         'thresholds': {'t_significant': T_SIGNIFICANT, 'gain_significant': GAIN_SIGNIFICANT,
                        'z_gof': z_gof, 'min_gap_shrink': MIN_SHRINK,
-                       'max_unexplained': MAX_UNEXPLAINED},
+                       'max_unexplained': MAX_UNEXPLAINED, 'max_loss_ratio': MAX_LOSS_RATIO},
     }
     if truthless is not None:
         report['truthless'] = truthless.summary()

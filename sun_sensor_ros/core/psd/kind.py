@@ -92,6 +92,11 @@ class PsdKind(FourChannelKind):
         from sun_sensor_ros.core.psd.gap_model import PsdGapModel
         return PsdGapModel(ms, values)
 
+    def model_classes(self) -> Tuple[Any, ...]:
+        """Return the PSD physics as a model class (:class:`PsdPinhole`)."""
+        from sun_sensor_ros.core.psd.model_class import MODEL
+        return (MODEL,)
+
     def nominal_params(self, **options: Any) -> Tuple[Dict[str, Any], str]:
         """Return :func:`nominal_params` (the nominal tetra-lateral geometry)."""
         from sun_sensor_ros.core.psd.nominal import nominal_params
