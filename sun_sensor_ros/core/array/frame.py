@@ -244,7 +244,13 @@ def _make_decode_frames(fingerprint: str) -> Callable[..., None]:
                 vec[i, 0] = tx / norm
                 vec[i, 1] = ty / norm
                 vec[i, 2] = 1.0 / norm
-                sigma[i] = math.hypot(sx, sy)
+                # the per-axis sigmas through the direction's Jacobian: a step d(alpha_x)
+                # turns the vector by sec^2(alpha_x) sqrt(1 + ty^2) / norm^2 d(alpha_x)
+                # (half of it at alpha_x = 0, alpha_y = 60 deg), so the plain hypot
+                # over-stated the error off the axes
+                n2 = norm * norm
+                sigma[i] = math.hypot(sx * (1.0 + tx * tx) * math.sqrt(1.0 + ty * ty) / n2,
+                                      sy * (1.0 + ty * ty) * math.sqrt(1.0 + tx * tx) / n2)
             else:
                 vec[i, :] = math.nan
                 sigma[i] = math.nan
