@@ -1,0 +1,85 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Every array decoder's sigma_deg against its errors (RMS z near 1, test/core/conftest.py).
+
+The shipped YAML (1-bit readout, ``decoder.method: auto``, the interval intersection)
+simulated by the kind's own simulator (the sun as a 0.53 deg disc, pixel noise) over
++-60 deg per axis; then the multi-bit readouts (the weighted sub-pixel mean) and the other
+``decoder.method`` choices (``intersect`` is ``auto``'s) on the same suns.
+"""
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sun_sensor_ros.core.array.decode import decode_array
+from sun_sensor_ros.core.array.sim import ArraySimParams, simulate_array
+from sun_sensor_ros.core.frames import angles_to_vector
+from sun_sensor_ros.core.registry import get_kind
+from sun_sensor_ros.io.params import load_params_file
+
+KIND = get_kind('array')
+SHIPPED = Path(__file__).resolve().parents[3] / 'config' / KIND.params_file
+
+
+@pytest.fixture(scope='module')
+def shipped():
+    """Return the shipped configuration and 6,000 suns over +-60 deg per axis."""
+    cfg = KIND.config(load_params_file(SHIPPED, KIND.node_name))
+    a = np.radians(np.random.default_rng(30).uniform(-60.0, 60.0, (6000, 2)))
+    return cfg, angles_to_vector(a[:, 0], a[:, 1])
+
+
+def _check(check, cfg, sun):
+    codes_x, codes_y = simulate_array(sun, ArraySimParams.from_config(cfg),
+                                      np.random.default_rng(31))
+    res, _ = decode_array(codes_x, codes_y, cfg)
+    assert res.valid.mean() > 0.8
+    return check(res.vector, res.sigma_deg, res.valid, sun)
+
+
+def test_one_bit_intersection_sigma_states_its_errors(shipped, sigma_check):
+    cfg, sun = shipped
+    assert cfg.readout_bits == 1 and cfg.method == 'auto'
+    # measured: RMS z 1.014 (1.014 / 1.022 / 1.005); 0.90 (0.97 / 0.89 / 0.85) with the
+    # per-axis sigmas combined by a plain hypot, before the Jacobian of the direction
+    _check(sigma_check, cfg, sun)
+
+
+@pytest.mark.parametrize('bits', [
+    pytest.param(2, marks=pytest.mark.xfail(strict=True, reason=(
+        'the 2-bit weighted mean under-states its errors: RMS z 1.346 (1.537 / 1.434 / '
+        '1.007 centre / middle / edge): the spread of a handful of coarse sub-pixel edges '
+        'misses their shared error'))),
+    4, 8])
+def test_weighted_sub_pixel_mean_sigma_states_its_errors(shipped, sigma_check, bits):
+    cfg, sun = shipped
+    # measured: 4 bits RMS z 1.040 (1.073 / 1.002 / 1.044), 8 bits 0.983 (1.054 / 0.958 /
+    # 0.932); the sigma is the weighted spread of a handful of edges, itself noisy
+    _check(sigma_check, replace(cfg, readout_bits=bits), sun)
+
+
+def test_centre_slit_sigma_states_its_errors(shipped, sigma_check):
+    cfg, sun = shipped
+    # measured: RMS z 1.021 (1.017 / 1.014 / 1.031)
+    _check(sigma_check, replace(cfg, method='center_slit'), sun)
+
+
+def _mean_xfail(method, bits, reason):
+    return pytest.param(method, bits, marks=pytest.mark.xfail(strict=True, reason=reason))
+
+
+@pytest.mark.parametrize('method, bits', [
+    _mean_xfail('average', 1, 'RMS z 0.709 (0.691 / 0.722 / 0.714): the mean 1-bit '
+                'interval width / sqrt(12 k) over-states the mean of k edges '
+                '(combine._combine_mean)'),
+    _mean_xfail('average', 8, 'RMS z 0.071 (0.064 / 0.067 / 0.082): the 1-bit interval '
+                'width stands for the error of sub-pixel edges (combine._combine_mean)'),
+    _mean_xfail('center_slit', 8, 'RMS z 0.090 (0.065 / 0.072 / 0.123): the 1-bit interval '
+                'width stands for the error of sub-pixel edges (combine._combine_mean)'),
+])
+def test_mean_methods_sigma_states_their_errors(shipped, sigma_check, method, bits):
+    cfg, sun = shipped
+    _check(sigma_check, replace(cfg, method=method, readout_bits=bits), sun)

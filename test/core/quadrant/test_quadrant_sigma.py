@@ -1,0 +1,97 @@
+# Copyright 2026 sun_sensor_ros contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Every quadrant decoder's sigma_deg against its errors (RMS z near 1, test/core/conftest.py).
+
+The shipped YAML (forward fit, the sun as a 0.53 deg disc, 0.2 % FS noise, 12-bit ADC)
+simulated by the kind's own simulator over +-5 deg per axis; each ``decoder.method``
+decodes the same samples: ``forward`` and ``polynomial_gaps`` with the shipped
+coefficients, ``polynomial`` with a plain-ratio fit, ``regression`` with a fit on its own
+simulated training set (and decoded over its training field, +-4 deg).
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sun_sensor_ros.core.frames import angles_to_vector, vector_to_angles, vector_to_spot
+from sun_sensor_ros.core.frontend import light_signals
+from sun_sensor_ros.core.quadrant.config import QuadrantConfig
+from sun_sensor_ros.core.quadrant.decode import decode_quadrant
+from sun_sensor_ros.core.quadrant.polynomial import fit_polynomial_calibration
+from sun_sensor_ros.core.quadrant.sim import QuadrantSimParams, simulate_quadrant
+from sun_sensor_ros.core.registry import get_kind
+from sun_sensor_ros.core.regression.fit import fit_regression
+from sun_sensor_ros.io.params import load_params_file
+
+KIND = get_kind('quadrant')
+SHIPPED = Path(__file__).resolve().parents[3] / 'config' / KIND.params_file
+
+
+def _sun(n, half_deg, seed):
+    a = np.radians(np.random.default_rng(seed).uniform(-half_deg, half_deg, (n, 2)))
+    return angles_to_vector(a[:, 0], a[:, 1])
+
+
+@pytest.fixture(scope='module')
+def shipped():
+    """Return the shipped configuration, its simulator and 6,000 simulated samples."""
+    cfg = KIND.config(load_params_file(SHIPPED, KIND.node_name))
+    sim = QuadrantSimParams.from_config(cfg)
+    sun = _sun(6000, 5.0, 20)
+    return cfg, sim, sun, simulate_quadrant(sun, sim, np.random.default_rng(21))
+
+
+def _check(check, cfg, sun, raw):
+    res = decode_quadrant(raw, cfg)
+    assert res.valid.mean() > 0.8          # the fine field: the edge beyond ~4.6 deg is flagged
+    return check(res.vector, res.sigma_deg, res.valid, sun)
+
+
+def test_forward_sigma_states_its_errors(shipped, sigma_check):
+    cfg, _, sun, raw = shipped
+    assert cfg.decoder_method == 'forward'
+    # measured: RMS z 1.00 overall, 1.00 / 1.00 / 1.00 in the thirds (to 6.7 deg off axis)
+    _check(sigma_check, cfg, sun, raw)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    'polynomial_gaps sigma over-states its errors: RMS z 0.866 (0.862 / 0.885 / 0.851 '
+    'centre / middle / edge): the slope of the gap-corrected polynomial is '
+    'taken at the plain ratio times the plain ratio noise (kernels/decode._poly_decode), '
+    'not through the gap-corrected fixed point'))
+def test_polynomial_gaps_sigma_states_its_errors(shipped, sigma_check):
+    cfg, _, sun, raw = shipped
+    _check(sigma_check, cfg.replace(decoder_method='polynomial_gaps'), sun, raw)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    'polynomial (plain ratio) sigma under-states its errors: RMS z 1.583 (1.656 / 1.475 / 1.613): '
+    'only the ratio noise is propagated; the model error of the plain polynomial (about '
+    '0.07 deg RMS: 0.094 deg error against 0.060 deg stated) is in no sigma'))
+def test_polynomial_sigma_states_its_errors(shipped, sigma_check):
+    cfg, sim, sun, raw = shipped
+    train = _sun(5000, 5.1, 22)
+    sig = simulate_quadrant(train, sim.replace(noise_sigma_v=0.0, adc_bits=0))
+    px, py, _ = fit_polynomial_calibration(sig, vector_to_spot(train, cfg.pinhole_height_mm))
+    plain = cfg.replace(decoder_method='polynomial', poly_ratio='plain', poly_x=tuple(px),
+                        poly_y=tuple(py))
+    _check(sigma_check, plain, sun, raw)
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    'regression sigma over-states its errors: RMS z 0.692 (0.624 / 0.694 / 0.752): '
+    'sqrt(propagated noise^2 + CV residual^2) counts the noise twice, the cross-validated '
+    'residual (0.035 deg per axis) being mostly that noise (kernels/regression.py)'))
+def test_regression_sigma_states_its_errors(shipped, sigma_check):
+    cfg, sim, _, _ = shipped
+    train = _sun(6000, 4.0, 23)
+    raw_t = simulate_quadrant(train, sim, np.random.default_rng(24))
+    light = light_signals(raw_t, cfg.dark_offset_v, cfg.polarity, cfg.channel_gain,
+                          cfg.channel_map)
+    fit = fit_regression(light, np.degrees(vector_to_angles(train)))
+    reg = QuadrantConfig.from_params({**cfg.to_params(), **fit.params(),
+                                      'decoder.method': 'regression',
+                                      'calibration.status': 'fitted'})
+    sun = _sun(6000, 4.0, 25)
+    _check(sigma_check, reg, sun, simulate_quadrant(sun, sim, np.random.default_rng(26)))
