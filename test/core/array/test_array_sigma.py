@@ -51,8 +51,8 @@ def test_one_bit_intersection_sigma_states_its_errors(shipped, sigma_check):
 @pytest.mark.parametrize('bits', [
     pytest.param(2, marks=pytest.mark.xfail(strict=True, reason=(
         'the 2-bit weighted mean under-states its errors: RMS z 1.346 (1.537 / 1.434 / '
-        '1.007 centre / middle / edge): the spread of a handful of coarse sub-pixel edges '
-        'misses their shared error'))),
+        '1.007 centre / middle / edge); its sigma is the weighted spread of the edges over '
+        'sqrt(k - 1) (combine._combine_weighted), cause not traced'))),
     4, 8])
 def test_weighted_sub_pixel_mean_sigma_states_its_errors(shipped, sigma_check, bits):
     cfg, sun = shipped

@@ -4,8 +4,8 @@
 
 The shipped YAML (tetra-lateral, ``decoder.method: ratio``, 0.2 % FS noise, 12-bit ADC)
 simulated by the kind's own simulator over +-20 deg per axis (the kind's validation field);
-the duo-lateral ratio decoder on the same suns, and the regression decoder with a fit on
-its own simulated training set.
+the duo-lateral ratio decoder on the same suns. The regression decoder:
+test/core/regression/test_regression_sigma.py.
 """
 
 from pathlib import Path
@@ -13,12 +13,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sun_sensor_ros.core.frames import angles_to_vector, vector_to_angles
-from sun_sensor_ros.core.frontend import light_signals
-from sun_sensor_ros.core.psd import decode_psd, PsdConfig
+from sun_sensor_ros.core.frames import angles_to_vector
+from sun_sensor_ros.core.psd import decode_psd
 from sun_sensor_ros.core.psd.sim import PsdSimParams, simulate_psd
 from sun_sensor_ros.core.registry import get_kind
-from sun_sensor_ros.core.regression.fit import fit_regression
 from sun_sensor_ros.io.params import load_params_file
 
 KIND = get_kind('psd')
@@ -55,20 +53,3 @@ def test_duo_lateral_ratio_sigma_states_its_errors(shipped, sigma_check):
     cfg, sun = shipped
     # measured: RMS z 1.001 (0.982 / 1.023 / 0.997)
     _check(sigma_check, cfg.replace(lateral='duo'), sun)
-
-
-@pytest.mark.xfail(strict=True, reason=(
-    'regression sigma over-states its errors: RMS z 0.688 (0.654 / 0.697 / 0.714): '
-    'sqrt(propagated noise^2 + CV residual^2) counts the noise twice, the cross-validated '
-    'residual (0.30 / 0.31 deg) being mostly that noise (kernels/regression.py)'))
-def test_regression_sigma_states_its_errors(shipped, sigma_check):
-    cfg, sun = shipped
-    train = _sun(6000, 42)
-    raw = simulate_psd(train, PsdSimParams.from_config(cfg), np.random.default_rng(43))
-    light = light_signals(raw, cfg.dark_offset_v, cfg.polarity, cfg.channel_gain,
-                          cfg.channel_map)
-    fit = fit_regression(light, np.degrees(vector_to_angles(train)))
-    reg = PsdConfig.from_params({**cfg.to_params(), **fit.params(),
-                                 'decoder.method': 'regression',
-                                 'calibration.status': 'fitted'})
-    _check(sigma_check, reg, sun)

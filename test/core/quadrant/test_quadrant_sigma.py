@@ -5,8 +5,8 @@
 The shipped YAML (forward fit, the sun as a 0.53 deg disc, 0.2 % FS noise, 12-bit ADC)
 simulated by the kind's own simulator over +-5 deg per axis; each ``decoder.method``
 decodes the same samples: ``forward`` and ``polynomial_gaps`` with the shipped
-coefficients, ``polynomial`` with a plain-ratio fit, ``regression`` with a fit on its own
-simulated training set (and decoded over its training field, +-4 deg).
+coefficients, ``polynomial`` with a plain-ratio fit. ``regression``:
+test/core/regression/test_regression_sigma.py.
 """
 
 from pathlib import Path
@@ -14,14 +14,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sun_sensor_ros.core.frames import angles_to_vector, vector_to_angles, vector_to_spot
-from sun_sensor_ros.core.frontend import light_signals
-from sun_sensor_ros.core.quadrant.config import QuadrantConfig
+from sun_sensor_ros.core.frames import angles_to_vector, vector_to_spot
 from sun_sensor_ros.core.quadrant.decode import decode_quadrant
 from sun_sensor_ros.core.quadrant.polynomial import fit_polynomial_calibration
 from sun_sensor_ros.core.quadrant.sim import QuadrantSimParams, simulate_quadrant
 from sun_sensor_ros.core.registry import get_kind
-from sun_sensor_ros.core.regression.fit import fit_regression
 from sun_sensor_ros.io.params import load_params_file
 
 KIND = get_kind('quadrant')
@@ -77,21 +74,3 @@ def test_polynomial_sigma_states_its_errors(shipped, sigma_check):
     plain = cfg.replace(decoder_method='polynomial', poly_ratio='plain', poly_x=tuple(px),
                         poly_y=tuple(py))
     _check(sigma_check, plain, sun, raw)
-
-
-@pytest.mark.xfail(strict=True, reason=(
-    'regression sigma over-states its errors: RMS z 0.692 (0.624 / 0.694 / 0.752): '
-    'sqrt(propagated noise^2 + CV residual^2) counts the noise twice, the cross-validated '
-    'residual (0.035 deg per axis) being mostly that noise (kernels/regression.py)'))
-def test_regression_sigma_states_its_errors(shipped, sigma_check):
-    cfg, sim, _, _ = shipped
-    train = _sun(6000, 4.0, 23)
-    raw_t = simulate_quadrant(train, sim, np.random.default_rng(24))
-    light = light_signals(raw_t, cfg.dark_offset_v, cfg.polarity, cfg.channel_gain,
-                          cfg.channel_map)
-    fit = fit_regression(light, np.degrees(vector_to_angles(train)))
-    reg = QuadrantConfig.from_params({**cfg.to_params(), **fit.params(),
-                                      'decoder.method': 'regression',
-                                      'calibration.status': 'fitted'})
-    sun = _sun(6000, 4.0, 25)
-    _check(sigma_check, reg, sun, simulate_quadrant(sun, sim, np.random.default_rng(26)))
