@@ -25,9 +25,10 @@ Pipeline per sample:
    every decoder's answer there is arbitrary.
 5. Sun vector from the spot with the pinhole offset removed and the height h
    (as :func:`sun_sensor_ros.core.frames.spot_to_vector`); NaN for invalid samples.
-   ``sigma_deg``: forward fits from the fit covariance; polynomial methods from the ratio
-   noise propagated through the polynomial slope (both with the configured noise and the
-   ADC rounding). The polynomial methods add NOT_CALIBRATED while
+   ``sigma_deg``: forward fits from the fit covariance; ``polynomial`` from the ratio
+   noise propagated through the polynomial slope, ``polynomial_gaps`` through the
+   derivative of its gap-corrected spot with respect to each reading (all with the
+   configured noise and the ADC rounding). The polynomial methods add NOT_CALIBRATED while
    ``calibration.status`` is 'uncalibrated' or ``calibration.poly_ratio`` does not match
    the method ('plain' for polynomial, 'gap_corrected' for polynomial_gaps).
 

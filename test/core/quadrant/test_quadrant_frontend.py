@@ -20,7 +20,9 @@ ROOT = Path(__file__).resolve().parents[3]
 # commit e5ac716 (before the front end existed): the shipped YAML with the forward,
 # polynomial_gaps and polynomial (plain-ratio refit, its calibration stored) decoders, and the
 # paper and censored saturation methods (U_sat 1.4 V, k 0.2). The raw rows are the nominal
-# simulator within +-7 deg, 200 clipped rows and 100 uniform junk rows.
+# simulator within +-7 deg, 200 clipped rows and 100 uniform junk rows. The polynomial_gaps
+# digest was remade when its sigma_deg became the derivative of the gap-corrected spot
+# (vectors, flags and extras unchanged; test/core/quadrant/test_quadrant_sigma.py).
 GOLDEN = np.load(Path(__file__).parent / 'data' / 'horyu4_decode_golden.npz')
 
 

@@ -48,17 +48,14 @@ def _check(check, cfg, sun, raw):
 def test_forward_sigma_states_its_errors(shipped, sigma_check):
     cfg, _, sun, raw = shipped
     assert cfg.decoder_method == 'forward'
-    # measured: RMS z 1.00 overall, 1.00 / 1.00 / 1.00 in the thirds (to 6.7 deg off axis)
+    # measured: RMS z 1.002 (0.997 / 0.995 / 1.014 centre / middle / edge, to 6.7 deg)
     _check(sigma_check, cfg, sun, raw)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    'polynomial_gaps sigma over-states its errors: RMS z 0.866 (0.862 / 0.885 / 0.851 '
-    'centre / middle / edge): the slope of the gap-corrected polynomial is '
-    'taken at the plain ratio times the plain ratio noise (kernels/decode._poly_decode), '
-    'not through the gap-corrected fixed point'))
 def test_polynomial_gaps_sigma_states_its_errors(shipped, sigma_check):
     cfg, _, sun, raw = shipped
+    # measured: RMS z 0.978 (1.007 / 1.008 / 0.916); 0.866 (0.862 / 0.885 / 0.851) with the
+    # plain ratio's noise through the slope of the gap-corrected polynomial
     _check(sigma_check, cfg.replace(decoder_method='polynomial_gaps'), sun, raw)
 
 

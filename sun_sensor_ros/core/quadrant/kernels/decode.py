@@ -66,11 +66,42 @@ def _gain_corrected(u, fp):
 
 
 @kernel
+def _gap_spot_sigma(s, x, y, fp, ip):
+    """1-sigma angle (deg) of the gap-corrected spot (x, y) of signals ``s`` for channel noise.
+
+    The spot is the gap iteration's fixed point, ``x = P(x_c(s, x))``: the corrected ratio
+    moves with the spot it is computed at, so the plain ratio's noise times the slope of P
+    misses the feedback (it over-stated the error by about 1.15x). The derivative of the
+    spot with respect to each channel's reading is taken as it is computed (a forward
+    difference of one part in 10^6 of the sum), and its covariance propagated.
+    """
+    h = 1e-6 * sum4(s)
+    cxx = 0.0
+    cxy = 0.0
+    cyy = 0.0
+    for k in range(4):
+        step = h / fp[F_GAIN4 + k]          # a reading's step h, in gain-corrected signal
+        sp = (s[0] + (step if k == 0 else 0.0), s[1] + (step if k == 1 else 0.0),
+              s[2] + (step if k == 2 else 0.0), s[3] + (step if k == 3 else 0.0))
+        xp, yp = polynomial_spot(sp, fp, F_POLY_X4, F_POLY_Y4, 4, True, ip[I_GAP_ITERATIONS],
+                                 fp)
+        dx = (xp - x) / h
+        dy = (yp - y) / h
+        cxx += dx * dx
+        cxy += dx * dy
+        cyy += dy * dy
+    var = fp[F_SIGMA_V] * fp[F_SIGMA_V]
+    return angle_sigma(x, y, cxx * var, cxy * var, cyy * var, fp)
+
+
+@kernel
 def _poly_decode(u, fp, ip):
     """Polynomial decode (eq. 1-14): (x mm, y mm, sigma deg) from the ratio noise."""
     s = _gain_corrected(u, fp)
-    x, y = polynomial_spot(s, fp, F_POLY_X4, F_POLY_Y4, 4,
-                           ip[I_METHOD] == METHOD_POLYNOMIAL_GAPS, ip[I_GAP_ITERATIONS], fp)
+    gaps = ip[I_METHOD] == METHOD_POLYNOMIAL_GAPS
+    x, y = polynomial_spot(s, fp, F_POLY_X4, F_POLY_Y4, 4, gaps, ip[I_GAP_ITERATIONS], fp)
+    if gaps:
+        return x, y, _gap_spot_sigma(s, x, y, fp, ip)
     x0, y0 = ratios(s)
     rx, ry = ratio_sigma(x0, y0, sum4(s), fp[F_SIGMA_V])
     sx = odd_poly_slope(x0, fp, F_POLY_X4, 4) * rx
