@@ -5,8 +5,9 @@
 The shipped YAML (forward fit, the sun as a 0.53 deg disc, 0.2 % FS noise, 12-bit ADC)
 simulated by the kind's own simulator over +-5 deg per axis; each ``decoder.method``
 decodes the same samples: ``forward`` and ``polynomial_gaps`` with the shipped
-coefficients, ``polynomial`` with a plain-ratio fit. ``regression``:
-test/core/regression/test_regression_sigma.py.
+coefficients, ``polynomial`` with a plain-ratio fit. Each ``saturation.method`` that
+decodes a clipped channel (``censored``, ``paper``) on the samples with one, with U_sat at
+60 % of the peak channel. ``regression``: test/core/regression/test_regression_sigma.py.
 """
 
 from pathlib import Path
@@ -61,8 +62,9 @@ def test_polynomial_gaps_sigma_states_its_errors(shipped, sigma_check):
 
 @pytest.mark.xfail(strict=True, reason=(
     'polynomial (plain ratio) sigma under-states its errors: RMS z 1.583 (1.656 / 1.475 / 1.613): '
-    'only the ratio noise is propagated; the model error of the plain polynomial (about '
-    '0.07 deg RMS: 0.094 deg error against 0.060 deg stated) is in no sigma'))
+    'only the ratio noise is propagated; the model error of the plain polynomial (0.072 '
+    'deg RMS noise-free; 0.094 deg error with noise against 0.060 deg stated) is in no '
+    'sigma'))
 def test_polynomial_sigma_states_its_errors(shipped, sigma_check):
     cfg, sim, sun, raw = shipped
     train = _sun(5000, 5.1, 22)
@@ -71,3 +73,46 @@ def test_polynomial_sigma_states_its_errors(shipped, sigma_check):
     plain = cfg.replace(decoder_method='polynomial', poly_ratio='plain', poly_x=tuple(px),
                         poly_y=tuple(py))
     _check(sigma_check, plain, sun, raw)
+
+
+@pytest.fixture(scope='module')
+def clipping():
+    """Return the shipped configuration with U_sat at 60 % of the peak channel, k = 0.2.
+
+    And 24,000 suns over +-5 deg per axis (about 40 % of them with a clipped channel).
+    """
+    cfg = KIND.config(load_params_file(SHIPPED, KIND.node_name))
+    clean = QuadrantSimParams.from_config(cfg, noise_sigma_v=0.0, adc_bits=0)
+    sun = _sun(24000, 5.0, 27)
+    peak_v = float(simulate_quadrant(sun, clean).max())
+    return cfg.replace(u_sat_v=0.6 * peak_v, crosstalk_k=0.2), sun
+
+
+def _check_clipped(check, cfg, sun):
+    raw = simulate_quadrant(sun, QuadrantSimParams.from_config(cfg), np.random.default_rng(28))
+    res = decode_quadrant(raw, cfg)
+    clipped = res.valid & (res.extras['saturated_channel'] >= 0)
+    return check(res.vector, res.sigma_deg, clipped, sun)
+
+
+def test_censored_fit_sigma_states_its_errors_on_clipped_samples(clipping, sigma_check):
+    cfg, sun = clipping
+    assert cfg.saturation_method == 'censored'
+    # measured: RMS z 1.019 (1.033 / 1.008 / 1.016) over the 5,340 valid samples with a
+    # clipped channel
+    _check_clipped(sigma_check, cfg, sun)
+
+
+@pytest.mark.parametrize('method', [
+    pytest.param(m, marks=pytest.mark.xfail(strict=True, reason=(
+        f'the paper compensation ({m}) under-states the error of a clipped sample: RMS z '
+        f'{z}: the clipped channel is rebuilt from U_max minus the others (eq. 23-26), so '
+        'it carries their noise and the error of one U_max over the field (growing '
+        'towards the edge, as z does); the sigma counts neither')))
+    for m, z in (('polynomial_gaps', '1.811 (1.396 / 1.652 / 2.271)'),
+                 ('forward', '2.190 (1.560 / 2.001 / 2.820)'))])
+def test_paper_compensation_sigma_states_its_errors_on_clipped_samples(clipping, sigma_check,
+                                                                       method):
+    cfg, sun = clipping
+    _check_clipped(sigma_check, cfg.replace(decoder_method=method, saturation_method='paper'),
+                   sun)
