@@ -26,26 +26,38 @@ SHIPPED = Path(__file__).resolve().parents[3] / 'config' / KIND.params_file
 
 @pytest.fixture(scope='module')
 def shipped():
-    """Return the shipped configuration and 6,000 suns over +-60 deg per axis."""
+    """Return the shipped configuration, 6,000 suns over +-60 deg per axis and their codes.
+
+    The codes are simulated once per readout depth (``codes(bits)``): the methods decode
+    the same frames.
+    """
     cfg = KIND.config(load_params_file(SHIPPED, KIND.node_name))
     a = np.radians(np.random.default_rng(30).uniform(-60.0, 60.0, (6000, 2)))
-    return cfg, angles_to_vector(a[:, 0], a[:, 1])
+    sun = angles_to_vector(a[:, 0], a[:, 1])
+    cache = {}
+
+    def codes(bits):
+        if bits not in cache:
+            sim = ArraySimParams.from_config(replace(cfg, readout_bits=bits))
+            cache[bits] = simulate_array(sun, sim, np.random.default_rng(31))
+        return cache[bits]
+    return cfg, sun, codes
 
 
-def _check(check, cfg, sun):
-    codes_x, codes_y = simulate_array(sun, ArraySimParams.from_config(cfg),
-                                      np.random.default_rng(31))
-    res, _ = decode_array(codes_x, codes_y, cfg)
+def _check(check, shipped, **changes):
+    cfg, sun, codes = shipped
+    cfg = replace(cfg, **changes)
+    res, _ = decode_array(*codes(cfg.readout_bits), cfg)
     assert res.valid.mean() > 0.8
     return check(res.vector, res.sigma_deg, res.valid, sun)
 
 
 def test_one_bit_intersection_sigma_states_its_errors(shipped, sigma_check):
-    cfg, sun = shipped
+    cfg = shipped[0]
     assert cfg.readout_bits == 1 and cfg.method == 'auto'
     # measured: RMS z 1.014 (1.014 / 1.022 / 1.005); 0.90 (0.97 / 0.89 / 0.85) with the
     # per-axis sigmas combined by a plain hypot, before the Jacobian of the direction
-    _check(sigma_check, cfg, sun)
+    _check(sigma_check, shipped)
 
 
 @pytest.mark.parametrize('bits', [
@@ -55,16 +67,14 @@ def test_one_bit_intersection_sigma_states_its_errors(shipped, sigma_check):
         'sqrt(k - 1) (combine._combine_weighted), cause not traced'))),
     4, 8])
 def test_weighted_sub_pixel_mean_sigma_states_its_errors(shipped, sigma_check, bits):
-    cfg, sun = shipped
     # measured: 4 bits RMS z 1.040 (1.073 / 1.002 / 1.044), 8 bits 0.983 (1.054 / 0.958 /
     # 0.932); the sigma is the weighted spread of a handful of edges, itself noisy
-    _check(sigma_check, replace(cfg, readout_bits=bits), sun)
+    _check(sigma_check, shipped, readout_bits=bits)
 
 
 def test_centre_slit_sigma_states_its_errors(shipped, sigma_check):
-    cfg, sun = shipped
     # measured: RMS z 1.021 (1.017 / 1.014 / 1.031)
-    _check(sigma_check, replace(cfg, method='center_slit'), sun)
+    _check(sigma_check, shipped, method='center_slit')
 
 
 def _mean_xfail(method, bits, reason):
@@ -81,5 +91,4 @@ def _mean_xfail(method, bits, reason):
                 'width stands for the error of sub-pixel edges (combine._combine_mean)'),
 ])
 def test_mean_methods_sigma_states_their_errors(shipped, sigma_check, method, bits):
-    cfg, sun = shipped
-    _check(sigma_check, replace(cfg, method=method, readout_bits=bits), sun)
+    _check(sigma_check, shipped, method=method, readout_bits=bits)
