@@ -68,7 +68,10 @@ def test_one_bit_intersection_sigma_states_its_errors(shipped, sigma_check):
     4, 8])
 def test_weighted_sub_pixel_mean_sigma_states_its_errors(shipped, sigma_check, bits):
     # measured: 4 bits RMS z 1.040 (1.073 / 1.002 / 1.044), 8 bits 0.983 (1.054 / 0.958 /
-    # 0.932); the sigma is the weighted spread of a handful of edges, itself noisy
+    # 0.932). The sigma is the weighted spread of a handful of edges, itself noisy, so z has
+    # heavy tails and both sit near the band's ends: on 30,000 other frames 4 bits 1.045
+    # (1.059 / 1.023 / 1.053), 8 bits 0.974 (1.048 / 0.961 / 0.907); on 6,000 with other
+    # seeds the 4-bit centre reached 1.10 and the 8-bit edge 0.91
     _check(sigma_check, shipped, readout_bits=bits)
 
 

@@ -33,10 +33,10 @@ def _sun(n, half_deg, seed):
 
 @pytest.fixture(scope='module')
 def shipped():
-    """Return the shipped configuration, its simulator and 6,000 simulated samples."""
+    """Return the shipped configuration, its simulator and 30,000 simulated samples."""
     cfg = KIND.config(load_params_file(SHIPPED, KIND.node_name))
     sim = QuadrantSimParams.from_config(cfg)
-    sun = _sun(6000, 5.0, 20)
+    sun = _sun(30000, 5.0, 20)
     return cfg, sim, sun, simulate_quadrant(sun, sim, np.random.default_rng(21))
 
 
@@ -49,19 +49,22 @@ def _check(check, cfg, sun, raw):
 def test_forward_sigma_states_its_errors(shipped, sigma_check):
     cfg, _, sun, raw = shipped
     assert cfg.decoder_method == 'forward'
-    # measured: RMS z 1.002 (0.997 / 0.995 / 1.014 centre / middle / edge, to 6.7 deg)
+    # measured: RMS z 1.003 (1.001 / 0.988 / 1.020 centre / middle / edge, to 6.7 deg)
     _check(sigma_check, cfg, sun, raw)
 
 
 def test_polynomial_gaps_sigma_states_its_errors(shipped, sigma_check):
     cfg, _, sun, raw = shipped
-    # measured: RMS z 0.978 (1.007 / 1.008 / 0.916); 0.866 (0.862 / 0.885 / 0.851) with the
-    # plain ratio's noise through the slope of the gap-corrected polynomial
+    # measured: RMS z 0.974 (1.007 / 0.996 / 0.916); 0.866 (0.862 / 0.885 / 0.851) with the
+    # plain ratio's noise through the slope of the gap-corrected polynomial. The edge third
+    # stays near the band's end (0.904 and 0.913 with two other seeds; 0.86-0.94 on 6,000
+    # samples, hence 30,000): the first-order sigma over-states the error beyond about
+    # 4 deg per axis by about 10 % (z 0.86-0.93 there), cause not traced
     _check(sigma_check, cfg.replace(decoder_method='polynomial_gaps'), sun, raw)
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    'polynomial (plain ratio) sigma under-states its errors: RMS z 1.583 (1.656 / 1.475 / 1.613): '
+    'polynomial (plain ratio) sigma under-states its errors: RMS z 1.572 (1.640 / 1.459 / 1.611): '
     'only the ratio noise is propagated; the model error of the plain polynomial (0.072 '
     'deg RMS noise-free; 0.094 deg error with noise against 0.060 deg stated) is in no '
     'sigma'))
