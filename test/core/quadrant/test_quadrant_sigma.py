@@ -102,7 +102,7 @@ def test_censored_fit_sigma_states_its_errors_on_clipped_samples(clipping, sigma
     cfg, sun = clipping
     assert cfg.saturation_method == 'censored'
     # measured: RMS z 1.019 (1.033 / 1.008 / 1.016) over the 5,340 valid samples with a
-    # clipped channel
+    # clipped channel (1.032 and 1.036 with two other seeds, their centre up to 1.07)
     _check_clipped(sigma_check, cfg, sun)
 
 
