@@ -4,8 +4,8 @@
 
 The physics of :mod:`sun_sensor_ros.core.psd.physics`, written so that it needs nothing a
 lab file does not say: the spot centroid ``p = p0 - r (s_x, s_y) / s_z`` in units of the
-half active length (``r`` the pinhole height over that half length), clipped to the
-detector; each channel an electrode on the side at azimuth ``phi_c`` of the detector
+half active length (``r`` the pinhole height over that half length), no light once it
+leaves the detector; each channel an electrode on the side at azimuth ``phi_c`` of the detector
 plane, whose signal follows the distorted position along its own axis,
 
 ``raw_c = offset_c + gain_c s_z^q (1 + w_c (1 - k v_c^2) + m (w_c^2 - v_c^2))``,
@@ -74,13 +74,15 @@ class PsdPinhole(ModelClass):
         s = np.asarray(sun, dtype=np.float64)
         s = s / np.linalg.norm(s, axis=1, keepdims=True)
         sz = np.maximum(s[:, 2], 1e-6)
-        p = np.clip(np.stack([x0 - r * s[:, 0] / sz, y0 - r * s[:, 1] / sz], axis=1),
-                    -1.0, 1.0)
+        p = np.stack([x0 - r * s[:, 0] / sz, y0 - r * s[:, 1] / sz], axis=1)
+        # a spot beyond the detector's edge puts no light on it (as the PSD kind's
+        # simulator): what a sun outside the field gives, not the edge's signal
+        on = np.all(np.abs(p) <= 1.0, axis=1) & (s[:, 2] > 0.0)
         phi = np.radians(ch[:, 0])
         u = np.stack([np.cos(phi), np.sin(phi)], axis=1)                  # (4, 2)
         w = p @ u.T
         v = p @ np.stack([-u[:, 1], u[:, 0]], axis=1).T
-        light = (sz ** q)[:, None] * (1.0 + w * (1.0 - k * v * v) + m * (w * w - v * v))
+        light = (on * sz ** q)[:, None] * (1.0 + w * (1.0 - k * v * v) + m * (w * w - v * v))
         return ch[None, :, 2] + ch[None, :, 1] * light
 
     def starts(self, sun: np.ndarray, raw: np.ndarray) -> List[np.ndarray]:

@@ -21,14 +21,17 @@ import numpy as np
 from sun_sensor_ros.core import frontend as fe
 from sun_sensor_ros.core.errors import CalibrationError
 from sun_sensor_ros.core.fitting import CalibrationFit, FitParam
+from sun_sensor_ros.core.kernels.regression import regression_decode
 from sun_sensor_ros.core.measurements import MeasurementSet, require_angle_span
 from sun_sensor_ros.core.params import CALIBRATION_STATUS, DECODER_METHOD
 from sun_sensor_ros.core.reference import reference_sigma_rad, SIGMA_COLUMN
-from sun_sensor_ros.core.regression.fit import fit_regression
+from sun_sensor_ros.core.regression.fit import fit_regression, RegressionFit
+from sun_sensor_ros.core.regression.pack import pack_regression
 from sun_sensor_ros.core.regression.params import METHOD, PREFIX
 from sun_sensor_ros.core.series_noise import channel_noise
 
-__all__ = ['SATURATION_LEVEL', 'SUN_PRESENCE', 'fit_regression_calibration', 'light_of']
+__all__ = ['SATURATION_LEVEL', 'SUN_PRESENCE', 'fit_regression_calibration', 'light_of',
+           'model_residual_deg']
 
 #: The parameters of the four-channel kinds the sample selection reads.
 SUN_PRESENCE = 'thresholds.sun_presence_v'
@@ -55,6 +58,28 @@ def _usable(light: np.ndarray, values: Mapping[str, Any]) -> np.ndarray:
     if math.isfinite(u_sat) and u_sat < float(values[fe.FULL_SCALE]):
         ok &= light.max(axis=1) < u_sat
     return ok
+
+
+def model_residual_deg(fit: RegressionFit, light: np.ndarray, sigma_v: float
+                       ) -> List[float]:
+    """Return the per-axis residual (deg) the channel noise does not explain.
+
+    The decoder's sigma adds the propagated channel noise ``sigma_v`` to this residual, so
+    the residual must hold only the model error: the cross-validated RMS holds the noise
+    too (counting it twice under-states z by about 1/sqrt(2)). The total model variance is
+    the CV variance less the mean propagated noise variance of the light (N, 4), shared
+    between the axes as their CV variances are.
+    """
+    fp = pack_regression(fit.form, fit.degrees, fit.patterns, fit.center, fit.scale, 1e9,
+                         (0.0, 0.0), fit.coefs)
+    noise = np.array([regression_decode((float(a), float(b), float(c), float(d)), fp, 0,
+                                        float(sigma_v))[3] for a, b, c, d in light])
+    cv2 = float(fit.cv_rms_deg[0] ** 2 + fit.cv_rms_deg[1] ** 2)
+    ok = np.isfinite(noise)
+    if cv2 <= 0.0 or not ok.any():
+        return [float(v) for v in fit.cv_rms_deg]
+    f = math.sqrt(max(cv2 - float(np.mean(noise[ok] ** 2)), 0.0) / cv2)
+    return [f * float(v) for v in fit.cv_rms_deg]
 
 
 def fit_regression_calibration(ms: MeasurementSet, base: Mapping[str, Any]
@@ -92,6 +117,8 @@ def fit_regression_calibration(ms: MeasurementSet, base: Mapping[str, Any]
         values[fe.NOISE] = noise
     else:
         notes.append(f'{fe.NOISE} kept at its base value: {how}')
+    values[PREFIX + 'residual_deg'] = model_residual_deg(fit, light[ok], fe.effective_sigma(
+        float(values[fe.NOISE]), float(values[fe.FULL_SCALE]), int(values[fe.ADC_BITS])))
     values[DECODER_METHOD] = METHOD
     values[CALIBRATION_STATUS] = 'fitted'
     for axis, coefs, sigmas in zip('xy', fit.coefs, fit.coef_sigma):

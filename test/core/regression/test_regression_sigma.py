@@ -14,8 +14,9 @@ import numpy as np
 import pytest
 
 from sun_sensor_ros.core.frames import angles_to_vector, vector_to_angles
-from sun_sensor_ros.core.frontend import light_signals
+from sun_sensor_ros.core.frontend import effective_sigma, light_signals
 from sun_sensor_ros.core.registry import get_kind
+from sun_sensor_ros.core.regression.calibrate import model_residual_deg
 from sun_sensor_ros.core.regression.fit import fit_regression
 from sun_sensor_ros.io.params import load_params_file
 
@@ -39,8 +40,11 @@ def _fitted(kind, form):
     light = light_signals(raw, cfg.dark_offset_v, cfg.polarity, cfg.channel_gain,
                           cfg.channel_map)
     fit = fit_regression(light, np.degrees(vector_to_angles(train)), forms=(form,))
+    # the residual beyond the noise, as the calibration writes it
+    sigma_v = effective_sigma(cfg.noise_sigma_v, cfg.full_scale_v, cfg.adc_bits)
     values = {**cfg.to_params(), **fit.params(), 'decoder.method': 'regression',
-              'calibration.status': 'fitted'}
+              'calibration.status': 'fitted',
+              'regression.residual_deg': model_residual_deg(fit, light, sigma_v)}
     return kind.config(values), sim
 
 
@@ -48,20 +52,18 @@ def _xfail(name, form, reason):
     return pytest.param(name, form, marks=pytest.mark.xfail(strict=True, reason=reason))
 
 
-# sigma_deg = sqrt(propagated noise^2 + CV residual^2) (core/kernels/regression.py): the
-# cross-validated residual holds the training set's noise, so the noise counts twice; and
-# the residual is one number for the whole field
-_TWICE = 'the noise counts twice, the CV residual being mostly that noise'
-_FLAT = ('the CV residual is the field average of a model error that grows towards the '
-         'edge, and holds the noise too')
+# sigma_deg = sqrt(propagated noise^2 + residual^2) (core/kernels/regression.py), the
+# residual the part of the CV residual the noise does not explain (model_residual_deg):
+# one number for the whole field
+_FLAT = 'the residual is the field average of a model error that grows towards the edge'
 
 
 @pytest.mark.parametrize('name, form', [
-    _xfail('quadrant', 'odd', 'RMS z 0.825 (0.561 / 0.814 / 1.032 centre / middle / edge): '
+    _xfail('quadrant', 'odd', 'RMS z 0.982 (0.688 / 0.977 / 1.210 centre / middle / edge): '
            + _FLAT),
-    _xfail('quadrant', 'poly2d', 'RMS z 0.693 (0.628 / 0.697 / 0.748): ' + _TWICE),
-    _xfail('psd', 'odd', 'RMS z 0.882 (0.684 / 0.704 / 1.171): ' + _FLAT),
-    _xfail('psd', 'poly2d', 'RMS z 0.688 (0.672 / 0.676 / 0.714): ' + _TWICE),
+    ('quadrant', 'poly2d'),
+    _xfail('psd', 'odd', 'RMS z 0.979 (0.759 / 0.781 / 1.299): ' + _FLAT),
+    ('psd', 'poly2d'),
 ])
 def test_regression_sigma_states_its_errors(sigma_check, name, form):
     kind = get_kind(name)
