@@ -64,9 +64,9 @@ def _stages(bag: Path, sensor: str, params: Optional[str], n_max: int = 20000
         c = clock()
         out = outputs(res, conv, stamps, checker)
         d = clock()
-        enc.status_many(secs, nanosecs, out.status)
+        enc.encode_statuses(secs, nanosecs, out.status)
         for sec, nanosec, (x, y, z) in zip(secs, nanosecs, out.vectors):
-            enc.vector(sec, nanosec, x, y, z)
+            enc.encode_vector(sec, nanosec, x, y, z)
         e = clock()
         for i, dt in enumerate((b_ - a, c - b_, d - c, e - d)):
             spent[i] += dt

@@ -6,7 +6,9 @@ import subprocess
 import sys
 import textwrap
 
+from cdr_reference import encode_status
 import numpy as np
+from pipeline_rows import output_row
 import pytest
 
 from sun_sensor_ros.core.flags import Flag
@@ -104,12 +106,12 @@ def test_batch_equals_one_at_a_time(sensor):
     batch_state = build_state(kind, values)
     single_state = build_state(kind, values)  # its own decoder history
     out, _ = _outputs(msgs, batch_state, StampChecker())
-    rows = [out.row(i) for i in range(len(out))]
+    rows = [output_row(out, i) for i in range(len(out))]
     checker = StampChecker()
     assert any(out.problems) and not all(out.problems)
     for i, msg in enumerate(msgs):
         one, _ = _outputs([msg], single_state, checker)
-        row = one.row(0)
+        row = output_row(one, 0)
         assert (row.problem, row.error) == (rows[i].problem, rows[i].error)
         assert row.flags == rows[i].flags and row.anomaly == rows[i].anomaly
         assert row.values == rows[i].values and row.message == rows[i].message
@@ -125,15 +127,15 @@ def test_batch_equals_one_at_a_time(sensor):
 
 @pytest.mark.parametrize('sensor', ['quadrant', 'array'])
 def test_status_columns_encode_as_single_statuses(sensor):
-    """OutputEncoder.status_many over a batch == status() of every row, byte for byte."""
+    """OutputEncoder.encode_statuses over a batch == each row alone, byte for byte."""
     from sun_sensor_ros.io.cdr import OutputEncoder
     rng = np.random.default_rng(3)
     msgs = _images(sensor, 30, rng)
     kind, values = _state(sensor)
     out, _ = _outputs(msgs, build_state(kind, values), StampChecker())
     enc = OutputEncoder('frame_x', '/ns/node', 'hw')
-    many = enc.status_many([m.sec for m in msgs], [m.nanosec for m in msgs], out.status)
+    many = enc.encode_statuses([m.sec for m in msgs], [m.nanosec for m in msgs], out.status)
     for i, m in enumerate(msgs):
-        r = out.row(i)
-        assert many[i] == enc.status(m.sec, m.nanosec, r.level, r.message, r.values)
+        r = output_row(out, i)
+        assert many[i] == encode_status(enc, m.sec, m.nanosec, r.level, r.message, r.values)
     assert any(out.status.errors)

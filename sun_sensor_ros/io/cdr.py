@@ -22,7 +22,6 @@ __all__ = [
     'decode_image',
     'decode_images_uniform',
     'decode_vector3_stamped',
-    'encode_diagnostic_array',
     'encode_image',
     'encode_vector3_stamped',
 ]
@@ -161,34 +160,19 @@ class OutputEncoder:
         self._diag_mid = fid + _U32.pack(1)
         self._name_hw = (_enc_string(name), _enc_string(hardware_id))
 
-    def vector(self, sec: int, nanosec: int, x: float, y: float, z: float) -> bytes:
+    def encode_vector(self, sec: int, nanosec: int, x: float, y: float, z: float) -> bytes:
         """Return a CDR geometry_msgs/Vector3Stamped."""
         return b''.join((_ENCAPSULATION_LE, _STAMP.pack(sec, nanosec), self._vec_mid,
                          _XYZ.pack(x, y, z)))
 
-    def status(self, sec: int, nanosec: int, level: int, message: str,
-               values: Sequence[Tuple[str, str]]) -> bytes:
-        """Return a CDR diagnostic_msgs/DiagnosticArray with one status."""
-        name, hw = self._name_hw
-        keys, vals = _KEYS, _VALUES
-        parts = [_ENCAPSULATION_LE, _STAMP.pack(sec, nanosec), self._diag_mid, _LEVELS[level],
-                 name, vals.get(message) or _value(message), hw, _U32.pack(len(values))]
-        append = parts.append
-        for k, v in values:
-            append(keys.get(k) or _key(k))
-            append(vals.get(v) or _value(v))
-        out = b''.join(parts)
-        if not values:
-            return out  # the sequence count ends the message: no string padding to cut
-        cut = -(len(values[-1][1].encode('utf-8')) + 1) & 3  # padding after the last string
-        return out[:len(out) - cut] if cut else out
+    def encode_statuses(self, secs: Sequence[int], nanosecs: Sequence[int], cols: Any
+                        ) -> List[bytes]:
+        """Return the CDR DiagnosticArrays (one status each) of n statuses given as columns.
 
-    def status_many(self, secs: Sequence[int], nanosecs: Sequence[int], cols: Any
-                    ) -> List[bytes]:
-        """Return the CDR DiagnosticArrays of n statuses given as columns.
-
-        ``cols`` is a :class:`sun_sensor_ros.io.status.StatusColumns`; each message equals
-        :meth:`status` of ``(cols.levels[i], cols.messages[i], cols.values(i))``.
+        ``cols`` is a :class:`sun_sensor_ros.io.status.StatusColumns`: message ``i`` holds
+        level ``cols.levels[i]``, message ``cols.messages[i]`` and the values
+        ``cols.values(i)``. The only DiagnosticArray encoder of the package (a chunk of one
+        message is the node's usual case).
         """
         name, hw = self._name_hw
         vals, value = _VALUES, _value
@@ -272,33 +256,6 @@ def encode_vector3_stamped(sec: int, nanosec: int, frame_id: str,
     if pad:
         out += b'\x00' * pad
     out += _XYZ.pack(x, y, z)
-    return bytes(out)
-
-
-def encode_diagnostic_array(sec: int, nanosec: int, frame_id: str,
-                            statuses: Sequence[Tuple[int, str, str, str,
-                                                     Sequence[Tuple[str, str]]]]) -> bytes:
-    """Serialize a diagnostic_msgs/DiagnosticArray.
-
-    ``statuses``: ``(level, name, message, hardware_id, [(key, value), ...])`` each.
-    """
-    out = _header(sec, nanosec, frame_id)
-    pad = -(len(out) - 4) & 3
-    if pad:
-        out += b'\x00' * pad
-    out += _U32.pack(len(statuses))
-    for level, name, message, hardware_id, values in statuses:
-        out.append(int(level) & 0xFF)
-        _put_string(out, name)
-        _put_string(out, message)
-        _put_string(out, hardware_id)
-        pad = -(len(out) - 4) & 3
-        if pad:
-            out += b'\x00' * pad
-        out += _U32.pack(len(values))
-        for key, value in values:
-            _put_string(out, key)
-            _put_string(out, value)
     return bytes(out)
 
 

@@ -261,8 +261,8 @@ def _worker_run(previous: Optional[Tuple[int, int]], datas: List[bytes]
     pipe = _WORKER_PIPELINE
     pipe.seed_stamps(previous)
     pipe.counts = dict.fromkeys(pipe.counts, 0)
-    outputs, problems = pipe.process(datas)
-    return outputs, problems, pipe.counts
+    chunk = pipe.run(datas)
+    return chunk.encoded, chunk.unreadable, pipe.counts
 
 
 class _Runner:
@@ -290,9 +290,9 @@ class _Runner:
         """Queue a chunk; return the chunks finished so far, in bag order."""
         if self._pool is None:
             before = dict(self.pipeline.counts)
-            outputs, problems = self.pipeline.process(datas)
+            chunk = self.pipeline.run(datas)
             self._add({k: v - before[k] for k, v in self.pipeline.counts.items()})
-            return [(times, outputs, problems)]
+            return [(times, chunk.encoded, chunk.unreadable)]
         self._pending.append((times, self._pool.submit(_worker_run, self._previous, datas)))
         self._previous = last_stamp(datas) or self._previous
         done = []

@@ -13,15 +13,16 @@ one linear path for any sensor kind (:mod:`sun_sensor_ros.core.kind`):
    names the field;
 3. :func:`decode`: one decoder call on the accepted samples, with their stamps;
 4. :func:`outputs`: stamp anomalies (:class:`StampChecker`), the output vector (NaN
-   components when invalid) and the status contents, as :class:`Outputs`, whose
-   :meth:`Outputs.row` is one message's :class:`OutputRow`.
+   components when invalid) and the status contents, as :class:`Outputs`.
 
-:func:`run` chains the four for the node; the bag tool calls :func:`convert_values` on
-payloads it decoded itself.
+The one entry the node and the bag tool call is
+:meth:`sun_sensor_ros.pipeline.serialized.SensorPipeline.run` (CDR in, CDR out), which
+chains them: :func:`convert_values` on the payloads of a chunk of one layout, else
+:func:`convert` on the messages one by one.
 """
 
 from dataclasses import dataclass
-from typing import Any, Dict, List, Mapping, NamedTuple, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -37,7 +38,6 @@ from sun_sensor_ros.io.status import status_columns, StatusColumns
 __all__ = [
     'IGNORED_PARAMETERS',
     'NODE_PARAMS',
-    'OutputRow',
     'Outputs',
     'SensorState',
     'StampChecker',
@@ -47,7 +47,7 @@ __all__ = [
     'decode',
     'outputs',
     'resolve_node_params',
-    'run',
+    'stamps_ns',
 ]
 
 _INVALID = int(INVALID)
@@ -378,30 +378,9 @@ class StampChecker:
         return ''
 
 
-class OutputRow(NamedTuple):
-    """What the outputs of one message carry (besides the input's stamp).
-
-    ``flags`` (with STAMP_ANOMALY), ``anomaly`` ('' or the stamp problem), the vector
-    ``x, y, z`` (NaN when invalid), the status ``level`` (0 OK, 1 WARN, 2 ERROR),
-    ``message`` and ``values`` [(key, value)], and for a rejected message ``problem`` (the
-    warning key) and ``error`` (why).
-    """
-
-    flags: int
-    anomaly: str
-    x: float
-    y: float
-    z: float
-    level: int
-    message: str
-    values: List[Tuple[str, str]]
-    problem: str
-    error: str
-
-
 @dataclass
 class Outputs:
-    """The outputs of n messages, column by column (:meth:`row` gives one message's).
+    """The outputs of n messages, column by column.
 
     ``flags`` and ``anomalies`` per message, ``vectors`` [x, y, z] (NaN where invalid),
     ``status`` the formatted status contents, ``problems`` / ``errors`` per message.
@@ -417,13 +396,6 @@ class Outputs:
     def __len__(self) -> int:
         """Return the number of messages."""
         return len(self.flags)
-
-    def row(self, i: int) -> OutputRow:
-        """Return the outputs of message ``i``."""
-        x, y, z = self.vectors[i]
-        st = self.status
-        return OutputRow(self.flags[i], self.anomalies[i], x, y, z, st.levels[i],
-                         st.messages[i], st.values(i), self.problems[i], self.errors[i])
 
 
 def outputs(res: DecodeResult, conv: Converted, stamps: Sequence[Tuple[int, int]],
@@ -445,10 +417,3 @@ def outputs(res: DecodeResult, conv: Converted, stamps: Sequence[Tuple[int, int]
         vec[invalid] = np.nan
     return Outputs(flags, anomalies, vec.tolist(), status_columns(res, conv.errors, flags),
                    conv.problems, conv.errors)
-
-
-def run(images: Sequence[Any], state: SensorState, checker: StampChecker) -> Outputs:
-    """Run the whole message path on Image-like messages: convert, decode, outputs."""
-    stamps = [(int(m.header.stamp.sec), int(m.header.stamp.nanosec)) for m in images]
-    conv = convert(images, state)
-    return outputs(decode(conv, stamps_ns(stamps), state), conv, stamps, checker)

@@ -103,19 +103,16 @@ class SensorPipeline:
         if previous is not None:
             self._stamps.check(*previous)
 
-    def process(self, raw: Sequence[bytes]) -> Tuple[List[Optional[Tuple[bytes, bytes]]],
-                                                     List[str]]:
-        """Decode a chunk of serialized raw Images, in order (call chunks in bag order).
-
-        Returns ``(outputs, problems)``: per input either ``(sun_vector_cdr, status_cdr)``
-        or None when the bytes are not a sensor_msgs/Image at all (no stamp to answer
-        with; counted as unreadable and described in ``problems``).
-        """
-        chunk = self.run(raw)
-        return chunk.encoded, chunk.unreadable
-
     def run(self, raw: Sequence[bytes]) -> Chunk:
-        """Decode a chunk of serialized raw Images, in order; return the whole :class:`Chunk`."""
+        """Decode a chunk of serialized raw Images, in order (call chunks in stream order).
+
+        The one entry into the message path, for the node and the bag tool alike: the
+        Images are split (at once when they share a layout), converted, decoded in one
+        call with their stamps, stamp-checked, encoded and counted. Per input the
+        :class:`Chunk` holds ``(sun_vector_cdr, status_cdr)``, or None for bytes that are
+        no sensor_msgs/Image at all (no stamp to answer with; counted as unreadable and
+        described in ``Chunk.unreadable``).
+        """
         if self._stamps is None:
             self._stamps = StampChecker()
         if self._encoder is None:
@@ -128,7 +125,7 @@ class SensorPipeline:
             if values is not None:
                 stamps = list(zip(secs, nanosecs))
                 conv = convert_values(values, first.encoding, self.state)
-                return self._encode(conv, stamps, None, [])
+                return self._finish(conv, stamps, None, [])
         problems: List[str] = []
         msgs: List[Any] = []
         for data in raw:
@@ -138,26 +135,30 @@ class SensorPipeline:
                 msgs.append(_slow_image(data, problems))
         readable = [m for m in msgs if m is not None]
         stamps = [(int(m.header.stamp.sec), int(m.header.stamp.nanosec)) for m in readable]
-        return self._encode(convert(readable, self.state), stamps,
+        return self._finish(convert(readable, self.state), stamps,
                             [m is not None for m in msgs], problems)
 
-    def _encode(self, conv: Any, stamps: List[Tuple[int, int]],
+    def _finish(self, conv: Any, stamps: List[Tuple[int, int]],
                 readable: Optional[List[bool]], problems: List[str]) -> Chunk:
-        """Decode, stamp-check, encode and count the messages (None where unreadable)."""
+        """Decode and stamp-check the converted messages, encode and count the outputs."""
         out = outputs(decode(conv, stamps_ns(stamps), self.state), conv, stamps, self._stamps)
-        vector = self._encoder.vector
-        secs = [sec for sec, _ in stamps]
-        nanosecs = [nanosec for _, nanosec in stamps]
-        statuses = self._encoder.status_many(secs, nanosecs, out.status)
-        encoded: List[Optional[Tuple[bytes, bytes]]] = [
-            (vector(sec, nanosec, x, y, z), st) for sec, nanosec, (x, y, z), st
-            in zip(secs, nanosecs, out.vectors, statuses)]
+        encoded = self._encode(out, stamps)
         self._count(out.flags, 0)
         if readable is not None and not all(readable):
             it = iter(encoded)
             self.counts['unreadable'] += len(readable) - len(encoded)
             encoded = [next(it) if ok else None for ok in readable]
         return Chunk(encoded, out, stamps, problems)
+
+    def _encode(self, out: Outputs, stamps: List[Tuple[int, int]]
+                ) -> List[Optional[Tuple[bytes, bytes]]]:
+        """Return the CDR ``(sun_vector, status)`` of every message of ``out``."""
+        encode_vector = self._encoder.encode_vector
+        secs = [sec for sec, _ in stamps]
+        nanosecs = [nanosec for _, nanosec in stamps]
+        statuses = self._encoder.encode_statuses(secs, nanosecs, out.status)
+        return [(encode_vector(sec, nanosec, x, y, z), st) for sec, nanosec, (x, y, z), st
+                in zip(secs, nanosecs, out.vectors, statuses)]
 
     def _count(self, flags: List[int], unreadable: int) -> None:
         # Plain Python: a node's chunk is one message, where numpy calls cost more.

@@ -164,14 +164,14 @@ def test_truncated_input_is_processed_up_to_the_damage(quadrant_bag, tmp_path, c
 
 def test_interrupted_process_keeps_partial_output(quadrant_bag, tmp_path, monkeypatch):
     calls = []
-    original = serialized.SensorPipeline.process
+    original = serialized.SensorPipeline.run
 
     def flaky(self, raw):
         calls.append(len(raw))
         if len(calls) == 3:
             raise KeyboardInterrupt
         return original(self, raw)
-    monkeypatch.setattr(serialized.SensorPipeline, 'process', flaky)
+    monkeypatch.setattr(serialized.SensorPipeline, 'run', flaky)
     monkeypatch.setattr(bags, '_BATCH', 50)
     out = tmp_path / 'out'
     with pytest.raises(KeyboardInterrupt):

@@ -5,6 +5,7 @@
 import math
 import shutil
 
+from cdr_reference import encode_diagnostic_array, encode_status
 import numpy as np
 import pytest
 
@@ -12,8 +13,8 @@ from sun_sensor_ros.core.errors import BagError
 from sun_sensor_ros.io.bags import (BagReader, BagWriter, deserialize, IMAGE, known_type,
                                     read_raw_and_truth, read_topic_types, serialize, stamp_ns,
                                     typestore, VECTOR3_STAMPED)
-from sun_sensor_ros.io.cdr import (decode_image, decode_vector3_stamped, encode_diagnostic_array,
-                                   encode_image, encode_vector3_stamped, OutputEncoder)
+from sun_sensor_ros.io.cdr import (decode_image, decode_vector3_stamped, encode_image,
+                                   encode_vector3_stamped, OutputEncoder)
 
 T = typestore().types
 CUSTOM_TYPE = 'my_pkg/msg/Gizmo'
@@ -205,7 +206,7 @@ def test_cdr_encoders_equal_rosbags(frame_id):
             assert encode_diagnostic_array(5, 7, frame_id, [
                 (level, '/ns/node', 'invalid: NO_SUN', frame_id, vals)]) == want
             enc = OutputEncoder(frame_id, '/ns/node', frame_id)
-            assert enc.status(5, 7, level, 'invalid: NO_SUN', vals) == want
+            assert encode_status(enc, 5, 7, level, 'invalid: NO_SUN', vals) == want
     img = T[IMAGE](header=_header(-3, 9, frame_id), height=2, width=3, encoding='mono8',
                    is_bigendian=0, step=3, data=np.arange(6, dtype=np.uint8))
     raw = serialize(img, IMAGE)

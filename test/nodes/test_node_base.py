@@ -7,6 +7,7 @@ import math
 from node_harness import (Harness, level, make_image, overrides, status_values, TOY_KIND,
                           ToyDecoder, wait_for)
 import numpy as np
+from pipeline_rows import output_row, run_path
 import pytest
 from rcl_interfaces.msg import ParameterType
 from rclpy.parameter import Parameter
@@ -15,7 +16,7 @@ from sun_sensor_ros.core.errors import ParameterError
 from sun_sensor_ros.core.flags import Flag
 from sun_sensor_ros.core.params import resolve_params
 from sun_sensor_ros.nodes.sensor_node import SensorNode
-from sun_sensor_ros.pipeline.path import build_state, NODE_PARAMS, run, StampChecker
+from sun_sensor_ros.pipeline.path import build_state, NODE_PARAMS, StampChecker
 
 FAST = {'qos.raw.reliability': 'reliable', 'qos.raw.depth': 1000}
 
@@ -265,16 +266,17 @@ def test_batch_is_one_decoder_call_and_isolates_bad_messages():
     msgs = [make_image([[float(i), 1.0], [0.0, 0.0]], sec=i) for i in range(1, 6)]
     msgs[2].encoding = 'rgb8'
     ToyDecoder.calls.clear()
-    out = run(msgs, state, StampChecker())
+    out = run_path(msgs, state, StampChecker())
     assert ToyDecoder.calls == [4]  # the four good messages in one decoder call
     for i, msg in enumerate(msgs):
-        alone = run([msg], state, StampChecker()).row(0)
-        row = out.row(i)
+        alone = output_row(run_path([msg], state, StampChecker()), 0)
+        row = output_row(out, i)
         assert (row.problem, row.error, row.flags, row.message) == (
             alone.problem, alone.error, alone.flags, alone.message)
         np.testing.assert_array_equal([row.x, row.y, row.z], [alone.x, alone.y, alone.z])
-    assert out.row(2).problem == 'input:encoding' and "'encoding'" in out.row(2).error
-    assert out.row(2).flags & int(Flag.BAD_INPUT)
+    row = output_row(out, 2)
+    assert row.problem == 'input:encoding' and "'encoding'" in row.error
+    assert row.flags & int(Flag.BAD_INPUT)
 
 
 def test_a_decoder_exception_falls_back_to_one_sample_at_a_time():
@@ -282,8 +284,9 @@ def test_a_decoder_exception_falls_back_to_one_sample_at_a_time():
     msgs = [make_image([[999.0, 0.0], [0.0, 0.0]], sec=1),
             make_image([[1.0, 0.0], [0.0, 0.0]], sec=2)]
     ToyDecoder.calls.clear()
-    out = run(msgs, state, StampChecker())
+    out = run_path(msgs, state, StampChecker())
     assert ToyDecoder.calls == [2, 1, 1]  # the batch call raised: retried one by one
-    assert out.row(0).problem == 'decoder' and 'boom' in out.row(0).error
-    assert out.row(0).flags & int(Flag.BAD_INPUT) and math.isnan(out.row(0).x)
-    assert out.row(1).problem == '' and out.row(1).x == pytest.approx(1 / math.sqrt(2))
+    assert output_row(out, 0).problem == 'decoder' and 'boom' in output_row(out, 0).error
+    assert output_row(out, 0).flags & int(Flag.BAD_INPUT) and math.isnan(output_row(out, 0).x)
+    row = output_row(out, 1)
+    assert row.problem == '' and row.x == pytest.approx(1 / math.sqrt(2))
