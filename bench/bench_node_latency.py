@@ -68,16 +68,18 @@ QOS_MODES = ('best_effort', 'reliable')
 def _telemetry(sensor: str, n: int, seed: int = 1) -> List[np.ndarray]:
     """Return ``n`` raw images (2-D arrays, image layout) over the kind's sweep range."""
     from sun_sensor_ros.core.frames import angles_to_vector
+    from sun_sensor_ros.core.parts import part, SIMULATION
     from sun_sensor_ros.core.registry import get_kind
     rng = np.random.default_rng(seed)
     kind = get_kind('quadrant' if sensor == 'passthrough' else sensor)
+    sim = part(kind, SIMULATION)
     cfg = kind.config({})
-    half = 0.8 * kind.sweep_range_deg  # well inside the field of view
+    half = 0.8 * sim.sweep_range_deg  # well inside the field of view
     a = np.radians(rng.uniform(-half, half, size=(n, 2)))
     sun = angles_to_vector(a[:, 0], a[:, 1])
-    params = kind.sim_params(cfg, noise_sigma_v=0.0066) if kind.name == 'quadrant' else \
-        kind.sim_params(cfg)
-    values, encoding = kind.to_images(kind.simulate(sun, params, rng), cfg)
+    params = sim.sim_params(cfg, noise_sigma_v=0.0066) if kind.name == 'quadrant' else \
+        sim.sim_params(cfg)
+    values, encoding = kind.to_images(sim.simulate(sun, params, rng), cfg)
     dtype = np.float32 if encoding == '32FC1' else np.uint8
     return [v.astype(dtype) for v in values]
 

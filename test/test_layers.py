@@ -85,3 +85,34 @@ def test_nothing_imports_the_tools():
     bad = [(m, i, n) for m, i, n in IMPORTS if i.startswith('sun_sensor_ros.cli')
            and _layer(m) != 'cli']
     assert not bad, bad
+
+
+def _kind_packages():
+    """Return ``{kind name: its package}`` from the registry (the kinds' folders)."""
+    from sun_sensor_ros.core.registry import kinds
+    return {k.name: type(k).__module__.rpartition('.')[0] for k in kinds()}
+
+
+def _in(module: str, package: str) -> bool:
+    return module == package or module.startswith(package + '.')
+
+
+def test_no_kind_imports_a_sibling_kind():
+    # What kinds share lives in a shared package (core/four_channel, core/regression, ...),
+    # never in one kind that the others import.
+    packages = _kind_packages()
+    assert {'quadrant', 'psd', 'array'} <= set(packages)
+    bad = [(m, i, n) for m, i, n in IMPORTS for own in packages.values() if _in(m, own)
+           for other in packages.values() if other != own and _in(i, other)]
+    assert not bad, bad
+
+
+def test_a_kinds_parts_live_in_its_folder_or_a_shared_package():
+    from sun_sensor_ros.core.registry import get_kind
+    packages = _kind_packages()
+    for name, own in packages.items():
+        for part_name, spec in get_kind(name).parts.items():
+            module = spec.partition(':')[0]
+            module = own + module if module.startswith('.') else module
+            others = [p for p in packages.values() if p != own and _in(module, p)]
+            assert not others, (name, part_name, spec)

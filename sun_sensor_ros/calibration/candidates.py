@@ -3,13 +3,14 @@
 """Which model classes a calibration fits: the requested kind's and its look-alikes'.
 
 A measurement set of one kind is also the data of every registered kind of the same fixed
-raw layout (:attr:`~sun_sensor_ros.core.kind.SensorKind.fixed_sample_shape`, as many raw
-columns, read column by column): a PSD measured as a four-channel ``quadrant`` set is the
-``psd`` kind's data. So the default fit tries the requested kind's
-``calibration_models`` and each look-alike kind's own (not its ``shared_models``, which
-the requested kind already fits), each labelled ``KIND/MODEL`` and decoded by its kind's
-decoder; the winner's kind is the one whose node loads the written YAML. No kind is named
-here: the look-alikes come from :mod:`sun_sensor_ros.core.registry`.
+raw layout (:attr:`~sun_sensor_ros.core.parts.MeasurementFormat.fixed_sample_shape`, as
+many raw columns, read column by column): a PSD measured as a four-channel ``quadrant`` set
+is the ``psd`` kind's data. So the default fit tries the ``calibration_models`` of the
+requested kind's calibration part and each look-alike kind's own (not its
+``shared_models``, which the requested kind already fits), each labelled ``KIND/MODEL``
+and decoded by its kind's decoder; the winner's kind is the one whose node loads the
+written YAML. No kind is named here: the look-alikes come from
+:mod:`sun_sensor_ros.core.registry`.
 """
 
 from dataclasses import dataclass, replace
@@ -19,6 +20,8 @@ from sun_sensor_ros.core.errors import CalibrationError
 from sun_sensor_ros.core.kind import SensorKind
 from sun_sensor_ros.core.measurements import MeasurementSet
 from sun_sensor_ros.core.params import resolve_params
+from sun_sensor_ros.core.parts import (CALIBRATION, find_part, MeasurementFormat, MEASUREMENTS,
+                                       part)
 from sun_sensor_ros.core.registry import kinds
 
 __all__ = ['ModelChoice', 'as_kind', 'kind_base', 'look_alikes', 'model_choices',
@@ -49,12 +52,25 @@ def look_alikes(kind: SensorKind, sample_shape: Tuple[int, ...]) -> List[SensorK
     Both must have that fixed sample shape and as many raw columns; the registry's order.
     """
     shape = tuple(sample_shape)
-    if kind.fixed_sample_shape is None or tuple(kind.fixed_sample_shape) != shape:
+
+    def fixed(k: SensorKind) -> Optional[MeasurementFormat]:
+        # The kind's format when its samples have the one shape ``shape``, else None.
+        fmt = find_part(k, MEASUREMENTS)
+        ok = fmt is not None and fmt.fixed_sample_shape is not None
+        return fmt if ok and tuple(fmt.fixed_sample_shape) == shape else None
+
+    own = fixed(kind)
+    if own is None:
         return []
-    n_columns = len(kind.raw_columns(shape))
-    return [k for k in kinds() if k.name != kind.name and k.calibration_models
-            and k.fixed_sample_shape is not None and tuple(k.fixed_sample_shape) == shape
-            and len(k.raw_columns(shape)) == n_columns]
+    n_columns = len(own.raw_columns(shape))
+    return [k for k in kinds() if k.name != kind.name and _models(k) and fixed(k) is not None
+            and len(fixed(k).raw_columns(shape)) == n_columns]
+
+
+def _models(kind: SensorKind) -> Tuple[str, ...]:
+    """Return the model classes ``kind``'s calibration part fits (none without the part)."""
+    cal = find_part(kind, CALIBRATION)
+    return () if cal is None else tuple(cal.calibration_models)
 
 
 def model_choices(kind: SensorKind, sample_shape: Tuple[int, ...],
@@ -68,21 +84,21 @@ def model_choices(kind: SensorKind, sample_shape: Tuple[int, ...],
     """
     others = look_alikes(kind, sample_shape)
     if forced is not None:
-        every = [ModelChoice(kind, m) for m in kind.calibration_models] + [
-            ModelChoice(k, m) for k in others for m in k.calibration_models]
+        every = [ModelChoice(kind, m) for m in _models(kind)] + [
+            ModelChoice(k, m) for k in others for m in _models(k)]
         for c in every:
             if forced in (c.label, c.model if c.kind is kind else None):
                 return [c]
         raise CalibrationError(
             f"model '{forced}' is not one of the {kind.name} models: "
-            f"{', '.join(kind.calibration_models) or 'none'}"
+            f"{', '.join(_models(kind)) or 'none'}"
             + (f" (or KIND{SEPARATOR}MODEL: {', '.join(c.label for c in every)})"
                if others else ''))
-    if fit_given or not kind.calibration_models:
+    if fit_given or not _models(kind):
         return [ModelChoice(kind, None)]
-    return [ModelChoice(kind, m) for m in kind.calibration_models] + [
-        ModelChoice(k, m) for k in others for m in k.calibration_models
-        if m not in k.shared_models]
+    return [ModelChoice(kind, m) for m in _models(kind)] + [
+        ModelChoice(k, m) for k in others for m in _models(k)
+        if m not in part(k, CALIBRATION).shared_models]
 
 
 def kind_base(kind: SensorKind, requested: SensorKind, base: Mapping[str, Any]

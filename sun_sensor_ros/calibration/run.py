@@ -21,6 +21,7 @@ from sun_sensor_ros.calibration.common import (check_values, decode_set, error_s
 from sun_sensor_ros.calibration.report import CalibrationResult
 from sun_sensor_ros.core.errors import CalibrationError, ParameterError
 from sun_sensor_ros.core.measurements import MeasurementSet, set_decoding
+from sun_sensor_ros.core.parts import CALIBRATION, part
 from sun_sensor_ros.core.registry import get_kind
 
 __all__ = ['HOLDOUT_MODES', 'calibrate', 'split_holdout']
@@ -100,12 +101,13 @@ def calibrate(ms: MeasurementSet, base: Mapping[str, Any], holdout_fraction: flo
     if holdout_set is not None:
         holdout_set.require_truth('the held-out set')
     kind = get_kind(ms.sensor)
+    cal = part(kind, CALIBRATION)
     options = dict(options or {})
-    unknown = [k for k in options if k not in kind.calibration_options]
+    unknown = [k for k in options if k not in cal.calibration_options]
     if unknown:
         raise CalibrationError(f"option(s) {', '.join(unknown)} not used by the {kind.name} "
                                'calibration (it takes: '
-                               f"{', '.join(kind.calibration_options) or 'none'})")
+                               f"{', '.join(cal.calibration_options) or 'none'})")
     need = 30
     if len(ms) < need:
         raise CalibrationError(f'too few samples: {len(ms)} in the set, a {ms.sensor} '
@@ -169,16 +171,16 @@ def _candidate(choice: ModelChoice, kind: Any, ms: MeasurementSet, train: Measur
     ``choice.kind``'s data. With ``several`` candidates a failed fit is a finding of the
     candidate; alone it raises.
     """
-    own = choice.kind
-    opts = {k: v for k, v in options.items() if k in own.calibration_options}
+    own, own_cal = choice.kind, part(choice.kind, CALIBRATION)
+    opts = {k: v for k, v in options.items() if k in own_cal.calibration_options}
     opts.pop('model', None)
     if choice.model is not None:
         opts['model'] = choice.model
     label = choice.label
     ms, train, holdout_set = as_kind(ms, own), as_kind(train, own), as_kind(holdout_set, own)
     try:
-        out = own.calibrate(train, kind_base(own, kind, base), fit, clip_sigma, progress,
-                            **opts)
+        out = own_cal.calibrate(train, kind_base(own, kind, base), fit, clip_sigma, progress,
+                                **opts)
         values = check_values(own.name, out.values)
         cfg = make_config(own.name, values)
     except (CalibrationError, ParameterError) as exc:

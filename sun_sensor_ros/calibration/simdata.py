@@ -18,6 +18,7 @@ import numpy as np
 from sun_sensor_ros.core.errors import CalibrationError
 from sun_sensor_ros.core.frames import angles_to_vector
 from sun_sensor_ros.core.measurements import MeasurementSet
+from sun_sensor_ros.core.parts import MEASUREMENTS, part, SIMULATION
 from sun_sensor_ros.core.registry import get_kind
 
 __all__ = ['DIRECTION_MODES', 'make_directions', 'parse_effect', 'simulate_set']
@@ -101,23 +102,24 @@ def simulate_set(sensor: str, angles_deg: np.ndarray, values: Mapping[str, Any],
     The simulator starts from ``SimParams.from_config(Config.from_params(values))`` (so the
     nominal model matches the parameter file) and ``effects`` replace simulator fields
     (names as in the kind's simulator parameters). ``outlier_fraction`` of the samples get
-    a gross corruption (:meth:`SensorKind.corrupt`), to exercise outlier rejection; their
+    a gross corruption (the simulation part's ``corrupt``), to exercise outlier rejection; their
     indices go into ``meta['outliers']``.
     """
     rng = np.random.default_rng(seed)
     ang = np.asarray(angles_deg, dtype=np.float64)
     sun = angles_to_vector(np.radians(ang[:, 0]), np.radians(ang[:, 1]))
     kind = get_kind(sensor)
+    sim = part(kind, SIMULATION)
     cfg = kind.config(values)
     effects = dict(effects or {})
-    nominal = kind.sim_params(cfg)
+    nominal = sim.sim_params(cfg)
     known = {f.name: f for f in fields(nominal)}
     for k in effects:
         if k not in known:
             raise CalibrationError(f"effect '{k}' is not a {type(nominal).__name__} field; "
                                    f"known: {', '.join(sorted(known))}")
-    p = kind.sim_params(cfg, **_coerce(effects, known))
-    raw = kind.measurement_raw(kind.simulate(sun, p, rng))
+    p = sim.sim_params(cfg, **_coerce(effects, known))
+    raw = part(kind, MEASUREMENTS).measurement_raw(sim.simulate(sun, p, rng))
     t = np.arange(len(sun)) / float(rate_hz)
     meta: Dict[str, str] = {'simulated': sensor, 'seed': str(seed)}
     meta.update({f'effect.{k}': str(v) for k, v in effects.items()})
@@ -125,7 +127,7 @@ def simulate_set(sensor: str, angles_deg: np.ndarray, values: Mapping[str, Any],
     bad = np.sort(rng.choice(len(sun), size=n_out, replace=False)) if n_out else np.array([], int)
     if n_out:
         raw = np.array(raw)
-        raw[bad] = kind.corrupt(raw[bad], rng)
+        raw[bad] = sim.corrupt(raw[bad], rng)
         meta['outliers'] = ' '.join(str(int(i)) for i in bad)
     return MeasurementSet(sensor, t, sun, raw, meta=meta)
 

@@ -231,9 +231,10 @@ def _evaluate(args: argparse.Namespace) -> int:
 
 
 def _nominal(args: argparse.Namespace) -> int:
+    from sun_sensor_ros.core.parts import CALIBRATION, part
     from sun_sensor_ros.io.params import write_params_file
     kind = get_kind(args.sensor)
-    values, header = kind.nominal_params()
+    values, header = part(kind, CALIBRATION).nominal_params()
     write_params_file(args.out, kind.node_name, values, header=header, specs=kind.specs)
     print(f'wrote {args.out}')
     return 0

@@ -70,11 +70,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     try:
         from sun_sensor_ros.calibration.common import load_sensor_params
         from sun_sensor_ros.calibration.simdata import make_directions, parse_effect, simulate_set
+        from sun_sensor_ros.core.parts import part, SIMULATION
         from sun_sensor_ros.core.registry import get_kind
         from sun_sensor_ros.io.measurements import write_measurements_bag, write_measurements_csv
-        kind = get_kind(args.sensor)
-        rng_deg = args.range_deg if args.range_deg is not None else kind.sweep_range_deg
-        step = args.step_deg if args.step_deg is not None else kind.sweep_step_deg
+        sim = part(get_kind(args.sensor), SIMULATION)
+        rng_deg = args.range_deg if args.range_deg is not None else sim.sweep_range_deg
+        step = args.step_deg if args.step_deg is not None else sim.sweep_step_deg
         values, unknown = load_sensor_params(args.params, args.sensor)
         for u in unknown:
             print(f'{PROG}: warning: unknown parameter {u!r} ignored', file=sys.stderr)

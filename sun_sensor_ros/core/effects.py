@@ -35,10 +35,12 @@ from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Seque
 
 import numpy as np
 
+from sun_sensor_ros.core.errors import CalibrationError
+
 __all__ = ['AT_BOUND_TOLERANCE', 'Discrete', 'EARTH_ALBEDO_PARAMS', 'EARTH_SAMPLE_DIAMETER_DEG',
            'EARTH_SAMPLE_LIMB_DEG', 'Effect', 'EffectParam', 'add2', 'apply_earth_albedo',
-           'apply_effects', 'earth_albedo_grid', 'earth_albedo_starts', 'random_offset_mm',
-           'sample_earth_albedo', 'scale_earth_brightness']
+           'apply_effects', 'earth_albedo_grid', 'earth_albedo_starts', 'pick_effects',
+           'random_offset_mm', 'sample_earth_albedo', 'scale_earth_brightness']
 
 #: A fitted parameter within this fraction of its range from a bound is "at the bound".
 AT_BOUND_TOLERANCE = 1e-3
@@ -279,6 +281,18 @@ def earth_albedo_starts(effect: 'Effect', base: Any, peak_fn: Callable[[Any], fl
     """
     return [np.clip(scale_earth_brightness(base, th, peak_fn, level), effect.lower(),
                     effect.upper()) for th in earth_albedo_grid((38.0, 44.0))]
+
+
+def pick_effects(catalogue: Mapping[str, Effect], names: Iterable[str], sensor: str
+                 ) -> List[Effect]:
+    """Return the effects ``names`` of ``catalogue``; CalibrationError naming an unknown one."""
+    out = []
+    for n in names:
+        if n not in catalogue:
+            raise CalibrationError(f"effect '{n}' is not in the {sensor} catalogue "
+                                   f"({', '.join(catalogue)})")
+        out.append(catalogue[n])
+    return out
 
 
 def apply_effects(base: Any, effects: Iterable[Tuple[Effect, Theta]]) -> Any:

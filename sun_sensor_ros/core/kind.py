@@ -1,23 +1,26 @@
 # Copyright 2026 sun_sensor_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The plug-in contract of a sensor kind.
+"""The plug-in contract of a sensor kind: the message path, and where its optional parts are.
 
 A sensor kind (the HORYU-IV quadrant sensor, the DESCENT array sensor, ...) lives in one
-folder under :mod:`sun_sensor_ros.core` and exports one :class:`SensorKind` object. The
-generic layers never branch on the kind: the node, the bag tool, the measurement-set I/O,
-calibration, the gap diagnosis and the demo take a kind from
-:mod:`sun_sensor_ros.core.registry` and call what it provides here:
+folder under :mod:`sun_sensor_ros.core` and exports one :class:`SensorKind` object,
+``KIND``. The contract is what the node and the bag tool need to run the message path,
+and nothing else:
 
-* identity: :attr:`~SensorKind.name`, the ROS node name, the shipped parameter file;
+* identity: :attr:`~SensorKind.name` (the registry key, the tools' ``--sensor``), the ROS
+  node name derived from it, the shipped parameter file;
 * parameters: the :class:`~sun_sensor_ros.core.params.ParamSpec` tuple (the kind's own,
   then the common ones every kind has, such as the mounting) and the configuration built
   from validated values;
-* messages: telemetry images ``(n, H, W)`` to the decoder's raw samples and back;
-* decoding: a :class:`Decoder` and the status extras it reports (:class:`StatusExtra`);
-* measurement sets: the raw columns of a CSV;
-* simulation: simulator parameters from a configuration, the simulator, the catalogue of
-  unmodelled effects of the gap diagnosis;
-* calibration and the gap diagnosis: the kind's fitting recipe and its measurement model.
+* decoding: a :class:`Decoder`, the status extras it reports (:class:`StatusExtra`), the
+  warm-up of its compiled kernels, whether it keeps history between messages;
+* messages: telemetry images ``(n, H, W)`` to the decoder's raw samples and back.
+
+Everything else a kind may offer (measurement sets, simulation, calibration, the gap
+diagnosis; later tracking and fusion) is an optional *part*: :attr:`SensorKind.parts`
+says where each one lives, and the layer that needs it looks it up with
+:func:`sun_sensor_ros.core.parts.part` (so a kind without a simulator is a valid kind for
+the node, and the node never imports a part).
 
 Raw samples are numpy arrays ``(n, *sample_shape)``: the decoder, the simulator and the
 measurement sets use the same layout (quadrant ``(n, 4)`` volts ``[A, B, C, D]``; array
@@ -26,20 +29,20 @@ measurement sets use the same layout (quadrant ``(n, 4)`` volts ``[A, B, C, D]``
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import (Any, Callable, Dict, List, Mapping, Optional, Protocol, Sequence, Tuple,
-                    TYPE_CHECKING)
+from typing import Any, Generic, Mapping, Optional, Protocol, Tuple, TypeVar
 
 import numpy as np
 
 from sun_sensor_ros.core.params import COMMON_PARAMS, ParamSpec
 from sun_sensor_ros.core.result import DecodeResult
 
-if TYPE_CHECKING:  # pragma: no cover - typing only
-    from sun_sensor_ros.core.effects import Effect
-    from sun_sensor_ros.core.measurements import MeasurementSet
-    from sun_sensor_ros.core.model_class import ModelClass
+__all__ = ['Decoder', 'NODE_SUFFIX', 'SensorKind', 'StatusExtra']
 
-__all__ = ['Decoder', 'SensorKind', 'StatusExtra']
+#: A kind's ROS node (and executable) is ``<name><NODE_SUFFIX>``, e.g. quadrant_sun_sensor.
+NODE_SUFFIX = '_sun_sensor'
+
+#: The kind's configuration type (what :meth:`SensorKind.config` builds).
+Config = TypeVar('Config')
 
 
 @dataclass(frozen=True)
@@ -81,51 +84,29 @@ class Decoder(Protocol):
         """Forget any history (a stateless decoder does nothing)."""
 
 
-class SensorKind(ABC):
-    """The descriptor of one sensor kind (see the module docstring).
+class SensorKind(ABC, Generic[Config]):
+    """The descriptor of one sensor kind's message path (see the module docstring).
 
-    Subclasses set the class attributes and implement the methods; the methods import
-    the kind's heavier modules (simulator, calibration, gap model) only when called, so a
-    node loads only what decoding needs.
+    A subclass sets :attr:`name`, :attr:`params_file` (and :attr:`stateful`, :attr:`parts`
+    where they apply) and implements the seven abstract members; importing it must stay
+    cheap (what decoding needs, no simulator, calibration or gap code).
     """
 
     #: Registry key and the tools' ``--sensor`` value, e.g. 'quadrant'.
     name: str = ''
-    #: One-line description for help texts and reports.
-    title: str = ''
-    #: Default ROS node name; parameter files are keyed ``/**/<node_name>``.
-    node_name: str = ''
-    #: The shipped parameter file, in the package's ``config/`` folder.
+    #: The shipped parameter file, in the package's ``config/`` folder ('' if none).
     params_file: str = ''
-    #: sensor_msgs/Image encodings accepted on the ``raw`` topic.
-    encodings: Tuple[str, ...] = ()
     #: True when the decoder keeps history between messages (decode in stamp order).
     stateful: bool = False
-    #: The raw CSV columns in words, for error messages ('A, B, C, D').
-    raw_columns_text: str = ''
-    #: Names of the kind's own calibration options (keyword arguments of :meth:`calibrate`).
-    calibration_options: Tuple[str, ...] = ()
-    #: Model classes :meth:`calibrate` fits (its option ``model``, the first the default).
-    #: With several, a calibration without ``--model`` and ``--fit`` fits them all and
-    #: keeps the one of the lowest held-out error (:mod:`sun_sensor_ros.calibration.choose`).
-    calibration_models: Tuple[str, ...] = ()
-    #: Those of :attr:`calibration_models` whose decoder is the same for every kind of this
-    #: raw layout (the geometry-free regression): a calibration of another kind's data fits
-    #: them once, as that kind's own, not again as this kind's.
-    shared_models: Tuple[str, ...] = ()
-    #: The shape of one raw sample when it is the same for every configuration (a
-    #: four-channel kind: ``(4,)``), else None (the array's depends on its pixel count).
-    #: Kinds of one fixed shape and as many raw columns read each other's measurement sets
-    #: column by column, so a calibration also fits their models
-    #: (:mod:`sun_sensor_ros.calibration.candidates`).
-    fixed_sample_shape: Optional[Tuple[int, ...]] = None
-    #: Default half-width (deg) and step (deg) of a simulated sweep or grid per axis.
-    sweep_range_deg: float = 0.0
-    sweep_step_deg: float = 0.0
-    #: Half-width (deg) of the per-axis field the gap validation draws directions from.
-    validation_fov_deg: float = 0.0
+    #: The optional parts: part name -> ``'module:factory'`` (a leading '.' is relative to
+    #: the kind's package); the factory is called with the kind. See
+    #: :mod:`sun_sensor_ros.core.parts` for the part names and what each part provides.
+    parts: Mapping[str, str] = {}
 
-    # -- parameters and configuration -------------------------------------------------
+    @property
+    def node_name(self) -> str:
+        """Return the ROS node name, ``<name>_sun_sensor`` (parameter files key it)."""
+        return self.name + NODE_SUFFIX
 
     @property
     def specs(self) -> Tuple[ParamSpec, ...]:
@@ -142,10 +123,8 @@ class SensorKind(ABC):
         """Return the kind's own parameter specs: sensor level, dotted names."""
 
     @abstractmethod
-    def config(self, values: Mapping[str, Any]) -> Any:
+    def config(self, values: Mapping[str, Any]) -> Config:
         """Build the kind's configuration from validated values; ParameterError if invalid."""
-
-    # -- decoding ---------------------------------------------------------------------
 
     @property
     @abstractmethod
@@ -153,17 +132,15 @@ class SensorKind(ABC):
         """Return the decoder's per-sample extras, in status order."""
 
     @abstractmethod
-    def decoder(self, cfg: Any) -> Decoder:
+    def decoder(self, cfg: Config) -> Decoder:
         """Return a decoder for configuration ``cfg``."""
 
     @abstractmethod
-    def warm_up(self, cfg: Any) -> None:
+    def warm_up(self, cfg: Config) -> None:
         """Compile or load every compiled kernel decoding ``cfg`` uses (node start-up)."""
 
-    # -- messages ---------------------------------------------------------------------
-
     @abstractmethod
-    def from_images(self, values: np.ndarray, encoding: str, cfg: Any) -> np.ndarray:
+    def from_images(self, values: np.ndarray, encoding: str, cfg: Config) -> np.ndarray:
         """Turn telemetry images ``(n, H, W)`` float64 (values as sent) into raw samples.
 
         Raises :class:`~sun_sensor_ros.core.errors.InputError` naming the field (encoding,
@@ -171,134 +148,5 @@ class SensorKind(ABC):
         """
 
     @abstractmethod
-    def to_images(self, raw: np.ndarray, cfg: Any) -> Tuple[np.ndarray, str]:
+    def to_images(self, raw: np.ndarray, cfg: Config) -> Tuple[np.ndarray, str]:
         """Return ``(values (n, H, W), encoding)``: the telemetry images of raw samples."""
-
-    # -- measurement sets -------------------------------------------------------------
-
-    @abstractmethod
-    def raw_columns(self, sample_shape: Tuple[int, ...]) -> List[str]:
-        """Return the CSV column names of raw samples of ``sample_shape``, in sample order."""
-
-    @abstractmethod
-    def find_raw_columns(self, names: Sequence[str]
-                         ) -> Optional[Tuple[List[int], Tuple[int, ...]]]:
-        """Find this kind's raw columns among CSV header ``names``.
-
-        Returns ``(column indices in flattened sample order, sample_shape)``, or None when
-        the header holds none of them; raises MeasurementSetError naming a missing or
-        misnamed column when it holds some.
-        """
-
-    @abstractmethod
-    def check_raw(self, raw: np.ndarray, columns: Sequence[str]) -> None:
-        """Raise MeasurementSetError naming row and column of an impossible raw value."""
-
-    def measurement_from_images(self, values: np.ndarray, encoding: str) -> np.ndarray:
-        """Turn recorded telemetry images into raw samples when no parameter file is known.
-
-        (Reading a measurement set from a bag.) The default converts with the default
-        configuration; a kind whose images carry their own layout (the array's width)
-        overrides it.
-        """
-        return self.from_images(values, encoding, self.config({}))
-
-    def measurement_raw(self, raw: np.ndarray) -> np.ndarray:
-        """Return checked raw samples as a measurement set stores them (dtype, one read)."""
-        return np.asarray(raw, dtype=np.float64)
-
-    # -- simulation -------------------------------------------------------------------
-
-    @abstractmethod
-    def sim_params(self, cfg: Any, **overrides: Any) -> Any:
-        """Return the simulator parameters that model configuration ``cfg``."""
-
-    @abstractmethod
-    def simulate(self, sun: np.ndarray, params: Any,
-                 rng: Optional[np.random.Generator] = None,
-                 earth_ref: Optional[np.ndarray] = None) -> np.ndarray:
-        """Simulate raw samples ``(n, *sample_shape)`` for sun vectors ``(n, 3)``.
-
-        ``earth_ref`` (n, 3): the frame of an extended Earth albedo's azimuth when the
-        attitude rolls (:func:`sun_sensor_ros.core.albedo.earth_centres`; default the
-        sensor's); a kind without Earth albedo has nothing to turn.
-        """
-
-    @abstractmethod
-    def corrupt(self, raw: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        """Return raw samples ``(m, ...)`` grossly corrupted (outliers for the tests)."""
-
-    @property
-    @abstractmethod
-    def sim_node_specs(self) -> Tuple[ParamSpec, ...]:
-        """Return the simulator node's parameters for this kind (without the kind prefix)."""
-
-    @abstractmethod
-    def sim_node_params(self, cfg: Any, values: Mapping[str, Any]) -> Any:
-        """Return the simulator parameters of ``cfg`` with the node's overrides ``values``."""
-
-    @abstractmethod
-    def sim_scaled(self, params: Any, factor: float) -> Any:
-        """Return ``params`` with the source brightness times ``factor`` (0: eclipse)."""
-
-    @abstractmethod
-    def effect_context(self, sun: np.ndarray, params: Any) -> Dict[str, Any]:
-        """Return what the effects' random draws need to know of these directions.
-
-        (For example the peak channel, or the pixels that are lit; see each kind's effects.)
-        """
-
-    @abstractmethod
-    def effects(self) -> Mapping[str, 'Effect']:
-        """Return the catalogue of unmodelled effects, by name."""
-
-    # -- calibration and the gap diagnosis --------------------------------------------
-
-    @abstractmethod
-    def calibrate(self, ms: 'MeasurementSet', base: Mapping[str, Any],
-                  fit: Optional[Sequence[str]] = None, clip_sigma: float = 4.0,
-                  progress: Optional[Callable[[int], Any]] = None, **options: Any) -> Any:
-        """Fit the kind's parameters to ``ms`` from resolved ``base`` values.
-
-        ``fit`` names the parameters to fit (default: all the data constrains);
-        ``options`` are the kind's own (see its calibrate module). Returns a
-        :class:`~sun_sensor_ros.core.fitting.CalibrationFit`; raises CalibrationError.
-        """
-
-    @abstractmethod
-    def min_calibration_samples(self) -> int:
-        """Return the fewest samples a calibration needs."""
-
-    @abstractmethod
-    def gap_model(self, ms: 'MeasurementSet', values: Mapping[str, Any]) -> Any:
-        """Return the kind's gap model of ``ms`` with nominal ``values`` (gap diagnosis)."""
-
-    @abstractmethod
-    def nominal_params(self, **options: Any) -> Tuple[Dict[str, Any], str]:
-        """Return the values of the shipped parameter file, recomputed, and its YAML header."""
-
-    def time_series(self, stamps_ns: np.ndarray, angles_deg: np.ndarray, cfg: Any
-                    ) -> Tuple[bool, str]:
-        """Say whether samples with these stamps and truth angles form a time series.
-
-        Only a stateful decoder cares (its history only means something along a time
-        series): returns ``(False, reason)`` unless the kind overrides it.
-        """
-        return False, f'the {self.name} decoder keeps no history'
-
-    def model_classes(self) -> Tuple['ModelClass', ...]:
-        """Return this kind's physics as parameter-file-free model classes (gap diagnosis).
-
-        The diagnosis of data of another kind with the same sample shape fits them as
-        alternatives to its nominal class (:mod:`sun_sensor_ros.core.model_class`); the
-        default is none.
-        """
-        return ()
-
-    def effect(self, name: str) -> 'Effect':
-        """Return one effect of the catalogue; ValueError naming an unknown one."""
-        catalogue = self.effects()
-        if name not in catalogue:
-            raise ValueError(f"effect '{name}' is not in the {self.name} catalogue "
-                             f"({', '.join(catalogue)})")
-        return catalogue[name]

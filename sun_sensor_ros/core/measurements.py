@@ -95,9 +95,11 @@ class MeasurementSet:
 
     def columns(self) -> List[str]:
         """Return the CSV column names of this set, in file order."""
+        from sun_sensor_ros.core.parts import MEASUREMENTS, part
         from sun_sensor_ros.core.registry import get_kind
         head = list(TRUTH_COLUMNS[:1]) if self.sun is None else list(TRUTH_COLUMNS)
-        return (head + get_kind(self.sensor).raw_columns(self.sample_shape)
+        fmt = part(get_kind(self.sensor), MEASUREMENTS)
+        return (head + fmt.raw_columns(self.sample_shape)
                 + list(self.extra))
 
 
@@ -156,12 +158,14 @@ def set_decoding(ms: MeasurementSet, cfg: Any) -> SetDecoding:
     """Decide how ``ms`` is decoded with the decoder configuration ``cfg``.
 
     A stateful decoder (the array's jump rejection) sees a set as a stream only when its
-    data say it is one (:meth:`SensorKind.time_series`); any other set is decoded sample by
-    sample. Every report shows which. A truthless set (no reference vectors) is decoded
+    data say it is one (the measurements part's ``time_series``); any other set is decoded
+    sample by sample. Every report shows which. A truthless set (no reference vectors) is decoded
     sample by sample: there are no truth angles to check a stream with.
     """
+    from sun_sensor_ros.core.parts import MEASUREMENTS, part
     from sun_sensor_ros.core.registry import get_kind
     if ms.sun is None:
         return SetDecoding(False, 'truthless set: no reference angles to check for a stream')
-    ok, why = get_kind(ms.sensor).time_series(set_stamps_ns(ms), ms.angles_deg(), cfg)
+    fmt = part(get_kind(ms.sensor), MEASUREMENTS)
+    ok, why = fmt.time_series(set_stamps_ns(ms), ms.angles_deg(), cfg)
     return SetDecoding(ok, why)

@@ -13,7 +13,7 @@ driven start values, the prediction of raw samples ``(n, *sample_shape)`` for su
 ``(n, 3)`` and a sampler of plausible parameters (the validation simulates data from a class
 other than the nominal one). Classes come from two places, both listed by
 :func:`sun_sensor_ros.core.registry.model_classes`: a kind's own physics
-(:meth:`SensorKind.model_classes`) and classes of parts without a kind of their own, one
+(its gap part's ``model_classes``) and classes of parts without a kind of their own, one
 registry line each (for example :mod:`sun_sensor_ros.core.cosine_diodes`).
 """
 

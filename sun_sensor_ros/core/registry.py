@@ -8,7 +8,8 @@ Adding a kind is a new folder under ``sun_sensor_ros/core/`` and one line here.
 
 Model classes of parts without a kind of their own (the gap diagnosis's alternatives to a
 nominal class, :mod:`sun_sensor_ros.core.model_class`) are listed the same way: a module
-exporting ``MODEL``, one line each; :func:`model_classes` adds the kinds' own classes.
+exporting ``MODEL``, one line each; :func:`model_classes` adds the kinds' own classes (their
+gap parts', :meth:`~sun_sensor_ros.core.parts.GapPart.model_classes`).
 """
 
 from importlib import import_module
@@ -61,8 +62,10 @@ def model_classes(sample_shape: Optional[Tuple[int, ...]] = None) -> Tuple['Mode
     The registered classes without a kind first, then each kind's own, in registry order.
     """
     out: List['ModelClass'] = [import_module(m).MODEL for m in _MODEL_CLASSES.values()]
+    from sun_sensor_ros.core.parts import find_part, GAP
     for kind in kinds():
-        out.extend(kind.model_classes())
+        gap = find_part(kind, GAP)
+        out.extend(gap.model_classes() if gap is not None else ())
     if sample_shape is not None:
         out = [c for c in out if tuple(c.sample_shape) == tuple(sample_shape)]
     return tuple(out)

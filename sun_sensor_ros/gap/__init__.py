@@ -5,7 +5,8 @@
 Entry points: :func:`sun_sensor_ros.gap.diagnose.diagnose` (one measurement set),
 :func:`sun_sensor_ros.gap.report.write_report` (report.json, report.md, PNG plots) and
 :func:`sun_sensor_ros.gap.validate.run_validation` (withheld-effect validation). The
-catalogue of candidate effects is each kind's (:meth:`SensorKind.effects`).
+catalogue of candidate effects is each kind's gap part
+(:class:`~sun_sensor_ros.core.parts.GapPart`).
 """
 
 __all__ = ['diagnose', 'run_validation', 'write_report']

@@ -8,7 +8,7 @@
    in raw space and in decoded-angle space (the nominal, as-is, and the *baseline*: nominal
    with the nuisance parameters - source intensity, noise - estimated from the data);
 2. localise the baseline gap (:mod:`sun_sensor_ros.gap.regions`);
-3. for every catalogue effect (the kind's :meth:`effects`), fit its parameters and
+3. for every catalogue effect (the kind's gap part's :meth:`effects`), fit its parameters and
    the nuisances on the training part, score it on the held-out part (raw and angle RMS
    before / after, percent reduction, a paired t statistic of the per-sample losses), rank
    by a held-out score with a parameter-count penalty, then select combinations greedily;
@@ -25,9 +25,10 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
-from sun_sensor_ros.core.effects import Effect
+from sun_sensor_ros.core.effects import Effect, pick_effects
 from sun_sensor_ros.core.errors import CalibrationError, MeasurementSetError
 from sun_sensor_ros.core.measurements import MeasurementSet
+from sun_sensor_ros.core.parts import GAP, part
 from sun_sensor_ros.core.reference import reference_sigma_rad
 from sun_sensor_ros.core.registry import get_kind
 from sun_sensor_ros.gap.classes import (alternative_classes, fit_class, MAX_UNEXPLAINED,
@@ -51,7 +52,7 @@ MIN_SAMPLES = 50
 
 def make_model(ms: MeasurementSet, values: Mapping[str, Any]) -> Any:
     """Build the kind's gap model of ``ms`` from resolved parameter ``values``."""
-    return get_kind(ms.sensor).gap_model(ms, values)
+    return part(get_kind(ms.sensor), GAP).gap_model(ms, values)
 
 
 def _check_input(ms: MeasurementSet) -> None:
@@ -208,13 +209,9 @@ def diagnose(ms: MeasurementSet, values: Mapping[str, Any], split: str = 'random
     else:
         _check_input(ms)
         model = make_model(ms, values)
-    catalogue = get_kind(ms.sensor).effects()
-    names = list(catalogue) if effect_names is None else list(effect_names)
-    for n in names:
-        if n not in catalogue:
-            raise CalibrationError(f"effect '{n}' is not in the {ms.sensor} catalogue "
-                                   f"({', '.join(catalogue)})")
-    effects: List[Effect] = [catalogue[n] for n in names]
+    catalogue = part(get_kind(ms.sensor), GAP).effects()
+    effects: List[Effect] = pick_effects(
+        catalogue, catalogue if effect_names is None else effect_names, ms.sensor)
     train, test = make_split(split, ms.t, ms.angles_deg(), seed, test_fraction)
     rng = np.random.default_rng(seed + 1)
     cap_test = model.eval_subsample

@@ -35,6 +35,7 @@ from sun_sensor_ros.core.flags import Flag
 from sun_sensor_ros.core.frames import angles_to_vector, normalize, tangent_basis
 from sun_sensor_ros.core.measurements import MeasurementSet
 from sun_sensor_ros.core.params import MOUNTING_RPY_DEG
+from sun_sensor_ros.core.parts import GAP, part
 from sun_sensor_ros.core.rates import (propagate, rate_attitudes, RATE_COLUMNS,
                                        rates_in_sensor_frame, segment_ids)
 from sun_sensor_ros.core.registry import get_kind
@@ -180,7 +181,7 @@ class TruthlessGapModel:
         if grid:
             for s in grid:
                 starts[s] = _grid_start(self.inner, self._att0, self.seg, s,
-                                        kind.validation_fov_deg)
+                                        part(kind, GAP).validation_fov_deg)
             # Built again: its noise estimate depends on the sun vectors.
             self.inner = self._inner(kind, ms, values, starts)
         self.grid_segments = grid
@@ -207,7 +208,7 @@ class TruthlessGapModel:
         """
         self.ms = MeasurementSet(ms.sensor, ms.t, propagate(self._att0, self.seg, starts),
                                  ms.raw, dict(ms.extra), dict(ms.meta))
-        inner = kind.gap_model(self.ms, values)
+        inner = part(kind, GAP).gap_model(self.ms, values)
         inner.earth_ref = carried_y_axis(self._att0)
         return inner
 

@@ -22,6 +22,7 @@ from sun_sensor_ros.core.effects import apply_effects, Effect
 from sun_sensor_ros.core.errors import SunSensorError
 from sun_sensor_ros.core.frames import angles_to_vector
 from sun_sensor_ros.core.measurements import MeasurementSet
+from sun_sensor_ros.core.parts import GAP, MEASUREMENTS, part, SIMULATION
 from sun_sensor_ros.core.rates import propagate, rate_attitudes, RATE_COLUMNS
 from sun_sensor_ros.core.registry import get_kind
 from sun_sensor_ros.gap.diagnose import diagnose
@@ -91,7 +92,8 @@ def simulate_spin(sensor: str, values: Mapping[str, Any], true_effects: Sequence
     ``seg`` (n,).
     """
     kind = get_kind(sensor)
-    cat = kind.effects()
+    sim, gap = part(kind, SIMULATION), part(kind, GAP)
+    cat = gap.effects()
     per = int(math.ceil(n / N_SEGMENTS))
     t_parts, w_parts, seg_parts, starts = [], [], [], []
     t0 = 0.0
@@ -100,9 +102,9 @@ def simulate_spin(sensor: str, values: Mapping[str, Any], true_effects: Sequence
         tt = t0 + np.arange(m) * STEP_S
         t_parts.append(tt)
         w_parts.append(_spin_rates(tt - t0, varying, rng,
-                                   SPIN_TILT_PER_FOV_DEG * kind.validation_fov_deg))
+                                   SPIN_TILT_PER_FOV_DEG * gap.validation_fov_deg))
         seg_parts.append(np.full(m, s))
-        cone = np.radians(rng.uniform(*SUN_CONE_FRACTION) * kind.validation_fov_deg)
+        cone = np.radians(rng.uniform(*SUN_CONE_FRACTION) * gap.validation_fov_deg)
         az = rng.uniform(0.0, 2.0 * np.pi)
         starts.append(angles_to_vector(np.array([cone * np.cos(az)]),
                                        np.array([cone * np.sin(az)]))[0])
@@ -111,13 +113,14 @@ def simulate_spin(sensor: str, values: Mapping[str, Any], true_effects: Sequence
     sun_start = np.array(starts)
     att = rate_attitudes(t, w, seg)
     sun = propagate(att, seg, sun_start)
-    base = kind.sim_params(kind.config(values))
-    base = kind.sim_scaled(base, float(rng.uniform(0.85, 1.15)))
-    ctx = kind.effect_context(sun, base)
+    base = sim.sim_params(kind.config(values))
+    base = sim.sim_scaled(base, float(rng.uniform(0.85, 1.15)))
+    ctx = gap.effect_context(sun, base)
     pairs = [(cat[name], cat[name].sample(rng, base, ctx)) for name in true_effects]
     truth = apply_effects(base, pairs)
     # An Earth albedo turns with the spin as the sun does (core/albedo.py).
-    raw = kind.measurement_raw(kind.simulate(sun, truth, rng, earth_ref=carried_y_axis(att)))
+    raw = part(kind, MEASUREMENTS).measurement_raw(
+        sim.simulate(sun, truth, rng, earth_ref=carried_y_axis(att)))
     bias = rng.uniform(-gyro_bias_rad_s, gyro_bias_rad_s, 3)
     meas = w + bias + rng.normal(0.0, gyro_noise_rad_s, w.shape)
     extra = {c: meas[:, j].copy() for j, c in enumerate(RATE_COLUMNS)}
@@ -205,7 +208,8 @@ def run_truthless_validation(sensor: str, runs: int, seed: int = 0, n_samples: i
     from tqdm import tqdm
     if values is None:
         values = default_values(sensor)
-    names = list(get_kind(sensor).effects()) if effect_names is None else list(effect_names)
+    catalogue = part(get_kind(sensor), GAP).effects()
+    names = list(catalogue) if effect_names is None else list(effect_names)
     cases = truthless_cases(names, runs, runs if clean_runs is None else clean_runs, seed)
     records = []
     for true, s, varying in tqdm(cases, desc=f'validate {sensor} truthless',

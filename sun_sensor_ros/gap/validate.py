@@ -25,6 +25,7 @@ from sun_sensor_ros.core.effects import apply_effects, Effect
 from sun_sensor_ros.core.frames import angles_to_vector
 from sun_sensor_ros.core.measurements import MeasurementSet
 from sun_sensor_ros.core.model_class import ModelClass
+from sun_sensor_ros.core.parts import GAP, MEASUREMENTS, part, SIMULATION
 from sun_sensor_ros.core.reference import perturb_reference, with_reference_sigma
 from sun_sensor_ros.core.registry import get_kind, model_classes
 from sun_sensor_ros.gap.diagnose import diagnose, evaluate
@@ -85,15 +86,17 @@ def simulate_case(sensor: str, values: Mapping[str, Any], true_effects: Sequence
     unless ``state_reference`` is False (the diagnosis then takes the references as truth).
     """
     kind = get_kind(sensor)
-    cat = kind.effects()
-    base = kind.sim_params(kind.config(values))
-    sun = raster_directions(n, kind.validation_fov_deg, rng)
-    base = kind.sim_scaled(base, float(rng.uniform(0.85, 1.15)))
-    ctx = kind.effect_context(sun, base)
+    sim, gap = part(kind, SIMULATION), part(kind, GAP)
+    cat = gap.effects()
+    base = sim.sim_params(kind.config(values))
+    sun = raster_directions(n, gap.validation_fov_deg, rng)
+    base = sim.sim_scaled(base, float(rng.uniform(0.85, 1.15)))
+    ctx = gap.effect_context(sun, base)
     pairs = [(cat[name], cat[name].sample(rng, base, ctx)) for name in true_effects]
     truth = apply_effects(base, pairs)
     t = np.arange(n) * 0.01
-    ms = MeasurementSet(sensor, t, sun, kind.measurement_raw(kind.simulate(sun, truth, rng)))
+    raw = part(kind, MEASUREMENTS).measurement_raw(sim.simulate(sun, truth, rng))
+    ms = MeasurementSet(sensor, t, sun, raw)
     if ref_sigma_deg > 0:
         ms.sun = perturb_reference(sun, math.radians(ref_sigma_deg), rng)
         if state_reference:
@@ -107,9 +110,10 @@ def other_classes(sensor: str, values: Mapping[str, Any]) -> List[ModelClass]:
     The sample shape is the nominal simulator's (an array's pixel count is a parameter).
     """
     kind = get_kind(sensor)
+    sim = part(kind, SIMULATION)
     sun = np.array([[0.0, 0.0, 1.0]])
-    raw = kind.measurement_raw(kind.simulate(sun, kind.sim_params(kind.config(values)),
-                                             np.random.default_rng(0)))
+    raw = part(kind, MEASUREMENTS).measurement_raw(sim.simulate(
+        sun, sim.sim_params(kind.config(values)), np.random.default_rng(0)))
     return [c for c in model_classes(tuple(np.shape(raw)[1:])) if c.kind != sensor]
 
 
@@ -122,10 +126,11 @@ def simulate_class_case(sensor: str, values: Mapping[str, Any], cls: ModelClass,
     noisy nominal simulations over sqrt(2) has its distribution (additive Gaussian noise).
     """
     kind = get_kind(sensor)
-    base = kind.sim_params(kind.config(values))
-    sun = raster_directions(n, kind.validation_fov_deg, rng)
-    a = np.asarray(kind.measurement_raw(kind.simulate(sun, base, rng)), dtype=np.float64)
-    b = np.asarray(kind.measurement_raw(kind.simulate(sun, base, rng)), dtype=np.float64)
+    sim, fmt = part(kind, SIMULATION), part(kind, MEASUREMENTS)
+    base = sim.sim_params(kind.config(values))
+    sun = raster_directions(n, part(kind, GAP).validation_fov_deg, rng)
+    a = np.asarray(fmt.measurement_raw(sim.simulate(sun, base, rng)), dtype=np.float64)
+    b = np.asarray(fmt.measurement_raw(sim.simulate(sun, base, rng)), dtype=np.float64)
     theta = cls.sample(rng, sun, float(np.max(0.5 * (a + b))))
     raw = cls.predict(theta, sun) + (a - b) / math.sqrt(2.0)
     return MeasurementSet(sensor, np.arange(n) * 0.01, sun, raw, meta={'model_class': cls.name})
@@ -223,7 +228,8 @@ def run_validation(sensor: str, runs: int, seed: int = 0, n_samples: int = 1500,
     from tqdm import tqdm
     if values is None:
         values = default_values(sensor)
-    names = list(get_kind(sensor).effects()) if effect_names is None else list(effect_names)
+    catalogue = part(get_kind(sensor), GAP).effects()
+    names = list(catalogue) if effect_names is None else list(effect_names)
     cases: List[Tuple[List[str], int]] = []
     k = 0
     for r in range(runs):

@@ -10,7 +10,8 @@ read. The CSV layout is one header row, then one row per sample:
   (+Z boresight; from a rate table, turntable or simulation truth); a *truthless* set has
   body rates ``w_x, w_y, w_z`` (rad/s, sensor frame, :mod:`sun_sensor_ros.core.rates`)
   instead (kept in ``extra``; ``sun`` is None);
-- the kind's raw columns (:meth:`~sun_sensor_ros.core.kind.SensorKind.raw_columns`), for
+- the kind's raw columns (:meth:`~sun_sensor_ros.core.parts.MeasurementFormat.raw_columns`,
+  the kind's measurements part), for
   example ``A, B, C, D`` in volts (quadrant) or ``x0 .. x{P-1}, y0 .. y{P-1}`` raw codes
   (array);
 - any other column (for example ``temperature_c``) is carried along in ``extra``.
@@ -35,6 +36,8 @@ from sun_sensor_ros.core.errors import MeasurementSetError, ParameterError
 from sun_sensor_ros.core.kind import SensorKind
 from sun_sensor_ros.core.measurements import (MeasurementSet, missing_columns_text, TRUTH_COLUMNS,
                                               UNIT_NORM_TOLERANCE)
+from sun_sensor_ros.core.parts import (find_part, MeasurementFormat, MEASUREMENTS, MissingPart,
+                                       part)
 from sun_sensor_ros.core.rates import RATE_COLUMNS
 from sun_sensor_ros.core.registry import get_kind, kinds
 from sun_sensor_ros.io.atomic import atomic_path
@@ -55,6 +58,19 @@ def _kind(sensor: str) -> SensorKind:
         return get_kind(sensor)
     except ParameterError as exc:
         raise MeasurementSetError(str(exc)) from None
+
+
+def _format(kind: SensorKind) -> MeasurementFormat:
+    """Return the kind's measurements part; MeasurementSetError naming both if it has none."""
+    try:
+        return part(kind, MEASUREMENTS)
+    except MissingPart as exc:
+        raise MeasurementSetError(str(exc)) from None
+
+
+def _formats() -> List[Tuple[SensorKind, MeasurementFormat]]:
+    """Return every registered kind that has measurement sets, with its format."""
+    return [(k, f) for k in kinds() for f in (find_part(k, MEASUREMENTS),) if f is not None]
 
 
 def validate_measurements(ms: MeasurementSet, min_samples: int = 1) -> MeasurementSet:
@@ -81,7 +97,8 @@ def validate_measurements(ms: MeasurementSet, min_samples: int = 1) -> Measureme
     raw = np.asarray(ms.raw)
     if raw.ndim < 2 or raw.shape[0] != n:
         raise MeasurementSetError(f'raw: shape {raw.shape}, expected ({n}, ...) raw samples')
-    columns = kind.raw_columns(ms.sample_shape)
+    fmt = _format(kind)
+    columns = fmt.raw_columns(ms.sample_shape)
     blocks: List[Tuple[np.ndarray, Sequence[str]]] = [(ms.t[:, None], ('t',))]
     if ms.sun is not None:
         blocks.append((ms.sun, TRUTH_COLUMNS[1:]))
@@ -98,7 +115,7 @@ def validate_measurements(ms: MeasurementSet, min_samples: int = 1) -> Measureme
             raise MeasurementSetError(
                 f"row {r}, column '{names[c]}': value is {block[r, c]} (NaN or infinite); "
                 'remove the row or fix the value')
-    kind.check_raw(raw, columns)
+    fmt.check_raw(raw, columns)
     if ms.sun is None:
         return ms
     norm = np.linalg.norm(ms.sun, axis=1)
@@ -128,16 +145,16 @@ def _parse_header(header: List[str], sensor: Optional[str], where: str
         found = None
         if sensor is not None:
             kind = _kind(sensor)
-            found = kind.find_raw_columns(names)
+            found = _format(kind).find_raw_columns(names)
         else:
-            for kind in kinds():
-                found = kind.find_raw_columns(names)
+            for kind, fmt in _formats():
+                found = fmt.find_raw_columns(names)
                 if found is not None:
                     break
     except MeasurementSetError as exc:
         raise MeasurementSetError(f'{where}: {exc}') from None
     if found is None:
-        expected = '; '.join(f'{k.name}: {k.raw_columns_text}' for k in kinds())
+        expected = '; '.join(f'{k.name}: {f.raw_columns_text}' for k, f in _formats())
         raise MeasurementSetError(
             f'{where}: no raw data columns of '
             + (f"kind '{sensor}'" if sensor else 'any sensor kind')
@@ -239,7 +256,7 @@ def read_measurements_csv(path: PathLike, sensor: Optional[str] = None,
             r = int(m.group(1))
             msg = f'row {r} (line {first + r + 2}){msg[m.end():]}'
         raise MeasurementSetError(f"'{p}': {msg}") from None
-    ms.raw = kind.measurement_raw(ms.raw)
+    ms.raw = _format(kind).measurement_raw(ms.raw)
     return ms
 
 
@@ -347,11 +364,11 @@ def _read_bag(p: Path, sensor: Optional[str], min_samples: int, raw_topic: Optio
                                   f'{sorted(layouts)}')
     (_, encoding), = layouts
     stack = np.stack([a for a, _ in rows])
-    candidates = [_kind(sensor)] if sensor else list(kinds())
+    candidates = [(k, _format(k)) for k in (_kind(sensor),)] if sensor else _formats()
     errors = []
-    for kind in candidates:
+    for kind, fmt in candidates:
         try:
-            raw = kind.measurement_from_images(stack, encoding)
+            raw = fmt.measurement_from_images(stack, encoding)
             break
         except InputError as exc:
             errors.append(f'{kind.name}: {exc}')
@@ -365,7 +382,7 @@ def _read_bag(p: Path, sensor: Optional[str], min_samples: int, raw_topic: Optio
         meta['skipped'] = '; '.join(problems)[:500]
     vec = matched.sun.copy()
     extra = {c: vec[:, j].copy() for j, c in enumerate(RATE_COLUMNS)} if truthless else {}
-    ms = MeasurementSet(kind.name, t, None if truthless else vec, kind.measurement_raw(raw),
+    ms = MeasurementSet(kind.name, t, None if truthless else vec, fmt.measurement_raw(raw),
                         extra=extra, meta=meta)
     try:
         validate_measurements(ms, min_samples)

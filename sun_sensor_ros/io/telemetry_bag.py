@@ -13,6 +13,7 @@ from typing import Any, Optional, Tuple
 import numpy as np
 
 from sun_sensor_ros.core.motion import Motion, MotionParams
+from sun_sensor_ros.core.parts import part, SIMULATION
 from sun_sensor_ros.core.registry import get_kind
 from sun_sensor_ros.io.bags import BagWriter, IMAGE, VECTOR3_STAMPED
 from sun_sensor_ros.io.cdr import encode_image, encode_vector3_stamped
@@ -29,14 +30,15 @@ def simulate_telemetry(sensor: str, sun: np.ndarray, lit: np.ndarray, sim_params
     parameters. The images are the kind's telemetry layout (:meth:`SensorKind.to_images`).
     """
     kind = get_kind(sensor)
+    sim = part(kind, SIMULATION)
     cfg = kind.config({})
     raw = None
-    for mask, p in ((lit, sim_params), (~lit, kind.sim_scaled(sim_params, 0.0))):
+    for mask, p in ((lit, sim_params), (~lit, sim.sim_scaled(sim_params, 0.0))):
         if mask.any():
-            part = kind.simulate(sun[mask], p, rng)
+            some = sim.simulate(sun[mask], p, rng)
             if raw is None:
-                raw = np.empty((sun.shape[0],) + part.shape[1:], dtype=part.dtype)
-            raw[mask] = part
+                raw = np.empty((sun.shape[0],) + some.shape[1:], dtype=some.dtype)
+            raw[mask] = some
     return kind.to_images(raw, cfg)
 
 
@@ -57,7 +59,7 @@ def write_telemetry_bag(path: str, sensor: str, n: int, rate_hz: float = 100.0,
     sun = m.sun(t_s)
     lit = m.illuminated(t_s)
     if sim_params is None:
-        sim_params = kind.sim_params(kind.config({}))
+        sim_params = part(kind, SIMULATION).sim_params(kind.config({}))
     frame_id = frame_id or f'sun_sensor_{sensor}'
     values, encoding = simulate_telemetry(sensor, sun, lit, sim_params, rng)
     images = values.astype(encoding_dtype(encoding))

@@ -16,7 +16,8 @@ tumble, eclipses, passes out of the field of view) comes from ``motion.*``
 (:mod:`sun_sensor_ros.core.motion`). Each simulator is built from the sensor's own parameter
 YAML (``<kind>.params_file``, empty: nominal defaults) so that geometry and calibration
 match the node decoding it; the kind's ``<kind>.*`` overrides change the YAML when set
-(:meth:`SensorKind.sim_node_specs`).
+(the kind's simulation part, :class:`~sun_sensor_ros.core.parts.Simulation`); a kind
+without one is not simulated.
 
 Time: stamps are the node clock (``use_sim_time`` as usual). With ``publish_clock`` the
 simulator is the time source: it publishes ``/clock`` at every step, starting at
@@ -37,7 +38,8 @@ from sun_sensor_ros.core.errors import ParameterError
 from sun_sensor_ros.core.kind import SensorKind
 from sun_sensor_ros.core.motion import Motion, MOTION_PARAMS, MotionParams
 from sun_sensor_ros.core.params import ParamSpec, resolve_params
-from sun_sensor_ros.core.registry import get_kind, kind_names, kinds
+from sun_sensor_ros.core.parts import find_part, part, SIMULATION
+from sun_sensor_ros.core.registry import get_kind, kinds
 from sun_sensor_ros.io.image import encoding_dtype
 from sun_sensor_ros.io.params import load_params_file
 from sun_sensor_ros.nodes.parameters import declare_specs, read_overrides
@@ -57,20 +59,26 @@ def _prefixed(prefix: str, specs: Tuple[ParamSpec, ...]) -> Tuple[ParamSpec, ...
                            min_length=s.min_length, kind=s.kind) for s in specs)
 
 
+def _simulated() -> Tuple[str, ...]:
+    """Return the names of the registered kinds that have a simulation part."""
+    return tuple(k.name for k in kinds() if find_part(k, SIMULATION) is not None)
+
+
 def _kind_params() -> Tuple[ParamSpec, ...]:
     out: Tuple[ParamSpec, ...] = ()
-    for kind in kinds():
+    for name in _simulated():
+        kind = get_kind(name)
         out += (ParamSpec(f'{kind.name}.params_file', '', f'{kind.node_name} parameter YAML '
                           'the simulator is built from (empty: nominal defaults)',
                           read_only=True),)
-        out += _prefixed(f'{kind.name}.', kind.sim_node_specs)
+        out += _prefixed(f'{kind.name}.', part(kind, SIMULATION).sim_node_specs)
     return out
 
 
 SIM_PARAMS: Tuple[ParamSpec, ...] = (
     # Every registered kind by default: a new kind is simulated without naming it here.
-    ParamSpec('sensors', list(kind_names()), 'sensor kinds to simulate (' +
-              ', '.join(kind_names()) + ')', read_only=True, min_length=1),
+    ParamSpec('sensors', list(_simulated()), 'sensor kinds to simulate (' +
+              ', '.join(_simulated()) + ')', read_only=True, min_length=1),
     ParamSpec('rate_hz', 50.0, 'telemetry rate of each sensor (Hz)', min=0.1, max=10000.0,
               read_only=True),
     ParamSpec('seed', 0, 'seed of the noise generator', min=0, read_only=True),
@@ -95,18 +103,19 @@ class _KindSim:
 
     def __init__(self, kind: SensorKind, values: Mapping[str, Any]) -> None:
         self.kind = kind
+        self.sim = part(kind, SIMULATION)
         prefix = f'{kind.name}.'
         self.cfg = kind.config(_sensor_values(kind, values[prefix + 'params_file']))
-        own = {s.name: values[prefix + s.name] for s in kind.sim_node_specs}
-        self.params = kind.sim_node_params(self.cfg, own)
-        self.dark = kind.sim_scaled(self.params, 0.0)
+        own = {s.name: values[prefix + s.name] for s in self.sim.sim_node_specs}
+        self.params = self.sim.sim_node_params(self.cfg, own)
+        self.dark = self.sim.sim_scaled(self.params, 0.0)
         self.frame_id = str(self.cfg.frame_id)
         # Warm: the first step must not wait for the simulator's compiled kernels.
-        kind.simulate(np.array([[0.0, 0.0, 1.0]]), self.params, np.random.default_rng(0))
+        self.sim.simulate(np.array([[0.0, 0.0, 1.0]]), self.params, np.random.default_rng(0))
 
     def image(self, sun: np.ndarray, lit: bool, rng: np.random.Generator, msg: Image) -> None:
         """Simulate one sample and write it into ``msg`` (layout fields included)."""
-        raw = self.kind.simulate(sun[None], self.params if lit else self.dark, rng)
+        raw = self.sim.simulate(sun[None], self.params if lit else self.dark, rng)
         values, encoding = self.kind.to_images(raw, self.cfg)
         data = values[0].astype(encoding_dtype(encoding))
         msg.height, msg.width = data.shape
@@ -143,8 +152,8 @@ class SunSensorSimNode(Node):
         for name in unknown:
             self.get_logger().warning(f"unknown parameter '{name}' ignored")
         for s in values['sensors']:
-            if s not in kind_names():
-                raise ParameterError('sensors', f"'{s}' is not one of {', '.join(kind_names())}")
+            if s not in _simulated():
+                raise ParameterError('sensors', f"'{s}' is not one of {', '.join(_simulated())}")
         self.motion = Motion(MotionParams.from_params(values))
         declare_specs(self, SIM_PARAMS, values)
         self.values = values

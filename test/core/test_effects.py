@@ -10,8 +10,9 @@ import pytest
 
 from sun_sensor_ros.core.array.effects import ARRAY_EFFECTS
 from sun_sensor_ros.core.array.sim import ArraySimParams
-from sun_sensor_ros.core.effects import apply_effects
+from sun_sensor_ros.core.effects import apply_effects, pick_effects
 from sun_sensor_ros.core.errors import ParameterError
+from sun_sensor_ros.core.parts import GAP, part
 from sun_sensor_ros.core.quadrant.effects import QUADRANT_EFFECTS
 from sun_sensor_ros.core.quadrant.sim import QuadrantSimParams
 from sun_sensor_ros.core.registry import get_kind
@@ -33,17 +34,17 @@ def _bases():
 def test_catalogue_names_exactly_as_the_issue():
     assert list(QUADRANT_EFFECTS) == QUADRANT_NAMES
     assert list(ARRAY_EFFECTS) == ARRAY_NAMES
-    assert get_kind('quadrant').effects() is QUADRANT_EFFECTS
+    assert part(get_kind('quadrant'), GAP).effects() is QUADRANT_EFFECTS
     with pytest.raises(ParameterError, match='sensor'):
         get_kind('camera')
     with pytest.raises(ValueError, match="'sunspots'"):
-        get_kind('array').effect('sunspots')
+        pick_effects(part(get_kind('array'), GAP).effects(), ['sunspots'], 'array')
 
 
 @pytest.mark.parametrize('sensor', ['quadrant', 'array'])
 def test_null_leaves_the_base_unchanged(sensor):
     base = _bases()[sensor]
-    for eff in get_kind(sensor).effects().values():
+    for eff in part(get_kind(sensor), GAP).effects().values():
         assert eff.apply(base, eff.null()) == base, eff.name
         assert eff.is_null(eff.null())
 
@@ -54,7 +55,7 @@ def test_samples_are_within_bounds_and_not_null(sensor):
     rng = np.random.default_rng(1)
     ctx = {'peak_channel_v': 2.0, 'lit_pixels_x': np.arange(40, 100),
            'lit_pixels_y': np.arange(30, 90)}
-    for eff in get_kind(sensor).effects().values():
+    for eff in part(get_kind(sensor), GAP).effects().values():
         for _ in range(20):
             th = eff.sample(rng, base, ctx)
             assert not eff.is_null(th), eff.name

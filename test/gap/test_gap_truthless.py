@@ -8,6 +8,7 @@ import pytest
 from sun_sensor_ros.core.errors import MeasurementSetError, ParameterError
 from sun_sensor_ros.core.measurements import MeasurementSet
 from sun_sensor_ros.core.params import MOUNTING_RPY_DEG
+from sun_sensor_ros.core.parts import GAP, MEASUREMENTS, part, SIMULATION
 from sun_sensor_ros.core.rates import mounting_matrix, propagate, rate_attitudes, RATE_COLUMNS
 from sun_sensor_ros.core.registry import get_kind
 from sun_sensor_ros.gap.diagnose import diagnose
@@ -62,15 +63,17 @@ def _boresight_spin(values, n=300):
     seg = np.zeros(n, dtype=int)
     s0 = np.array([[np.sin(0.04), 0.0, np.cos(0.04)]])
     sun = propagate(rate_attitudes(t, w, seg), seg, s0)
-    params = kind.sim_params(kind.config(values))
-    raw = kind.measurement_raw(kind.simulate(sun, params, np.random.default_rng(1)))
+    sim = part(kind, SIMULATION)
+    params = sim.sim_params(kind.config(values))
+    raw = part(kind, MEASUREMENTS).measurement_raw(
+        sim.simulate(sun, params, np.random.default_rng(1)))
     return MeasurementSet('quadrant', t, None, raw,
                           extra={c: w[:, j].copy() for j, c in enumerate(RATE_COLUMNS)})
 
 
 def test_unobservable_effects_come_from_the_jacobian(values):
     model = truthless_model(_boresight_spin(values), values)
-    cat = get_kind('quadrant').effects()
+    cat = part(get_kind('quadrant'), GAP).effects()
     effects = [cat[n] for n in ('rotation_about_boresight', 'dark_offset')]
     idx = np.arange(model.n_samples)
     hidden = model.unobservable(effects, fit_combination(model, [], idx), idx)

@@ -19,6 +19,7 @@ from sun_sensor_ros.core.flags import Flag
 from sun_sensor_ros.core.frames import normalize
 from sun_sensor_ros.core.kind import SensorKind, StatusExtra
 from sun_sensor_ros.core.params import ParamSpec
+from sun_sensor_ros.core.parts import part, SIMULATION
 from sun_sensor_ros.core.result import DecodeResult
 
 # A toy sensor: a 2x2 float image [[x, y], [0, 0]]; vector = normalize([x, y, gain]).
@@ -76,8 +77,6 @@ class ToyKind(SensorKind):
     """A toy sensor kind: a 2x2 float image [[x, y], [0, 0]] (message level only)."""
 
     name = 'toy'
-    node_name = 'toy_sun_sensor'
-    encodings = ('64FC1', '32FC1')
 
     def __init__(self, specs: Sequence[ParamSpec] = TOY_PARAMS) -> None:
         self._specs = tuple(specs)
@@ -100,7 +99,7 @@ class ToyKind(SensorKind):
         pass
 
     def from_images(self, values: np.ndarray, encoding: str, cfg: ToyConfig) -> np.ndarray:
-        if encoding not in self.encodings:
+        if encoding not in ('64FC1', '32FC1'):
             raise InputError('encoding', f'toy telemetry is 64FC1 or 32FC1, got {encoding}')
         if values.shape[1:] != (2, 2):
             raise InputError('height' if values.shape[1] != 2 else 'width',
@@ -113,15 +112,6 @@ class ToyKind(SensorKind):
         out = np.zeros((raw.shape[0], 2, 2))
         out[:, 0] = raw
         return out, '64FC1'
-
-    # A toy has no measurement sets, simulator, calibration or gap model.
-    def _none(self, *args: Any, **kwargs: Any) -> Any:
-        raise NotImplementedError('the toy kind only has the message path')
-
-    raw_columns = find_raw_columns = check_raw = corrupt = _none
-    sim_params = sim_node_params = sim_scaled = effect_context = simulate = _none
-    effects = calibrate = min_calibration_samples = gap_model = nominal_params = _none
-    sim_node_specs = property(_none)
 
 
 TOY_KIND = ToyKind()
@@ -262,7 +252,8 @@ def psd_telemetry(n: int, seed: int = 5, max_deg: float = 15.0):
     rng = np.random.default_rng(seed)
     a = np.radians(rng.uniform(-max_deg, max_deg, size=(n, 2)))
     sun = angles_to_vector(a[:, 0], a[:, 1])
-    values, encoding = kind.to_images(kind.simulate(sun, kind.sim_params(
+    sim = part(kind, SIMULATION)
+    values, encoding = kind.to_images(sim.simulate(sun, sim.sim_params(
         cfg, noise_sigma_v=0.0), None), cfg)
     return [make_image(v, encoding, sec=100 + i, nanosec=1000 * i)
             for i, v in enumerate(values)], sun

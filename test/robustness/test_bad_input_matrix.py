@@ -33,6 +33,7 @@ from sensor_msgs.msg import Image
 from sun_sensor_ros.core.flags import Flag, INVALID
 from sun_sensor_ros.core.frames import angles_to_vector
 from sun_sensor_ros.core.params import resolve_params
+from sun_sensor_ros.core.parts import part, SIMULATION
 from sun_sensor_ros.core.registry import get_kind
 from sun_sensor_ros.io.params import load_params_file
 from sun_sensor_ros.nodes.sensor_node import SensorNode
@@ -100,7 +101,8 @@ class Sensor:
             cfg = kind.config(resolve_params(kind.specs, yaml_values)[0])
             a = np.radians(GOOD_DEG[name])
             self.sun = angles_to_vector(np.array([a[0]]), np.array([a[1]]))[0]
-            raw = kind.simulate(self.sun[None], kind.sim_params(cfg, noise_sigma_v=0.0), None)
+            sim = part(kind, SIMULATION)
+            raw = sim.simulate(self.sun[None], sim.sim_params(cfg, noise_sigma_v=0.0), None)
             self.good = kind.to_images(raw, cfg)[0][0]
             self.encoding = '32FC1'
         else:

@@ -39,7 +39,7 @@ from sun_sensor_ros.core.fitting import (CalibrationFit, find_unconstrained, Fit
 from sun_sensor_ros.core.frames import vector_to_angles
 from sun_sensor_ros.core.measurements import MeasurementSet, require_angle_span
 
-__all__ = ['MIN_AXIS_SPAN_DEG', 'estimate_threshold', 'find_bad_pixels',
+__all__ = ['Calibration', 'MIN_AXIS_SPAN_DEG', 'estimate_threshold', 'find_bad_pixels',
            'fit_array', 'min_samples_array', 'readout_bits_for']
 
 MIN_AXIS_SPAN_DEG = 2.0
@@ -331,3 +331,32 @@ def _scale(name: str) -> float:
     if 'threshold' in name:
         return 0.02
     return 0.005  # mm
+
+
+class Calibration:
+    """The array's calibration part (:mod:`sun_sensor_ros.core.parts`): :func:`fit_array`."""
+
+    calibration_options = ('uncertainty',)
+    calibration_models: Tuple[str, ...] = ()
+    shared_models: Tuple[str, ...] = ()
+
+    def __init__(self, kind: Any) -> None:
+        """Calibrate the array kind."""
+        self.kind = kind
+
+    def calibrate(self, ms: MeasurementSet, base: Mapping[str, Any],
+                  fit: Optional[Sequence[str]] = None, clip_sigma: float = 4.0,
+                  progress: Optional[Callable[[int], Any]] = None,
+                  **options: Any) -> CalibrationFit:
+        """Fit the per-side linear calibration and the mask (:func:`fit_array`)."""
+        return fit_array(ms, base, fit, clip_sigma, progress, **options)
+
+    def nominal_params(self, **options: Any) -> Tuple[Dict[str, Any], str]:
+        """Return the defaults: the identity calibration of the nominal geometry."""
+        from sun_sensor_ros.core.array.config import ARRAY_PARAMS
+        cfg = ArrayConfig(frame_id='sun_sensor_array')
+        header = ('DESCENT array sun sensor: parameters of the array_sun_sensor node, keyed\n'
+                  '/**/ so it loads in any namespace. The identity calibration of the nominal\n'
+                  'geometry; fit a real sensor with sun_sensor_calibrate.\n')
+        values = cfg.to_params()
+        return {s.name: values[s.name] for s in ARRAY_PARAMS}, header

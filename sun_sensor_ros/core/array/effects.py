@@ -1,13 +1,14 @@
 # Copyright 2026 sun_sensor_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The DESCENT array sensor's catalogue of candidate unmodelled effects (gap diagnosis).
+"""The DESCENT array sensor's catalogue of candidate unmodelled effects, its gap part.
 
 Each effect modifies :class:`~sun_sensor_ros.core.array.sim.ArraySimParams` with
 ``dataclasses.replace`` (see :mod:`sun_sensor_ros.core.effects` for the conventions).
+:class:`Gap` is the kind's gap part (:mod:`sun_sensor_ros.core.parts`).
 """
 
 from dataclasses import replace
-from typing import Any, Dict
+from typing import Any, Dict, Mapping, Tuple
 
 import numpy as np
 
@@ -122,9 +123,31 @@ ARRAY_EFFECTS: Dict[str, Effect] = {e.name: e for e in (
 )}
 
 
-def effect_context(sun: np.ndarray, params: Any) -> Dict[str, Any]:
-    """Return ``lit_pixels_x`` / ``_y``: pixels lit in more than 5 % of sun vectors (n, 3)."""
-    from sun_sensor_ros.core.array.sim import array_irradiance
-    ix, iy = array_irradiance(sun, params)
-    return {'lit_pixels_x': np.flatnonzero(np.mean(ix > 0.5, axis=0) > 0.05),
-            'lit_pixels_y': np.flatnonzero(np.mean(iy > 0.5, axis=0) > 0.05)}
+class Gap:
+    """The array's gap part: :data:`ARRAY_EFFECTS`, the probit likelihood of the codes."""
+
+    validation_fov_deg = 45.0
+
+    def __init__(self, kind: Any) -> None:
+        """Diagnose the array kind."""
+        self.kind = kind
+
+    def gap_model(self, ms: Any, values: Mapping[str, Any]) -> Any:
+        """Return an :class:`~sun_sensor_ros.core.array.gap_model.ArrayGapModel`."""
+        from sun_sensor_ros.core.array.gap_model import ArrayGapModel
+        return ArrayGapModel(ms, values)
+
+    def effects(self) -> Mapping[str, Effect]:
+        """Return :data:`ARRAY_EFFECTS`."""
+        return ARRAY_EFFECTS
+
+    def effect_context(self, sun: np.ndarray, params: Any) -> Dict[str, Any]:
+        """Return ``lit_pixels_x`` / ``_y``: pixels lit in more than 5 % of sun vectors (n, 3)."""
+        from sun_sensor_ros.core.array.sim import array_irradiance
+        ix, iy = array_irradiance(sun, params)
+        return {'lit_pixels_x': np.flatnonzero(np.mean(ix > 0.5, axis=0) > 0.05),
+                'lit_pixels_y': np.flatnonzero(np.mean(iy > 0.5, axis=0) > 0.05)}
+
+    def model_classes(self) -> Tuple[Any, ...]:
+        """Return no model classes of the kind's own."""
+        return ()

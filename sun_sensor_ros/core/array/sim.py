@@ -52,6 +52,8 @@ from sun_sensor_ros.core.source import source_directions
 
 __all__ = [
     'ArraySimParams',
+    'SIM_NODE_PARAMS',
+    'Simulation',
     'array_irradiance',
     'diffuse_irradiance',
     'diffuse_view_factor',
@@ -398,3 +400,40 @@ def sim_node_overrides(values: Mapping[str, Any]) -> Dict[str, Any]:
     if values['readout_bits'] >= 0:
         over['readout_bits'] = int(values['readout_bits'])
     return over
+
+
+class Simulation:
+    """The array's simulation part (:mod:`sun_sensor_ros.core.parts`)."""
+
+    sweep_range_deg = 50.0
+    sweep_step_deg = 0.5
+    sim_node_specs = SIM_NODE_PARAMS
+
+    def __init__(self, kind: Any) -> None:
+        """Simulate the array kind."""
+        self.kind = kind
+
+    def sim_params(self, cfg: ArrayConfig, **overrides: Any) -> ArraySimParams:
+        """Return :meth:`ArraySimParams.from_config`."""
+        return ArraySimParams.from_config(cfg, **overrides)
+
+    def simulate(self, sun: np.ndarray, params: ArraySimParams,
+                 rng: Optional[np.random.Generator] = None,
+                 earth_ref: Optional[np.ndarray] = None) -> np.ndarray:
+        """Return :func:`simulate_array` codes as (n, 2, P) or (n, 2, R, P)."""
+        cx, cy = simulate_array(sun, params, rng, earth_ref)
+        return np.stack([cx, cy], axis=1)
+
+    def sim_scaled(self, params: ArraySimParams, factor: float) -> ArraySimParams:
+        """Return ``params`` with ``intensity`` times ``factor``."""
+        return replace(params, intensity=params.intensity * factor)
+
+    def sim_node_params(self, cfg: ArrayConfig, values: Mapping[str, Any]) -> ArraySimParams:
+        """Return :meth:`sim_params` with :func:`sim_node_overrides` of ``values``."""
+        return self.sim_params(cfg, **sim_node_overrides(values))
+
+    def corrupt(self, raw: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """Return ``raw`` with the X array shifted by 7 pixels per sample."""
+        out = np.array(raw)
+        out[:, 0] = np.roll(out[:, 0], 7, axis=-1)
+        return out

@@ -10,19 +10,21 @@ values written decode the set as well as the data allow. Inverted channels are d
 and fixed first (:func:`~sun_sensor_ros.core.frontend.fix_polarity`).
 """
 
-from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
 from sun_sensor_ros.core.errors import CalibrationError
 from sun_sensor_ros.core.fitting import CalibrationFit, FitParam, robust_least_squares
+from sun_sensor_ros.core.four_channel.parts import FourChannelCalibration
 from sun_sensor_ros.core.frames import vector_to_angles
 from sun_sensor_ros.core.frontend import fix_polarity
 from sun_sensor_ros.core.measurements import MeasurementSet, require_angle_span
 from sun_sensor_ros.core.psd.config import PsdConfig
 from sun_sensor_ros.core.psd.decode import decode_psd
+from sun_sensor_ros.core.psd.nominal import nominal_params
 
-__all__ = ['FIT_PARAMS', 'MIN_SAMPLES', 'fit_psd']
+__all__ = ['Calibration', 'FIT_PARAMS', 'MIN_SAMPLES', 'fit_psd']
 
 #: Fitted parameter -> typical scale (finite-difference steps and x_scale).
 FIT_PARAMS: Dict[str, float] = {
@@ -98,3 +100,17 @@ def fit_psd(ms: MeasurementSet, base: Mapping[str, Any], fit: Optional[Sequence[
              'n_rejected': lsq.n_rejected, 'rms': rms, 'unit': 'deg'}
     notes = [finding] if finding else []
     return CalibrationFit(values, params, notes, [stage], lsq.n_rejected, lsq.rejected_reason)
+
+
+class Calibration(FourChannelCalibration):
+    """The PSD's calibration part (:mod:`sun_sensor_ros.core.parts`)."""
+
+    def calibrate_physical(self, ms: Any, base: Mapping[str, Any],
+                           fit: Optional[Sequence[str]], clip_sigma: float,
+                           progress: Optional[Callable[[int], Any]], **options: Any) -> Any:
+        """Fit the PSD model (:func:`fit_psd`)."""
+        return fit_psd(ms, base, fit, clip_sigma, progress, **options)
+
+    def nominal_params(self, **options: Any) -> Tuple[Dict[str, Any], str]:
+        """Return :func:`~sun_sensor_ros.core.psd.nominal.nominal_params` (nominal geometry)."""
+        return nominal_params(**options)

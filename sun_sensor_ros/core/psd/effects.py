@@ -1,13 +1,14 @@
 # Copyright 2026 sun_sensor_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The PSD sensor's catalogue of candidate unmodelled effects (gap diagnosis).
+"""The PSD sensor's catalogue of candidate unmodelled effects (gap diagnosis), its gap part.
 
-The effects a pinhole over any four-channel detector shares with the quadrant sensor
-(pinhole offset and height, gain mismatch, dark offsets, diffuse albedo, a rotation
-about the boresight) act on the same
-:class:`~sun_sensor_ros.core.psd.sim.PsdSimParams` field names, so the quadrant
-catalogue's entries are reused, relabelled; the PSD adds its own: a pincushion
-coefficient that differs from the one modelled.
+The effects a pinhole over any four-channel detector has (pinhole offset and height, gain
+mismatch, dark offsets, diffuse albedo, a rotation about the boresight) act on the same
+:class:`~sun_sensor_ros.core.psd.sim.PsdSimParams` field names
+(:mod:`sun_sensor_ros.core.four_channel.effects`); the PSD adds its own: a pincushion
+coefficient that differs from the one modelled. Not the source's angular size: a PSD reads
+the spot's centroid, independent of the spot's size (the datasheets' point), so a larger
+lamp leaves no trace in the data.
 """
 
 from dataclasses import replace
@@ -16,15 +17,10 @@ from typing import Any, Dict
 import numpy as np
 
 from sun_sensor_ros.core.effects import Effect, EffectParam, Theta
-from sun_sensor_ros.core.quadrant.effects import QUADRANT_EFFECTS
+from sun_sensor_ros.core.four_channel.effects import four_channel_effects
+from sun_sensor_ros.core.four_channel.parts import FourChannelGap
 
-__all__ = ['PSD_EFFECTS', 'effect_context']
-
-# The quadrant effects that mean the same on a PSD. Not the source's angular size: a PSD
-# reads the spot's centroid, independent of the spot's size (the datasheets' point), so a
-# larger lamp leaves no trace in the data.
-_SHARED = ('channel_gain_mismatch', 'dark_offset', 'pinhole_offset', 'pinhole_height_error',
-           'albedo', 'rotation_about_boresight')
+__all__ = ['Gap', 'PSD_EFFECTS']
 
 
 def _pincushion(base: Any, th: np.ndarray) -> Any:
@@ -37,7 +33,7 @@ def _pincushion_sample(rng: np.random.Generator, base: Any, ctx: Dict[str, float
 
 
 PSD_EFFECTS: Dict[str, Effect] = {
-    **{n: replace(QUADRANT_EFFECTS[n], sensor='psd') for n in _SHARED},
+    **four_channel_effects('psd'),
     'pincushion_error': Effect(
         'pincushion_error', 'psd',
         'the tetra-lateral distortion is stronger or weaker than modelled (electrode '
@@ -47,8 +43,13 @@ PSD_EFFECTS: Dict[str, Effect] = {
 }
 
 
-def effect_context(sun: np.ndarray, params: Any) -> Dict[str, Any]:
-    """Return ``peak_channel_v``: the noise-free largest channel over sun vectors (n, 3)."""
-    from sun_sensor_ros.core.psd.sim import simulate_psd
-    v = simulate_psd(sun, replace(params, noise_sigma_v=0.0, adc_bits=0), None)
-    return {'peak_channel_v': float(np.max(v))}
+class Gap(FourChannelGap):
+    """The PSD's gap part: :data:`PSD_EFFECTS`, the Gaussian channel likelihood."""
+
+    catalogue = PSD_EFFECTS
+    validation_fov_deg = 20.0
+
+    def gap_model(self, ms: Any, values: Any) -> Any:
+        """Return a :class:`~sun_sensor_ros.core.psd.gap_model.PsdGapModel`."""
+        from sun_sensor_ros.core.psd.gap_model import PsdGapModel
+        return PsdGapModel(ms, values)

@@ -20,16 +20,17 @@ Signal chain per sample (every effect switchable through :class:`PsdSimParams`):
 
 from dataclasses import dataclass, replace
 import math
-from typing import Any, Tuple
+from typing import Any, Optional, Tuple
 
 import numpy as np
 
+from sun_sensor_ros.core.four_channel.parts import FourChannelSimulation
 from sun_sensor_ros.core.frontend import front_end_output
 from sun_sensor_ros.core.psd.config import PsdConfig
 from sun_sensor_ros.core.psd.physics import psd_currents, psd_spot
 from sun_sensor_ros.core.source import source_directions
 
-__all__ = ['PsdSimParams', 'simulate_psd']
+__all__ = ['PsdSimParams', 'Simulation', 'simulate_psd']
 
 # Four-channel sum of psd_currents per unit photocurrent: each duo layer carries it whole.
 _CURRENT_SUM = {'duo': 2.0, 'tetra': 1.0}
@@ -119,3 +120,17 @@ def simulate_psd(sun: np.ndarray, p: PsdSimParams,
     s = np.minimum(s, p.saturation_v)
     return front_end_output(s, p.dark_offset_v, p.polarity, p.noise_sigma_v, p.adc_bits,
                             p.full_scale_v, rng, 'simulate_psd', p.channel_map)
+
+
+class Simulation(FourChannelSimulation):
+    """The PSD's simulation part (:mod:`sun_sensor_ros.core.parts`)."""
+
+    params_class = PsdSimParams
+    sweep_range_deg = 20.0
+    sweep_step_deg = 1.0
+
+    def simulate(self, sun: np.ndarray, params: Any,
+                 rng: Optional[np.random.Generator] = None,
+                 earth_ref: Optional[np.ndarray] = None) -> np.ndarray:
+        """Return :func:`simulate_psd` readings (n, 4) (no Earth albedo: ``earth_ref`` unused)."""
+        return simulate_psd(sun, params, rng)

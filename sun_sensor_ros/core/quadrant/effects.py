@@ -1,21 +1,27 @@
 # Copyright 2026 sun_sensor_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The HORYU-IV quadrant sensor's catalogue of candidate unmodelled effects (gap diagnosis).
+"""The HORYU-IV quadrant sensor's catalogue of candidate unmodelled effects, its gap part.
 
 Each effect modifies :class:`~sun_sensor_ros.core.quadrant.sim.QuadrantSimParams` with
-``dataclasses.replace`` (see :mod:`sun_sensor_ros.core.effects` for the conventions).
+``dataclasses.replace`` (see :mod:`sun_sensor_ros.core.effects` for the conventions); the
+ones every four-channel kind has come from :mod:`sun_sensor_ros.core.four_channel.effects`.
+:class:`Gap` is the kind's gap part (:mod:`sun_sensor_ros.core.parts`).
 """
 
 from dataclasses import replace
-import math
 from typing import Any, Dict
 
 import numpy as np
 
-from sun_sensor_ros.core.effects import (add2, apply_earth_albedo, Discrete,
-                                         EARTH_ALBEDO_PARAMS, Effect, EffectParam,
-                                         random_offset_mm, sample_earth_albedo, Theta)
+from sun_sensor_ros.core.effects import (apply_earth_albedo, Discrete, EARTH_ALBEDO_PARAMS,
+                                         Effect, EffectParam, sample_earth_albedo, Theta)
+from sun_sensor_ros.core.four_channel.effects import four_channel_effects
+from sun_sensor_ros.core.four_channel.parts import FourChannelGap
 from sun_sensor_ros.core.frontend import invert_channels
+
+__all__ = ['FRONT_END', 'Gap', 'MIRROR', 'QUADRANT_EFFECTS', 'earth_peak_v']
+
+_SHARED = four_channel_effects('quadrant')
 
 
 def _q_saturation(base: Any, th: np.ndarray) -> Any:
@@ -44,60 +50,8 @@ def _q_gaps_sample(rng: np.random.Generator, base: Any, ctx: Dict[str, float]) -
     return np.array([d])
 
 
-def _gain_vector(th: np.ndarray) -> np.ndarray:
-    # Three log-gains of B, C, D against the mean; A closes the sum to zero so that the
-    # overall scale stays with the intensity nuisance.
-    e = np.array([-(th[0] + th[1] + th[2]), th[0], th[1], th[2]], dtype=np.float64)
-    return np.exp(e)
-
-
-def _q_gain(base: Any, th: np.ndarray) -> Any:
-    g = np.asarray(base.channel_gain, dtype=np.float64) * _gain_vector(th)
-    return replace(base, channel_gain=tuple(float(v) for v in g))
-
-
-def _q_gain_sample(rng: np.random.Generator, base: Any, ctx: Dict[str, float]) -> Theta:
-    while True:
-        th = rng.uniform(-0.08, 0.08, size=3)
-        g = np.log(_gain_vector(th))
-        if np.max(np.abs(g)) >= 0.04:
-            return th
-
-
-def _q_dark(base: Any, th: np.ndarray) -> Any:
-    d = np.asarray(base.dark_offset_v, dtype=np.float64) + th
-    return replace(base, dark_offset_v=tuple(float(v) for v in d))
-
-
-def _q_dark_sample(rng: np.random.Generator, base: Any, ctx: Dict[str, float]) -> Theta:
-    # Unequal offsets (an equal offset on all four channels is the albedo effect).
-    while True:
-        th = rng.uniform(-0.05, 0.05, size=4)
-        if np.ptp(th) >= 0.03:
-            return th
-
-
-def _q_pinhole(base: Any, th: np.ndarray) -> Any:
-    return replace(base, pinhole_offset_mm=add2(base.pinhole_offset_mm, th))
-
-
-def _q_pinhole_sample(rng: np.random.Generator, base: Any, ctx: Dict[str, float]) -> Theta:
-    return random_offset_mm(rng, 0.04, 0.15)
-
-
-def _q_height(base: Any, th: np.ndarray) -> Any:
-    # A log scale of the built height: any value is a positive height (a negative one would
-    # be a mirror image, which is the mirrored_mounting effect, not a height).
-    h = (float(base.pinhole_height_mm) + float(base.height_error_mm)) * math.exp(float(th[0]))
-    return replace(base, height_error_mm=h - float(base.pinhole_height_mm))
-
-
 def _q_source(base: Any, th: np.ndarray) -> Any:
     return replace(base, source_diameter_deg=float(base.source_diameter_deg) + float(th[0]))
-
-
-def _q_albedo(base: Any, th: np.ndarray) -> Any:
-    return replace(base, albedo_v=float(base.albedo_v) + float(th[0]))
 
 
 def earth_peak_v(params: Any) -> float:
@@ -151,11 +105,6 @@ FRONT_END = Discrete(((), ()), lambda th: {
     'reference_level_fs': [float(v) for v in th[1]]}, lambda th: 2 * len(th[0]))
 
 
-def _q_rotation(base: Any, th: np.ndarray) -> Any:
-    return replace(base, rotation_about_boresight_deg=float(base.rotation_about_boresight_deg)
-                   + float(th[0]))
-
-
 QUADRANT_EFFECTS: Dict[str, Effect] = {e.name: e for e in (
     Effect('saturation_crosstalk', 'quadrant',
            'channels clip at U_sat and a fraction k of the excess leaks into the two '
@@ -168,46 +117,21 @@ QUADRANT_EFFECTS: Dict[str, Effect] = {e.name: e for e in (
            'the insensitive gaps between the photodiodes are wider or narrower than modelled',
            (EffectParam('gap_error_mm', 'mm', 0.0, -0.1, 0.5, 0.06, 0.15, True, 0.05),),
            _q_gaps, _q_gaps_sample),
-    Effect('channel_gain_mismatch', 'quadrant',
-           'per-channel responsivity differs (log-gains of B, C, D; A closes the sum to 0)',
-           (EffectParam('log_gain_b', '', 0.0, -0.5, 0.5, 0.02, 0.08, True, 0.02),
-            EffectParam('log_gain_c', '', 0.0, -0.5, 0.5, 0.02, 0.08, True, 0.02),
-            EffectParam('log_gain_d', '', 0.0, -0.5, 0.5, 0.02, 0.08, True, 0.02)),
-           _q_gain, _q_gain_sample),
-    Effect('dark_offset', 'quadrant',
-           'per-channel dark offsets (dark current, amplifier offset)',
-           tuple(EffectParam(f'dark_offset_{c}_v', 'V', 0.0, -0.5, 0.5, 0.01, 0.05, True,
-                             0.01) for c in 'abcd'),
-           _q_dark, _q_dark_sample),
-    Effect('pinhole_offset', 'quadrant',
-           'the pinhole is displaced in the detector plane',
-           (EffectParam('dx_mm', 'mm', 0.0, -0.6, 0.6, 0.04, 0.15, True, 0.05),
-            EffectParam('dy_mm', 'mm', 0.0, -0.6, 0.6, 0.04, 0.15, True, 0.05)),
-           _q_pinhole, _q_pinhole_sample),
-    Effect('pinhole_height_error', 'quadrant',
-           'the pinhole height differs from its design value (log of the ratio built / '
-           'design: always a positive height)',
-           (EffectParam('log_height_ratio', '', 0.0, -1.4, 1.4, 0.04, 0.1, True, 0.02),),
-           _q_height),
+    _SHARED['channel_gain_mismatch'],
+    _SHARED['dark_offset'],
+    _SHARED['pinhole_offset'],
+    _SHARED['pinhole_height_error'],
     Effect('source_angular_size', 'quadrant',
            'the source disc is larger than modelled (lab lamp instead of the sun)',
            (EffectParam('d_diameter_deg', 'deg', 0.0, 0.0, 8.0, 2.0, 4.0, False, 1.0,
                         (2.0, 4.0)),),
            _q_source),
-    Effect('albedo', 'quadrant',
-           'diffuse stray light (Earth albedo, lab reflections): the same extra signal on '
-           'all four channels',
-           (EffectParam('albedo_v', 'V', 0.0, -0.5, 1.0, 0.03, 0.1, False, 0.02),),
-           _q_albedo),
+    _SHARED['albedo'],
     Effect('extended_albedo', 'quadrant',
            'Earth albedo from a disc tens of degrees wide beside the sun: through the '
            'pinhole it lights the quadrants unevenly and moves with the sun',
            EARTH_ALBEDO_PARAMS, apply_earth_albedo, _q_earth_sample),
-    Effect('rotation_about_boresight', 'quadrant',
-           'the detector is rotated about the boresight against the mounting frame',
-           (EffectParam('rotation_deg', 'deg', 0.0, -360.0, 360.0, 2.0, 6.0, True, 1.0,
-                        (90.0, 180.0, -90.0), period=360.0),),
-           _q_rotation),
+    _SHARED['rotation_about_boresight'],
     Effect('mirrored_mounting', 'quadrant',
            'the detector is mounted mirrored (upside down): a reflection about the detector-'
            'plane axis at mirror_axis_deg, which with a rotation covers every mounting',
@@ -220,8 +144,13 @@ QUADRANT_EFFECTS: Dict[str, Effect] = {e.name: e for e in (
 )}
 
 
-def effect_context(sun: np.ndarray, params: Any) -> Dict[str, Any]:
-    """Return ``peak_channel_v``: the noise-free largest channel over sun vectors (n, 3)."""
-    from sun_sensor_ros.core.quadrant.sim import simulate_quadrant
-    v = simulate_quadrant(sun, replace(params, noise_sigma_v=0.0, adc_bits=0), None)
-    return {'peak_channel_v': float(np.max(v))}
+class Gap(FourChannelGap):
+    """The quadrant's gap part: :data:`QUADRANT_EFFECTS`, the Gaussian channel likelihood."""
+
+    catalogue = QUADRANT_EFFECTS
+    validation_fov_deg = 5.0
+
+    def gap_model(self, ms: Any, values: Any) -> Any:
+        """Return a :class:`~sun_sensor_ros.core.quadrant.gap_model.QuadrantGapModel`."""
+        from sun_sensor_ros.core.quadrant.gap_model import QuadrantGapModel
+        return QuadrantGapModel(ms, values)

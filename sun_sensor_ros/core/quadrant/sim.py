@@ -29,19 +29,20 @@ Signal chain for each sample (every effect switchable through :class:`QuadrantSi
 from dataclasses import dataclass, replace
 from functools import lru_cache
 import math
-from typing import Any, Dict, Mapping, Optional, Tuple
+from typing import Any, Optional, Tuple
 
 import numpy as np
 
 from sun_sensor_ros.core.albedo import earth_directions, earth_phase
+from sun_sensor_ros.core.four_channel.parts import FourChannelSimulation
 from sun_sensor_ros.core.frontend import front_end_output
-from sun_sensor_ros.core.params import ParamSpec
 from sun_sensor_ros.core.quadrant.config import QuadrantConfig
 from sun_sensor_ros.core.quadrant.geometry import quadrant_areas
 from sun_sensor_ros.core.source import source_directions
 
 __all__ = [
     'QuadrantSimParams',
+    'Simulation',
     'apply_saturation',
     'lit_area_fraction',
     'quadrant_crb_deg',
@@ -244,25 +245,15 @@ def quadrant_crb_deg(sun: np.ndarray, p: QuadrantSimParams,
     return crb_deg(sim, sun, sigma, intensity_known)
 
 
-#: The simulator node's overrides of this kind's simulator (``quadrant.<name>``); a negative
-#: value keeps what the sensor's parameter YAML says.
-SIM_NODE_PARAMS: Tuple[ParamSpec, ...] = (
-    ParamSpec('noise_sigma_v', -1.0, "per-channel noise 1-sigma (V); < 0: the YAML's "
-              'signal.noise_sigma_v', read_only=True),
-    ParamSpec('adc_bits', -1, 'ADC bits (0 = analog); < 0: the YAML value', min=-1, max=24,
-              read_only=True),
-    ParamSpec('source_diameter_deg', -1.0, 'source disc diameter (deg); < 0: the YAML value',
-              max=10.0, read_only=True),
-    ParamSpec('albedo_v', 0.0, 'diffuse light added to every channel (V)', min=0.0,
-              read_only=True),
-)
+class Simulation(FourChannelSimulation):
+    """The quadrant's simulation part (:mod:`sun_sensor_ros.core.parts`)."""
 
+    params_class = QuadrantSimParams
+    sweep_range_deg = 5.0
+    sweep_step_deg = 0.25
 
-def sim_node_overrides(values: Mapping[str, Any]) -> Dict[str, Any]:
-    """Return :class:`QuadrantSimParams` overrides from :data:`SIM_NODE_PARAMS` values."""
-    over: Dict[str, Any] = {'albedo_v': float(values['albedo_v'])}
-    for name, cast in (('noise_sigma_v', float), ('adc_bits', int),
-                       ('source_diameter_deg', float)):
-        if values[name] >= 0:
-            over[name] = cast(values[name])
-    return over
+    def simulate(self, sun: np.ndarray, params: Any,
+                 rng: Optional[np.random.Generator] = None,
+                 earth_ref: Optional[np.ndarray] = None) -> np.ndarray:
+        """Return :func:`simulate_quadrant` volts (n, 4)."""
+        return simulate_quadrant(sun, params, rng, earth_ref)

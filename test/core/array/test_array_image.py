@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from sun_sensor_ros.core.array import KIND
+from sun_sensor_ros.core.array.image import ENCODINGS
 from sun_sensor_ros.core.errors import InputError
 
 
@@ -40,7 +41,7 @@ def test_to_images_is_the_inverse(reads):
     shape = (5, 2, 4) if reads == 1 else (5, 2, reads, 4)
     raw = rng.integers(0, 2, shape).astype(np.uint8)
     values, encoding = KIND.to_images(raw, _cfg())
-    assert values.shape == (5, 2 * reads, 4) and encoding in KIND.encodings
+    assert values.shape == (5, 2 * reads, 4) and encoding in ENCODINGS
     np.testing.assert_array_equal(KIND.from_images(values.astype(float), encoding, _cfg()), raw)
 
 

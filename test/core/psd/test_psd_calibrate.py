@@ -9,22 +9,24 @@ from sun_sensor_ros.calibration.lab_sensors import grid_deg
 from sun_sensor_ros.core.errors import CalibrationError
 from sun_sensor_ros.core.frames import angles_to_vector
 from sun_sensor_ros.core.measurements import MeasurementSet
+from sun_sensor_ros.core.parts import CALIBRATION, part, SIMULATION
 from sun_sensor_ros.core.registry import get_kind
 
 KIND = get_kind('psd')
+SIM, CAL = part(KIND, SIMULATION), part(KIND, CALIBRATION)
 
 
 def _set(seed=3, **truth):
     cfg = KIND.config({})
     a = np.radians(grid_deg(20.0, 1.0))
     sun = angles_to_vector(a[:, 0], a[:, 1])
-    raw = KIND.simulate(sun, KIND.sim_params(cfg, **truth), np.random.default_rng(seed))
+    raw = SIM.simulate(sun, SIM.sim_params(cfg, **truth), np.random.default_rng(seed))
     return MeasurementSet('psd', 0.1 * np.arange(len(sun)), sun, raw)
 
 
 def test_physical_fit_recovers_the_geometry():
     ms = _set(pinhole_offset_mm=(0.08, -0.05), height_error_mm=0.2, pincushion_k=0.27)
-    out = KIND.calibrate(ms, KIND.config({}).to_params(), model='physical')
+    out = CAL.calibrate(ms, KIND.config({}).to_params(), model='physical')
     got = {p.name: (p.value, p.sigma) for p in out.params}
     for name, true in (('geometry.pinhole_height_mm', 5.2),
                        ('geometry.pinhole_offset_x_mm', 0.08),
@@ -40,25 +42,25 @@ def test_physical_fit_recovers_the_geometry():
 
 def test_regression_fit_and_the_model_choice():
     ms = _set()
-    out = KIND.calibrate(ms, KIND.config({}).to_params(), model='regression')
+    out = CAL.calibrate(ms, KIND.config({}).to_params(), model='regression')
     assert out.values['decoder.method'] == 'regression'
     cfg = KIND.config(out.values)
     res = KIND.decoder(cfg).decode(ms.raw)
     assert res.valid.mean() > 0.95
     err = np.degrees(np.linalg.norm(np.cross(res.vector[res.valid], ms.sun[res.valid]), axis=1))
     assert np.sqrt(np.mean(err ** 2)) < 0.6
-    assert KIND.calibration_models == ('physical', 'regression')
+    assert CAL.calibration_models == ('physical', 'regression')
 
 
 def test_calibration_errors_name_the_problem():
     ms = _set()
     base = KIND.config({}).to_params()
     with pytest.raises(CalibrationError, match='--fit geometry.gap_mm'):
-        KIND.calibrate(ms, base, fit=['geometry.gap_mm'])
+        CAL.calibrate(ms, base, fit=['geometry.gap_mm'])
     with pytest.raises(CalibrationError, match="model 'spline'"):
-        KIND.calibrate(ms, base, model='spline')
+        CAL.calibrate(ms, base, model='spline')
     with pytest.raises(CalibrationError, match='samples'):
-        KIND.calibrate(MeasurementSet('psd', ms.t[:5], ms.sun[:5], ms.raw[:5]), base)
+        CAL.calibrate(MeasurementSet('psd', ms.t[:5], ms.sun[:5], ms.raw[:5]), base)
 
 
 def test_gap_validation_identifies_withheld_psd_effects():

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from sun_sensor_ros.core.errors import InputError
+from sun_sensor_ros.core.four_channel.image import ENCODINGS
 from sun_sensor_ros.core.quadrant import KIND, QuadrantConfig
 
 
@@ -25,7 +26,7 @@ def test_to_images_is_the_inverse():
     rng = np.random.default_rng(1)
     raw = rng.uniform(0.0, 2.0, (5, 4))
     values, encoding = KIND.to_images(raw, CFG)
-    assert values.shape == (5, 2, 2) and encoding in KIND.encodings
+    assert values.shape == (5, 2, 2) and encoding in ENCODINGS
     np.testing.assert_array_equal(KIND.from_images(values, encoding, CFG), raw)
 
 

@@ -8,6 +8,7 @@ import pytest
 from sun_sensor_ros.calibration.common import load_sensor_params
 from sun_sensor_ros.calibration.simdata import make_directions, simulate_set
 from sun_sensor_ros.core.frontend import fix_polarity, light_signals
+from sun_sensor_ros.core.parts import CALIBRATION, part
 from sun_sensor_ros.core.quadrant.orientation import find_orientation, SYMMETRIES
 from sun_sensor_ros.core.registry import get_kind
 
@@ -42,7 +43,7 @@ def test_the_physical_fit_applies_the_fix(grid):
     base, ms = grid
     turned = ms.raw[:, [3, 0, 1, 2]]        # the sensor mounted rotated by 90 deg
     ms2 = type(ms)('quadrant', ms.t, ms.sun, turned)
-    out = get_kind('quadrant').calibrate(ms2, base, model='physical')
+    out = part(get_kind('quadrant'), CALIBRATION).calibrate(ms2, base, model='physical')
     assert 'rotated by 90 deg' in out.notes[0] and 'applied' in out.notes[0]
     cmap = out.values['signal.channel_map']
     light = light_signals(turned, [0.0] * 4, [1] * 4, None, cmap)
@@ -59,6 +60,6 @@ def test_an_inverting_stage_declared_plain_is_found_and_fixed(grid):
     assert fixed['signal.polarity'] == [1, 1, -1, 1] and 'channel(s) C' in finding
     assert fix_polarity(ms.raw, base)[1] == ''
     ms2 = type(ms)('quadrant', ms.t, ms.sun, raw)
-    out = get_kind('quadrant').calibrate(ms2, values, model='regression')
+    out = part(get_kind('quadrant'), CALIBRATION).calibrate(ms2, values, model='regression')
     assert out.values['signal.polarity'] == [1, 1, -1, 1]
     assert any('read inverted' in n for n in out.notes)

@@ -1,18 +1,20 @@
 # Copyright 2026 sun_sensor_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Quadrant telemetry images: 2x2, row 0 = ``[A, B]``, row 1 = ``[D, C]``, volts or counts.
+"""Four-channel telemetry images: 2x2, row 0 = ``[A, B]``, row 1 = ``[D, C]``, volts or counts.
 
-A at (-x, +y), B at (+x, +y), C at (+x, -y), D at (-x, -y), seen from the sun side, so
-the image shows the detector as it lies. 32FC1 / 64FC1 carry volts; 16UC1 / mono16 carry
-raw ADC counts, converted with ``signal.counts_to_v``.
+The quadrant's layout, which every four-channel kind shares (the PSD's ``[X1, X2, Y1,
+Y2]`` sit where A, B, C, D do): A at (-x, +y), B at (+x, +y), C at (+x, -y), D at (-x, -y),
+seen from the sun side, so the image shows the quadrant detector as it lies. 32FC1 / 64FC1
+carry the raw unit (volts); 16UC1 / mono16 carry raw ADC counts, converted with
+``signal.counts_to_v``. (The error texts name the quadrant telemetry for every kind: they
+are part of the published status, kept as they were.)
 """
 
-from typing import Tuple
+from typing import Protocol, Tuple
 
 import numpy as np
 
 from sun_sensor_ros.core.errors import InputError
-from sun_sensor_ros.core.quadrant.config import QuadrantConfig
 
 __all__ = ['COUNT_ENCODINGS', 'ENCODINGS', 'signals_from_images', 'images_from_signals']
 
@@ -22,7 +24,13 @@ COUNT_ENCODINGS = ('16UC1', 'mono16')
 _TO_CORE = [0, 1, 3, 2]
 
 
-def signals_from_images(values: np.ndarray, encoding: str, cfg: QuadrantConfig) -> np.ndarray:
+class _Counts(Protocol):
+    """What the conversion needs of a configuration: the raw units per ADC count."""
+
+    counts_to_v: float
+
+
+def signals_from_images(values: np.ndarray, encoding: str, cfg: _Counts) -> np.ndarray:
     """Return the channel volts ``(n, 4)`` ``[A, B, C, D]`` of images ``(n, 2, 2)``.
 
     ``values`` are the images' values as sent (:func:`sun_sensor_ros.io.image.image_to_array`).
@@ -46,7 +54,7 @@ def signals_from_images(values: np.ndarray, encoding: str, cfg: QuadrantConfig) 
     return signals_v
 
 
-def images_from_signals(signals_v: np.ndarray, cfg: QuadrantConfig) -> Tuple[np.ndarray, str]:
+def images_from_signals(signals_v: np.ndarray, cfg: object) -> Tuple[np.ndarray, str]:
     """Return ``(values (n, 2, 2), '32FC1')``: the telemetry images of channel volts (n, 4)."""
     s = np.asarray(signals_v, dtype=np.float64).reshape(-1, 4)
     return s[:, _TO_CORE].reshape(-1, 2, 2), '32FC1'
