@@ -125,7 +125,8 @@ def test_node_message_path_decodes_the_regression_yaml_as_the_report(cosine):
     from sun_sensor_ros.core.result import DecodeResult
     from sun_sensor_ros.io.measurements import read_measurements
     from sun_sensor_ros.io.params import load_params_file
-    from sun_sensor_ros.pipeline.path import build_state, NODE_PARAMS, run, StampChecker
+    from pipeline_rows import run_path
+    from sun_sensor_ros.pipeline.path import build_state, NODE_PARAMS, StampChecker
     ms = read_measurements(cosine.data)
     hold, _ = split_holdout(ms, 0.25, 'random', 0)
     kind = get_kind('quadrant')
@@ -139,7 +140,7 @@ def test_node_message_path_decodes_the_regression_yaml_as_the_report(cosine):
         msgs.append(SimpleNamespace(height=2, width=2, encoding='32FC1', is_bigendian=0,
                                     step=8, data=data, header=SimpleNamespace(
                                         stamp=SimpleNamespace(sec=1 + i, nanosec=0))))
-    out = run(msgs, state, StampChecker())
+    out = run_path(msgs, state, StampChecker())
     res = DecodeResult(np.array(out.vectors), np.array(out.flags, dtype=np.uint32),
                        np.zeros(len(msgs)))
     stats = error_stats(ms.subset(hold), res)

@@ -69,7 +69,8 @@ def test_node_reproduces_held_out_accuracy(work):
     # ... and the node's own message path (Image in 32FC1, as on the 'raw' topic).
     pytest.importorskip('rclpy')
     from sun_sensor_ros.core.registry import get_kind
-    from sun_sensor_ros.pipeline.path import build_state, NODE_PARAMS, run, StampChecker
+    from pipeline_rows import run_path
+    from sun_sensor_ros.pipeline.path import build_state, NODE_PARAMS, StampChecker
     kind = get_kind('quadrant')
     node_values, _ = resolve_params(kind.specs + NODE_PARAMS, overrides)
     state = build_state(kind, node_values)
@@ -79,7 +80,7 @@ def test_node_reproduces_held_out_accuracy(work):
         msgs.append(SimpleNamespace(height=2, width=2, encoding='32FC1', is_bigendian=0,
                                     step=8, data=data, header=SimpleNamespace(
                                         stamp=SimpleNamespace(sec=1 + i, nanosec=0))))
-    out = run(msgs, state, StampChecker())
+    out = run_path(msgs, state, StampChecker())
     vec = np.array(out.vectors)
     flags = np.array(out.flags, dtype=np.uint32)
     node_res = DecodeResult(vec, flags, np.zeros(len(vec)))
