@@ -45,11 +45,13 @@ class Flag(IntFlag):
     EDGES_DISAGREE = 1 << 12          # array: the edges do not agree on one angle
     STAMP_ANOMALY = 1 << 13           # stamp zero, repeated or going backwards
     NOT_CALIBRATED = 1 << 14          # decoder running on uncalibrated defaults
+    INTENSITY_MISMATCH = 1 << 15      # quadrant: fitted light far from the one U_max implies
 
 
 INVALID = (Flag.NO_SUN | Flag.TOO_FEW_LIT | Flag.OUT_OF_FINE_FOV | Flag.OUT_OF_FOV
            | Flag.SATURATED_UNCORRECTABLE | Flag.BAD_INPUT | Flag.AMBIGUOUS
-           | Flag.READOUT_ERROR | Flag.OUTLIER_REJECTED | Flag.EDGES_DISAGREE)
+           | Flag.READOUT_ERROR | Flag.OUTLIER_REJECTED | Flag.EDGES_DISAGREE
+           | Flag.INTENSITY_MISMATCH)
 DEGRADED = (Flag.SATURATED_COMPENSATED | Flag.DEAD_PIXELS_MASKED | Flag.EDGES_REJECTED
             | Flag.STAMP_ANOMALY | Flag.NOT_CALIBRATED)
 

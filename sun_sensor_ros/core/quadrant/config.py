@@ -131,7 +131,7 @@ _TABLE = (
     _row('thresholds.intensity_tolerance', 'intensity_tolerance',
          default=0.3, min=0.0, max=100.0,
          description='largest relative deviation of the fitted intensity from the one '
-                     'implied by saturation.u_max_v'),
+                     'implied by saturation.u_max_v (else INTENSITY_MISMATCH)'),
     _row('thresholds.max_sigma_deg', 'max_sigma_deg',
          default=0.5, min=0.0, max=180.0,
          description='largest estimated 1-sigma angle error (deg) of a valid output'),

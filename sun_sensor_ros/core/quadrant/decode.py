@@ -22,7 +22,9 @@ Pipeline per sample:
    :mod:`sun_sensor_ros.core.quadrant.validity` (spot inside ``|x|, |y| <= r - g/2``, the
    dimmer side of each gap lit well above the noise, residual chi-square, intensity vs
    U_max, sigma) -> else OUT_OF_FINE_FOV: outside the fine region one side is dark and
-   every decoder's answer there is arbitrary.
+   every decoder's answer there is arbitrary; a spot that fails the intensity check alone
+   (four equal channels far from the light U_max implies: the spot at the centre, the
+   light implausible) is INTENSITY_MISMATCH.
 5. Sun vector from the spot with the pinhole offset removed and the height h
    (as :func:`sun_sensor_ros.core.frames.spot_to_vector`); NaN for invalid samples.
    ``sigma_deg``: forward fits from the fit covariance; polynomial methods from the ratio

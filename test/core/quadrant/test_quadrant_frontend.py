@@ -10,6 +10,7 @@ import pytest
 
 from sun_sensor_ros.calibration.common import load_sensor_params, make_config
 from sun_sensor_ros.core.errors import ParameterError
+from sun_sensor_ros.core.flags import Flag
 from sun_sensor_ros.core.frames import angles_to_vector, angular_error_deg
 from sun_sensor_ros.core.quadrant.config import QuadrantConfig
 from sun_sensor_ros.core.quadrant.decode import decode_quadrant
@@ -24,9 +25,19 @@ ROOT = Path(__file__).resolve().parents[3]
 GOLDEN = np.load(Path(__file__).parent / 'data' / 'horyu4_decode_golden.npz')
 
 
+def _as_before(flags: np.ndarray) -> np.ndarray:
+    # The one deliberate change since: a spot that fails the intensity check alone is
+    # INTENSITY_MISMATCH (it was OUT_OF_FINE_FOV); every other bit, row and value is as before.
+    f = flags.astype(np.uint32)
+    mismatch = (f & np.uint32(Flag.INTENSITY_MISMATCH)) != 0
+    f[mismatch] = (f[mismatch] & ~np.uint32(Flag.INTENSITY_MISMATCH)) | np.uint32(
+        Flag.OUT_OF_FINE_FOV)
+    return f
+
+
 def _digest(res) -> str:
     h = hashlib.sha256()
-    for arr in (res.vector, res.flags.astype(np.uint32), res.sigma_deg) + tuple(
+    for arr in (res.vector, _as_before(res.flags), res.sigma_deg) + tuple(
             res.extras[k] for k in sorted(res.extras)):
         h.update(np.ascontiguousarray(arr).tobytes())
     return h.hexdigest()

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from sun_sensor_ros.calibration.common import load_sensor_params
-from sun_sensor_ros.core.flags import Flag
+from sun_sensor_ros.core.flags import Flag, flag_names
 from sun_sensor_ros.core.frames import angles_to_vector, angular_error_deg
 from sun_sensor_ros.core.quadrant.config import QuadrantConfig
 from sun_sensor_ros.core.quadrant.decode import decode_quadrant
@@ -179,3 +179,23 @@ def test_check_6_with_elements_smaller_than_the_spot(shipped):
         one = decode_quadrant(v[i], cfg)
         assert one.flags[0] == res.flags[i], i
         assert np.array_equal(one.vector[0], res.vector[i], equal_nan=True), i
+
+
+@pytest.mark.parametrize('method', ['forward', 'polynomial', 'polynomial_gaps'])
+def test_a_failed_intensity_check_is_named(shipped, method):
+    # Four equal channels at 1 V: the spot at the centre, the light far from the one U_max
+    # implies. Only the intensity check fails, and the flag says so.
+    cfg = shipped[method]
+    res = _one(cfg, [1.0, 1.0, 1.0, 1.0])
+    assert not res.valid[0]
+    assert res.flags[0] & Flag.INTENSITY_MISMATCH and not res.flags[0] & Flag.OUT_OF_FINE_FOV
+    spot = [res.extras['spot_x_mm'][0], res.extras['spot_y_mm'][0]]
+    np.testing.assert_allclose(spot, [0.0, 0.0], atol=1e-9)
+    assert 'INTENSITY_MISMATCH' in flag_names(int(res.flags[0]))
+    # Within the tolerance the same signals decode; a spot off the fine region still fails
+    # the geometric checks, not the intensity one.
+    wide = cfg.replace(intensity_tolerance=100.0)
+    assert _one(wide, [1.0, 1.0, 1.0, 1.0]).valid[0]
+    far = _one(wide, [0.9, 0.0, 0.0, 0.0])
+    assert far.flags[0] & (Flag.OUT_OF_FINE_FOV | Flag.TOO_FEW_LIT)
+    assert not far.flags[0] & Flag.INTENSITY_MISMATCH

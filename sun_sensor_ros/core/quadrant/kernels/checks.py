@@ -18,7 +18,8 @@ from sun_sensor_ros.core.quadrant.kernels.layout import (CHECK6_OFF, CHECK6_REJE
                                                          F_I_REF_V, F_INTENSITY_TOL,
                                                          F_LEAK_UNCERTAINTY, F_MAX_CHI2,
                                                          F_MAX_SIGMA_DEG, F_MODEL_TOL, F_SIGMA_V,
-                                                         F_U_SAT_V, I_CHECK6)
+                                                         F_U_SAT_V, I_CHECK6, INTENSITY_MISMATCH,
+                                                         OUT_OF_FINE_FOV)
 from sun_sensor_ros.core.quadrant.kernels.model import dot4, unit_model
 from sun_sensor_ros.core.quadrant.kernels.poly import row4, sum4
 
@@ -112,15 +113,16 @@ def _corner_excluded(u, clip, n_clip, fp):
 
 @kernel
 def fit_checks(u, x, y, sigma_deg, censored, leak_v, clip, n_clip, u_read, fp, ip, src):
-    """Return True when the decoded spot (x, y) mm passes checks 1-6.
+    """Return the flag of the first of checks 1-6 the decoded spot (x, y) mm fails, else 0.
 
-    ``u``: the signals decoded (paper rows compensated), ``leak_v`` the crosstalk a
-    compensation removed, ``censored`` decoded by the censored fit, ``clip`` / ``n_clip``
-    the clipped channels, ``u_read`` the signals as read (check 6).
+    Check 4 (the fitted intensity against the one ``U_max`` implies) is INTENSITY_MISMATCH,
+    every other OUT_OF_FINE_FOV. ``u``: the signals decoded (paper rows compensated),
+    ``leak_v`` the crosstalk a compensation removed, ``censored`` decoded by the censored
+    fit, ``clip`` / ``n_clip`` the clipped channels, ``u_read`` the signals as read (check 6).
     """
     half = fp[F_FINE_HALF_MM]
     if not (abs(x) <= half and abs(y) <= half):                         # check 1
-        return False
+        return OUT_OF_FINE_FOV
     m = unit_model(x, y, fp)
     sig = fp[F_SIGMA_V]
     i_ref = fp[F_I_REF_V]
@@ -139,24 +141,26 @@ def fit_checks(u, x, y, sigma_deg, censored, leak_v, clip, n_clip, u_read, fp, i
     iy, jy = (2, 3) if y >= 0.0 else (0, 1)
     if not (_side_ok(m, u_side, leak_v, ix, jx, t2, s2, c)                 # check 2
             and _side_ok(m, u_side, leak_v, iy, jy, t2, s2, c)):
-        return False
+        return OUT_OF_FINE_FOV
     r = (u[0] - pred[0], u[1] - pred[1], u[2] - pred[2], u[3] - pred[3])
     tol = fp[F_MODEL_TOL] * inten
     if not dot4(r, r) <= fp[F_MAX_CHI2] * (sig * sig + tol * tol):         # check 3
-        return False
+        return OUT_OF_FINE_FOV
     if math.isfinite(i_ref) and i_ref > 0.0 and not (                       # check 4
             abs(inten / i_ref - 1.0) <= fp[F_INTENSITY_TOL]):
-        return False
+        return INTENSITY_MISMATCH
     if not sigma_deg <= fp[F_MAX_SIGMA_DEG]:                                # check 5
-        return False
+        return OUT_OF_FINE_FOV
     mode = ip[I_CHECK6]
     if n_clip == 0 or mode == CHECK6_OFF:
-        return True
+        return 0
     if mode == CHECK6_REJECT:
-        return False
-    return (_beyond_excluded(u_read, clip, x, y, 0, fp, src)                # check 6
+        return OUT_OF_FINE_FOV
+    if (_beyond_excluded(u_read, clip, x, y, 0, fp, src)                    # check 6
             and _beyond_excluded(u_read, clip, x, y, 1, fp, src)
-            and _corner_excluded(u_read, clip, n_clip, fp))
+            and _corner_excluded(u_read, clip, n_clip, fp)):
+        return 0
+    return OUT_OF_FINE_FOV
 
 
 @entry
@@ -168,5 +172,5 @@ def checks_batch(u, spot, sigma_deg, censored, leak_v, clip, u_read, fp, ip, src
         ci = (clip[i, 0], clip[i, 1], clip[i, 2], clip[i, 3])
         n_clip = int(ci[0]) + int(ci[1]) + int(ci[2]) + int(ci[3])
         ok[i] = fit_checks(row4(u, i), spot[i, 0], spot[i, 1], sigma_deg[i], censored[i],
-                           row4(leak_v, i), ci, n_clip, row4(u_read, i), fp, ip, src)
+                           row4(leak_v, i), ci, n_clip, row4(u_read, i), fp, ip, src) == 0
     return ok

@@ -183,8 +183,8 @@ def decode_row(raw, fp, ip, src):
         x, y, sigma = _poly_decode(u, fp, ip)
         if ip[I_NOT_CALIBRATED]:
             flags |= NOT_CALIBRATED
-    if not fit_checks(u, x, y, sigma, censored, leak, clip, n_clip, u_read, fp, ip, src):
-        flags |= OUT_OF_FINE_FOV
+    # OUT_OF_FINE_FOV, or INTENSITY_MISMATCH when only the light is implausible.
+    flags |= fit_checks(u, x, y, sigma, censored, leak, clip, n_clip, u_read, fp, ip, src)
     if flags & INVALID_BITS:
         return nan3, flags, math.nan, lit, code, x, y
     h = fp[F_HEIGHT_MM]
