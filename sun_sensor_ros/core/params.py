@@ -16,14 +16,16 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 from sun_sensor_ros.core.errors import ParameterError
 
 __all__ = ['CALIBRATION_STATUS', 'COMMON_PARAMS', 'DECODER_METHOD', 'FRAME_ID',
-           'MOUNTING_RPY_DEG', 'ParamSpec', 'coerce_value', 'fields_from_table',
-           'params_from_fields', 'resolve_params']
+           'MOUNTING_RPY_DEG', 'ParamSpec', 'UNCALIBRATED', 'coerce_value',
+           'fields_from_table', 'params_from_fields', 'resolve_params']
 
 # Parameter names every kind's specs use the same way (the node and the tools read them).
 #: frame_id of the published sun vector.
 FRAME_ID = 'frame_id'
 #: Where the calibration values came from ('nominal-sim', 'fitted', 'uncalibrated', ...).
 CALIBRATION_STATUS = 'calibration.status'
+#: The status of a sensor running on built-in defaults (no calibration of its own).
+UNCALIBRATED = 'uncalibrated'
 #: The decoder method in force.
 DECODER_METHOD = 'decoder.method'
 

@@ -35,7 +35,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from sun_sensor_ros.core.errors import ParameterError
-from sun_sensor_ros.core.params import CALIBRATION_STATUS, coerce_value, ParamSpec
+from sun_sensor_ros.core.params import CALIBRATION_STATUS, coerce_value, ParamSpec, UNCALIBRATED
 
 __all__ = [
     'HAND_SET_SUFFIX',
@@ -50,7 +50,6 @@ __all__ = [
 # they are changed at run time without it (see hand_set_status).
 HAND_SET_SUFFIX = '+manual'
 _CALIBRATION_PREFIX = 'calibration.'
-_UNCALIBRATED = 'uncalibrated'
 
 _TYPES = {
     'bool': Parameter.Type.BOOL,
@@ -170,7 +169,7 @@ def hand_set_status(status: str) -> str:
     visible. 'uncalibrated' stays as it is (hand-set values are no calibration, the decoders
     keep flagging NOT_CALIBRATED), and so does a status already marked.
     """
-    if status == _UNCALIBRATED or status.endswith(HAND_SET_SUFFIX):
+    if status == UNCALIBRATED or status.endswith(HAND_SET_SUFFIX):
         return status
     return status + HAND_SET_SUFFIX
 
@@ -201,7 +200,10 @@ class RuntimeParameters:
     raise ParameterError (or ValueError) to reject the change: the node uses it to build
     its configuration once, so cross-parameter rules are enforced too. ``apply(values,
     built, changed)`` is called after rclpy stored the parameters, with the names whose
-    value changed; it must not fail.
+    value changed (never empty); it must not fail. A set that changes no value of the specs
+    (the values in force again, as ``ros2 param load`` of the node's own dump sends them,
+    or only rclpy's own parameters such as ``use_sim_time``) neither checks nor applies
+    anything.
 
     Calibration values (``calibration.*``) changed without ``calibration.status`` get the
     status of :func:`hand_set_status` in the same atomic set, unless the same call sets the
@@ -272,6 +274,9 @@ class RuntimeParameters:
                 if p.type_ == Parameter.Type.NOT_SET:
                     raise ParameterError(p.name, 'cannot be undeclared')
                 candidate[p.name] = _from_parameter(spec, p)
+            if candidate == self.values:
+                self._pending = ({}, None)
+                return SetParametersResult(successful=True)
             built = self._check(candidate)
         except ParameterError as exc:
             return SetParametersResult(successful=False, reason=str(exc))

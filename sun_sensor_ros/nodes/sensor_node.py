@@ -38,6 +38,7 @@ from sensor_msgs.msg import Image
 
 from sun_sensor_ros.core.errors import ParameterError
 from sun_sensor_ros.core.kind import SensorKind
+from sun_sensor_ros.core.params import CALIBRATION_STATUS, UNCALIBRATED
 from sun_sensor_ros.core.registry import get_kind, kinds
 from sun_sensor_ros.io.status import diagnostics_fields, RateCounter, StatusFields
 from sun_sensor_ros.nodes.latency_trace import trace_from_env
@@ -149,6 +150,7 @@ class SensorNode(Node):
             f'{kind.name} sun sensor ready: raw -> sun_vector, status; frame_id '
             f"'{self._state.frame_id}', decoder '{self._state.decoder_method}', "
             f"calibration '{self._state.calibration_status}'")
+        self._warn_if_uncalibrated()
 
     def _build_state(self, values: Mapping[str, Any]) -> SensorState:
         """Build config and decoder from full values; raises ParameterError if invalid."""
@@ -158,10 +160,20 @@ class SensorNode(Node):
                      changed: List[str]) -> None:
         self._state = state
         self._pipeline.set_state(state)
-        what = f"parameters updated ({', '.join(changed)})" if changed else \
-            'parameters set to the values in force'
-        self.get_logger().info(f'{what}; decoder rebuilt (calibration '
-                               f"'{state.calibration_status}')")
+        self.get_logger().info(f"parameters updated ({', '.join(changed)}); decoder rebuilt "
+                               f"(calibration '{state.calibration_status}')")
+        if CALIBRATION_STATUS in changed:
+            self._warn_if_uncalibrated()
+
+    def _warn_if_uncalibrated(self) -> None:
+        """Say at WARN that the node runs on built-in defaults, and how to calibrate it."""
+        if self._state.calibration_status != UNCALIBRATED:
+            return
+        shipped = f' (shipped: config/{self.kind.params_file})' if self.kind.params_file else ''
+        self.get_logger().warning(
+            f"running uncalibrated ({CALIBRATION_STATUS} '{UNCALIBRATED}'): the decoder uses "
+            'built-in defaults, not a calibration of this sensor; start it with --ros-args '
+            f'--params-file <its YAML>{shipped} or fit one with sun_sensor_calibrate')
 
     @property
     def values(self) -> Dict[str, Any]:

@@ -153,3 +153,60 @@ def test_uncalibrated_stays_uncalibrated(ros_context):
         assert n.values['calibration.status'] == 'uncalibrated'
     finally:
         n.destroy_node()
+
+
+class _Logger:
+    """Stands in for the node's logger: records (level, message)."""
+
+    def __init__(self):
+        self.lines = []
+
+    def __getattr__(self, level):
+        return lambda msg, *a, **k: self.lines.append((level, msg))
+
+
+def test_a_value_set_to_the_one_in_force_changes_nothing_and_logs_nothing(node):
+    log = _Logger()
+    node.get_logger = lambda: log
+    state = node._state
+    gain = node.values['signal.gain']
+    same = [Parameter('signal.gain', value=gain), Parameter('calibration.scale', value=1.0),
+            Parameter('use_sim_time', value=False)]
+    assert all(r.successful for r in node.set_parameters(same))
+    assert node.set_parameters_atomically(same).successful
+    assert node._state is state and log.lines == []        # no rebuild, no INFO line
+    assert node.values['calibration.status'] == 'nominal-sim'
+    # A change still rebuilds and says which parameter changed.
+    assert node.set_parameters([Parameter('signal.gain', value=gain + 1.0)])[0].successful
+    assert node._state is not state
+    assert [lv for lv, _ in log.lines] == ['info'] and 'signal.gain' in log.lines[0][1]
+
+
+class _LoggedNode(SensorNode):
+    """A SensorNode whose log lines (from start-up on) land in :attr:`log`."""
+
+    log = None
+
+    def get_logger(self):
+        return type(self).log
+
+
+@pytest.mark.parametrize('status, warned', [('uncalibrated', True), ('nominal-sim', False),
+                                            ('fitted', False)])
+def test_a_node_running_uncalibrated_warns(ros_context, status, warned):
+    _LoggedNode.log = _Logger()
+    n = _LoggedNode(KIND, context=ros_context,
+                    parameter_overrides=overrides({'calibration.status': status}))
+    try:
+        warnings = [m for lv, m in _LoggedNode.log.lines if lv in ('warning', 'warn')]
+        assert bool(warnings) is warned, _LoggedNode.log.lines
+        if warned:
+            assert "running uncalibrated (calibration.status 'uncalibrated')" in warnings[0]
+            assert '--params-file' in warnings[0]
+        # Set so at run time: said then (the value in force already: nothing at all).
+        _LoggedNode.log.lines.clear()
+        assert n.set_parameters([Parameter('calibration.status',
+                                           value='uncalibrated')])[0].successful
+        assert [lv for lv, _ in _LoggedNode.log.lines] == ([] if warned else ['info', 'warning'])
+    finally:
+        n.destroy_node()
