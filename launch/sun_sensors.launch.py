@@ -12,8 +12,9 @@ Usage on a ROS 2 Jazzy install (after ``colcon build`` and sourcing the workspac
 Each sensor kind (``sensors:=quadrant,array``, default every registered kind) runs in the
 namespace of its name (``/quadrant/raw`` -> ``/quadrant/sun_vector``, ``/quadrant/status``);
 ``sim:=true`` adds ``sun_sensor_sim`` publishing ``/<kind>/raw`` and the truth topics (and
-``/clock`` with ``use_sim_time:=true``). ``sim`` and ``use_sim_time`` take ``true`` or ``false`` only, and
-every parameter file must exist: a bad value stops the launch before any node starts.
+``/clock`` with ``use_sim_time:=true``). ``sim`` and ``use_sim_time`` take what launch
+conditions take (``true``, ``True``, ``1``, ``false``, ``0``), and every parameter file must
+exist: a bad value stops the launch before any node starts.
 
 The decisions are made by :func:`sun_sensor_ros.launch_plan.plan_launch` (ROS-free, shared
 with :class:`sun_sensor_ros.launching.Launcher`); this file only turns its plan into

@@ -7,8 +7,9 @@ OpaqueFunction, turns the values it was given into node actions with :func:`plan
 :meth:`sun_sensor_ros.launching.Launcher.start_plan` starts the same plan where ``launch``
 is not installed (tests, the PyPI rclpy wheels). So both paths share every decision:
 
-* ``sim`` and ``use_sim_time`` are ``true`` or ``false`` (launch rejects anything else
-  before starting a node; :func:`plan_launch` rejects it too, naming the argument);
+* ``sim`` and ``use_sim_time`` are booleans spelt as launch's conditions read them
+  (:data:`BOOLEAN_VALUES`: ``true``, ``True``, ``1``, ``false``, ``0``, any case);
+  :func:`plan_launch` rejects anything else naming the argument, before any node starts;
 * every parameter file must exist: a missing one stops the launch with an error naming
   the argument and the file, instead of a node silently running on built-in defaults;
 * ``use_sim_time:=true sim:=true``: nodes on sim time only advance with a ``/clock``, so
@@ -29,7 +30,7 @@ from sun_sensor_ros.core.errors import SunSensorError
 from sun_sensor_ros.core.registry import get_kind, kind_names, kinds
 
 __all__ = [
-    'BOOLEAN_CHOICES',
+    'BOOLEAN_VALUES',
     'LaunchArgument',
     'LaunchError',
     'NodePlan',
@@ -37,7 +38,10 @@ __all__ = [
     'plan_launch',
 ]
 
-BOOLEAN_CHOICES = ('true', 'false')
+#: A boolean argument's spellings and values: what launch's conditions accept (``IfCondition``
+#: lowercases the text and takes true / 1 or false / 0), so ``sim:=True`` means what
+#: ``IfCondition('True')`` does.
+BOOLEAN_VALUES: Mapping[str, bool] = {'true': True, '1': True, 'false': False, '0': False}
 
 
 class LaunchError(SunSensorError, ValueError):
@@ -50,12 +54,17 @@ class LaunchError(SunSensorError, ValueError):
 
 @dataclass(frozen=True)
 class LaunchArgument:
-    """One ``DeclareLaunchArgument``: name, default, description, allowed values."""
+    """One ``DeclareLaunchArgument``: name, default, description, allowed values.
+
+    A ``boolean`` argument declares no ``choices`` (launch would compare the text exactly);
+    :func:`plan_launch` reads it with :data:`BOOLEAN_VALUES`.
+    """
 
     name: str
     default: str
     description: str
     choices: Tuple[str, ...] = ()
+    boolean: bool = False
 
 
 @dataclass(frozen=True)
@@ -76,11 +85,11 @@ class NodePlan:
 def launch_arguments(config_dir: str) -> Tuple[LaunchArgument, ...]:
     """Return the launch file's arguments; parameter-file defaults are in ``config_dir``."""
     return (
-        LaunchArgument('sim', 'false', 'also start the sun_sensor_sim telemetry simulator',
-                       BOOLEAN_CHOICES),
+        LaunchArgument('sim', 'false', 'also start the sun_sensor_sim telemetry simulator '
+                       '(true or false, any case, or 1 / 0)', boolean=True),
         LaunchArgument('use_sim_time', 'false', 'nodes follow /clock (bag replay with '
-                       '--clock; with sim:=true the simulator publishes it)',
-                       BOOLEAN_CHOICES),
+                       '--clock; with sim:=true the simulator publishes it; true or false, '
+                       'any case, or 1 / 0)', boolean=True),
         LaunchArgument('sensors', ','.join(kind_names()), 'comma-separated sensor kinds to '
                        'start (' + ', '.join(kind_names()) + ')'),
     ) + tuple(
@@ -93,11 +102,12 @@ def launch_arguments(config_dir: str) -> Tuple[LaunchArgument, ...]:
     )
 
 
-def _choice(args: Mapping[str, str], arg: LaunchArgument) -> str:
+def _boolean(args: Mapping[str, str], arg: LaunchArgument) -> bool:
     value = str(args.get(arg.name, arg.default)).strip()
-    if arg.choices and value not in arg.choices:
-        raise LaunchError(arg.name, f"'{value}' is not one of {', '.join(arg.choices)}")
-    return value
+    if value.lower() not in BOOLEAN_VALUES:
+        raise LaunchError(arg.name, f"'{value}' is not a boolean (true or false in any case, "
+                          'or 1 or 0, as launch conditions take)')
+    return BOOLEAN_VALUES[value.lower()]
 
 
 def _existing_file(args: Mapping[str, str], arg: LaunchArgument) -> str:
@@ -120,8 +130,8 @@ def plan_launch(args: Mapping[str, str], config_dir: str) -> List[NodePlan]:
     unknown = sorted(set(args) - set(declared))
     if unknown:
         raise LaunchError(unknown[0], f"unknown (known: {', '.join(declared)})")
-    sim = _choice(args, declared['sim']) == 'true'
-    sim_time = _choice(args, declared['use_sim_time']) == 'true'
+    sim = _boolean(args, declared['sim'])
+    sim_time = _boolean(args, declared['use_sim_time'])
     names = [n.strip() for n in str(args.get('sensors', declared['sensors'].default)).split(',')
              if n.strip()]
     bad = [n for n in names if n not in kind_names()]

@@ -136,7 +136,8 @@ def test_arguments_are_declared_as_planned_with_choices(monkeypatch):
     assert [(d.name, d.default_value, d.description) for d in declared] == [
         (a.name, a.default, a.description) for a in want]
     assert [tuple(d.choices or ()) for d in declared] == [a.choices for a in want]
-    assert {d.name: d.choices for d in declared}['sim'] == ['true', 'false']
+    # No exact choices for a boolean: launch would reject sim:=True, which its conditions take.
+    assert {d.name: d.choices for d in declared}['sim'] is None
     # Nodes come after every argument (an OpaqueFunction, so errors stop them all).
     assert isinstance(description.entities[-1], _OpaqueFunction)
 
@@ -154,9 +155,11 @@ def test_nodes_are_the_plan(monkeypatch, arguments):
     assert all(f"'{n.executable} = " in setup for n in nodes)
 
 
-def test_bad_choice_stops_the_launch_before_any_node(monkeypatch):
-    with pytest.raises(RuntimeError, match="'sim' provided value 'yes' is not valid"):
+def test_bad_boolean_stops_the_launch_before_any_node(monkeypatch):
+    with pytest.raises(LaunchError, match="'sim': 'yes' is not a boolean"):
         _launch(monkeypatch, {'sim': 'yes'})
+    _, nodes = _launch(monkeypatch, {'sim': 'True', 'use_sim_time': '1'})
+    assert 'sun_sensor_sim' in [n.executable for n in nodes]
 
 
 def test_missing_params_file_stops_the_launch_before_any_node(monkeypatch):

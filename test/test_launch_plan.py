@@ -13,7 +13,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from sun_sensor_ros.core.registry import get_kind, kind_names
-from sun_sensor_ros.launch_plan import BOOLEAN_CHOICES, launch_arguments, LaunchError, plan_launch
+from sun_sensor_ros.launch_plan import BOOLEAN_VALUES, launch_arguments, LaunchError, plan_launch
 from sun_sensor_ros.launching import Launcher
 
 CONFIG = str(Path(__file__).resolve().parents[1] / 'config')
@@ -23,12 +23,22 @@ def _by_name(plan):
     return {n.name: n for n in plan}
 
 
-def test_arguments_with_a_fixed_set_of_values_declare_choices():
+def test_boolean_arguments_declare_no_exact_choices():
     args = {a.name: a for a in launch_arguments(CONFIG)}
-    assert args['sim'].choices == args['use_sim_time'].choices == BOOLEAN_CHOICES
-    assert all(a.default in a.choices for a in args.values() if a.choices)
+    assert args['sim'].boolean and args['use_sim_time'].boolean
+    assert all(not a.choices for a in args.values())   # launch would compare exactly
+    assert all(a.default.lower() in BOOLEAN_VALUES for a in args.values() if a.boolean)
     for name in [f'{k}_params' for k in kind_names()] + ['sim_params']:
-        assert not args[name].choices and Path(args[name].default).is_file()
+        assert not args[name].boolean and Path(args[name].default).is_file()
+
+
+@pytest.mark.parametrize('text, value', [('true', True), ('True', True), ('TRUE', True),
+                                         ('1', True), ('false', False), ('False', False),
+                                         ('0', False), (' true ', True)])
+def test_boolean_arguments_take_what_launch_conditions_take(text, value):
+    plan = _by_name(plan_launch({'sim': text, 'use_sim_time': text}, CONFIG))
+    assert ('sun_sensor_sim' in plan) is value
+    assert plan['quadrant_sun_sensor'].params['use_sim_time'] is value
 
 
 def test_default_plan_starts_every_sensor_node_with_its_yaml():
@@ -61,8 +71,8 @@ def test_sim_time_with_the_simulator_makes_it_publish_the_clock(tmp_path):
 
 
 @pytest.mark.parametrize('args, argument, text', [
-    ({'sim': 'yes'}, 'sim', "'yes' is not one of true, false"),
-    ({'use_sim_time': 'True'}, 'use_sim_time', 'not one of'),
+    ({'sim': 'yes'}, 'sim', "'yes' is not a boolean"),
+    ({'use_sim_time': '2'}, 'use_sim_time', 'not a boolean'),
     ({'quadrant_params': '/nonexistent.yaml'}, 'quadrant_params',
      "'/nonexistent.yaml' does not exist"),
     ({'array_params': ''}, 'array_params', 'no parameter file'),
