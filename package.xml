@@ -22,12 +22,14 @@
   <exec_depend>launch_ros</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <exec_depend>python3-matplotlib</exec_depend>
-  <exec_depend>python3-tqdm</exec_depend>
   <!-- keys of rosdep/sun_sensor_ros.yaml (a rosdep source to add first: docs/nodes.md) -->
   <exec_depend>python3-numba-pip</exec_depend>
+  <!-- only the tools (calibration, gap diagnosis, bag tool, fleet, plots); the nodes import
+       none of these (test/nodes/test_node_imports.py; setup.py's 'tools' extra) -->
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
   <exec_depend>python3-backports-zstd-pip</exec_depend>
   <exec_depend>python3-distributed-pip</exec_depend>

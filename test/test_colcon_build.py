@@ -19,6 +19,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Image
 
+from sun_sensor_ros.core.registry import kinds
 from sun_sensor_ros.launching import Launcher
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -34,7 +35,7 @@ def test_colcon_sees_an_ament_python_package(colcon_cli, tmp_path):
 def test_install_layout(colcon_install):
     install_dir = colcon_install.base
     lib = install_dir / 'sun_sensor_ros' / 'lib' / 'sun_sensor_ros'
-    for exe in ('quadrant_sun_sensor', 'array_sun_sensor', 'sun_sensor_sim'):
+    for exe in [k.node_name for k in kinds()] + ['sun_sensor_sim']:
         assert (lib / exe).is_file() and os.access(lib / exe, os.X_OK)
     share = install_dir / 'sun_sensor_ros' / 'share'
     assert (share / 'ament_index' / 'resource_index' / 'packages' / 'sun_sensor_ros').is_file()

@@ -24,8 +24,9 @@ def _run(module: str) -> int:
 def sun_sensor_node() -> int:
     """Run a sensor node: ``sun_sensor_node <kind>``, or an executable named like a node.
 
-    ``quadrant_sun_sensor`` and ``array_sun_sensor`` are this entry point under their
-    nodes' names (:func:`~sun_sensor_ros.nodes.sensor_node.kind_of_executable`).
+    ``quadrant_sun_sensor``, ``array_sun_sensor`` and ``psd_sun_sensor`` (one per
+    registered kind, ``test/test_setup.py``) are this entry point under their nodes' names
+    (:func:`~sun_sensor_ros.nodes.sensor_node.kind_of_executable`).
     """
     return _run('sun_sensor_ros.nodes.sensor_node')
 
