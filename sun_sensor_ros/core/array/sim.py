@@ -52,7 +52,6 @@ from sun_sensor_ros.core.source import source_directions
 
 __all__ = [
     'ArraySimParams',
-    'SIM_NODE_PARAMS',
     'Simulation',
     'array_irradiance',
     'diffuse_irradiance',

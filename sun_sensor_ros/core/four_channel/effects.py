@@ -19,7 +19,7 @@ import numpy as np
 
 from sun_sensor_ros.core.effects import add2, Effect, EffectParam, random_offset_mm, Theta
 
-__all__ = ['SHARED_EFFECTS', 'four_channel_effects']
+__all__ = ['four_channel_effects']
 
 #: The names of the shared effects, in the order the catalogues list them.
 SHARED_EFFECTS = ('channel_gain_mismatch', 'dark_offset', 'pinhole_offset',

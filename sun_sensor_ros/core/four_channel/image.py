@@ -16,7 +16,7 @@ import numpy as np
 
 from sun_sensor_ros.core.errors import InputError
 
-__all__ = ['COUNT_ENCODINGS', 'ENCODINGS', 'signals_from_images', 'images_from_signals']
+__all__ = ['ENCODINGS', 'images_from_signals', 'signals_from_images']
 
 ENCODINGS = ('32FC1', '64FC1', '16UC1', 'mono16')
 COUNT_ENCODINGS = ('16UC1', 'mono16')

@@ -27,7 +27,7 @@ from sun_sensor_ros.core.parts import part, SIMULATION
 from sun_sensor_ros.core.regression.params import METHOD as REGRESSION
 
 __all__ = ['ChannelColumns', 'FourChannelCalibration', 'FourChannelGap',
-           'FourChannelSimulation', 'SIM_NODE_PARAMS', 'sim_node_overrides']
+           'FourChannelSimulation']
 
 
 class ChannelColumns:
