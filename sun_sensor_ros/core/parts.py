@@ -16,7 +16,8 @@ part               used by                                   protocol
                    bags, simulated calibration sets, the
                    gap validation
 ``calibration``    ``sun_sensor_calibrate`` (fit, nominal)   :class:`Calibration`
-``gap``            ``sun_sensor_gap`` (diagnosis, validation) :class:`GapPart`
+``gap``            ``sun_sensor_gap`` (the diagnosis and     :class:`GapPart`
+                   its validation)
 =================  ========================================  ===============================
 
 A new part (tracking, fusion) is one more name in :data:`PART_NAMES` and a protocol here;

@@ -1,9 +1,10 @@
 # Copyright 2026 sun_sensor_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The array's measurement-set part: one CSV column per pixel, ``x0 .. x{P-1}, y0 .. y{P-1}``.
+"""The array's measurement-set part: one CSV column per pixel of each array.
 
-Codes are stored as uint8, one read per sample; recorded images of any width convert
-without a parameter file (the fit infers the width). A set is decoded as a stream (the
+The columns are ``x0`` to ``x{P-1}`` and ``y0`` to ``y{P-1}``. Codes are stored as uint8,
+one read per sample; recorded images of any width convert without a parameter file (the
+fit infers the width). A set is decoded as a stream (the
 jump rejection on) only when its stamps and truth angles say it is one
 (:func:`~sun_sensor_ros.core.array.jumps.time_series_check`).
 """
