@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """Candidate model classes of a calibration, the choice by held-out error, the sanity bound.
 
-A kind lists the model classes its calibration fits (``SensorKind.calibration_models``,
+A kind lists the model classes its calibration fits (the calibration part's ``calibration_models``,
 the option ``model``); kinds of the same raw layout add theirs
 (:mod:`sun_sensor_ros.calibration.candidates`, labels ``KIND/MODEL``). With no ``--model``
 and no ``--fit``, every class is fitted to the same training samples and decoded exactly

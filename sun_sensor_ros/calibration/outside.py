@@ -30,6 +30,7 @@ from scipy.optimize import least_squares
 from sun_sensor_ros.calibration.common import decode_set, make_config
 from sun_sensor_ros.core.frames import angular_error_deg
 from sun_sensor_ros.core.measurements import MeasurementSet
+from sun_sensor_ros.core.parts import part, SIMULATION
 from sun_sensor_ros.core.registry import get_kind, model_classes
 
 __all__ = ['DESCRIBES_GOF', 'Describer', 'MAX_OFF_AXIS_DEG', 'N_OUTSIDE', 'class_describer',
@@ -116,11 +117,11 @@ def outside_check(sensor: str, values: Mapping[str, Any], describer: Describer,
 def kind_describer(label: str, sensor: str, values: Mapping[str, Any], gof: float
                    ) -> Describer:
     """Return a describer simulating with ``sensor``'s own simulator at ``values``."""
-    kind = get_kind(sensor)
-    params = kind.sim_params(make_config(sensor, values))
+    sim = part(get_kind(sensor), SIMULATION)
+    params = sim.sim_params(make_config(sensor, values))
 
     def simulate(sun: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        return kind.simulate(sun, params, rng)
+        return sim.simulate(sun, params, rng)
     return Describer(label, gof, simulate)
 
 

@@ -30,6 +30,7 @@ from sun_sensor_ros.core import frontend as fe
 from sun_sensor_ros.core.errors import CalibrationError, ParameterError
 from sun_sensor_ros.core.measurements import MeasurementSet, set_decoding
 from sun_sensor_ros.core.params import CALIBRATION_STATUS
+from sun_sensor_ros.core.parts import CALIBRATION, find_part, MEASUREMENTS, part, SIMULATION
 from sun_sensor_ros.core.registry import get_kind
 
 __all__ = ['HOLDOUT_MODES', 'UNCHECKED_STATUS', 'calibrate', 'split_holdout']
@@ -115,12 +116,13 @@ def calibrate(ms: MeasurementSet, base: Mapping[str, Any], holdout_fraction: flo
     if holdout_set is not None:
         holdout_set.require_truth('the held-out set')
     kind = get_kind(ms.sensor)
+    cal = part(kind, CALIBRATION)
     options = dict(options or {})
-    unknown = [k for k in options if k not in kind.calibration_options]
+    unknown = [k for k in options if k not in cal.calibration_options]
     if unknown:
         raise CalibrationError(f"option(s) {', '.join(unknown)} not used by the {kind.name} "
                                'calibration (it takes: '
-                               f"{', '.join(kind.calibration_options) or 'none'})")
+                               f"{', '.join(cal.calibration_options) or 'none'})")
     need = 30
     if len(ms) < need:
         raise CalibrationError(f'too few samples: {len(ms)} in the set, a {ms.sensor} '
@@ -134,11 +136,13 @@ def calibrate(ms: MeasurementSet, base: Mapping[str, Any], holdout_fraction: flo
     else:
         hold, split = split_holdout(ms, holdout_fraction, holdout_mode, seed)
     train = ms.subset(~hold)
-    front = front_end_of(train, stated) if kind.fixed_sample_shape is not None else None
+    fmt = find_part(kind, MEASUREMENTS)
+    front = front_end_of(train, stated) if fmt is not None \
+        and fmt.fixed_sample_shape is not None else None
     choices = model_choices(kind, ms.sample_shape, options.get('model'), fit is not None)
     # Models of their own kind's physics first: one that describes the raw signals settles
     # the front end the shared (geometry-free) models then start from.
-    choices.sort(key=lambda c: c.model in c.kind.shared_models)
+    choices.sort(key=lambda c: c.model in part(c.kind, CALIBRATION).shared_models)
     bar = tqdm(desc=f'fitting {ms.sensor}', unit='round', disable=not progress, leave=False)
     run = _Run(kind, ms, train, hold, holdout_set, base, fit, clip_sigma, bar.update, options,
                len(choices) > 1, front, stated)
@@ -234,7 +238,7 @@ class _Run:
         own = choice.kind
         start = front_end_values(self.front, kind_base(own, self.kind, self.base),
                                  self.train.raw, self.stated)
-        shared = choice.model in own.shared_models
+        shared = choice.model in part(own, CALIBRATION).shared_models
         if shared and self.settled is not None:
             start.update({k: v for k, v in self.settled.items() if k in start})
         if not shared:
@@ -277,9 +281,10 @@ class _Run:
         sun, ident = self.train.sun, list(range(self.train.raw.shape[1]))
 
         def nominal(values: Mapping[str, Any]) -> np.ndarray:
-            sim = own.simulate(sun, own.sim_params(make_config(own.name, values)),
+            sim = part(own, SIMULATION)
+            raw = sim.simulate(sun, sim.sim_params(make_config(own.name, values)),
                                np.random.default_rng(0))
-            return fe.light_signals(sim, values[fe.DARK_OFFSET], values[fe.POLARITY], None,
+            return fe.light_signals(raw, values[fe.DARK_OFFSET], values[fe.POLARITY], None,
                                     ident)
         try:
             return with_channel_order(self.front, start, self.train.raw, sun, nominal,
@@ -305,7 +310,9 @@ class _Run:
         """
         out = [kind_describer(c.model, c.sensor, c.values, c.gof) for c in cands
                if math.isfinite(c.gof) and c.values is not None]
-        if self.kind.fixed_sample_shape is not None and not any(d.describes for d in out):
+        fmt = find_part(self.kind, MEASUREMENTS)
+        if fmt is not None and fmt.fixed_sample_shape is not None \
+                and not any(d.describes for d in out):
             start = front_end_values(self.front, self.base, self.train.raw, self.stated)
             noise = float(start.get(fe.NOISE, 0.0))
             lsb = fe.lsb(float(start.get(fe.FULL_SCALE, 0.0)), int(start.get(fe.ADC_BITS, 0)))
@@ -342,15 +349,15 @@ def _candidate(choice: ModelChoice, kind: Any, ms: MeasurementSet, train: Measur
     ``several`` candidates a failed fit is a finding of the candidate; alone it raises.
     A candidate that decodes nothing says which check rejected the samples.
     """
-    own = choice.kind
-    opts = {k: v for k, v in options.items() if k in own.calibration_options}
+    own, own_cal = choice.kind, part(choice.kind, CALIBRATION)
+    opts = {k: v for k, v in options.items() if k in own_cal.calibration_options}
     opts.pop('model', None)
     if choice.model is not None:
         opts['model'] = choice.model
     label = choice.label
     ms, train, holdout_set = as_kind(ms, own), as_kind(train, own), as_kind(holdout_set, own)
     try:
-        out = own.calibrate(train, base, fit, clip_sigma, progress, **opts)
+        out = own_cal.calibrate(train, base, fit, clip_sigma, progress, **opts)
         values = check_values(own.name, out.values)
         cfg = make_config(own.name, values)
     except (CalibrationError, ParameterError) as exc:

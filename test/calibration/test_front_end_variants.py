@@ -20,6 +20,7 @@ from sun_sensor_ros.cli import calibrate as cli
 from sun_sensor_ros.core.frames import angles_to_vector
 from sun_sensor_ros.core.measurements import MeasurementSet
 from sun_sensor_ros.core.params import resolve_params
+from sun_sensor_ros.core.parts import part, SIMULATION
 from sun_sensor_ros.core.registry import get_kind
 from sun_sensor_ros.io.measurements import write_measurements_csv
 from sun_sensor_ros.io.params import load_params_file
@@ -47,9 +48,10 @@ def _set(values, seed, n, intensity=1.0):
     a = np.radians(rng.uniform(-_HALF_DEG, _HALF_DEG, (n, 2)))
     sun = angles_to_vector(a[:, 0], a[:, 1])
     cfg = _KIND.config(values)
-    nominal = _KIND.sim_params(cfg)
-    params = _KIND.sim_params(cfg, intensity_v=intensity * nominal.intensity_v)
-    raw = _KIND.simulate(sun, params, rng)
+    sim = part(_KIND, SIMULATION)
+    nominal = sim.sim_params(cfg)
+    params = sim.sim_params(cfg, intensity_v=intensity * nominal.intensity_v)
+    raw = sim.simulate(sun, params, rng)
     return MeasurementSet('quadrant', 0.1 * np.arange(n), sun, raw)
 
 

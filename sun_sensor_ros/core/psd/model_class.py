@@ -14,9 +14,10 @@ plane, whose signal follows the distorted position along its own axis,
 (duo-lateral: ``k = m = 0``; tetra-lateral with electrodes on the edges: the pincushion
 ``k``; electrodes at the corners, the pincushion-improved type, whose currents go as
 ``(1 +- xi)(1 +- eta)``: ``m = 1/4`` with ``u_c`` on the diagonals and ``p`` scaled by
-``sqrt 2``; ``q`` the cosine factor of the aperture, 0 for a lamp model without it). Per-channel azimuths make the class blind to
-the channel order, the mounting rotation and a mirror; signed gains and free offsets make
-it blind to the unit and an inverting front end. A position ratio decoder reads the same
+``sqrt 2``; ``q`` the cosine factor of the aperture, 0 for a lamp model without it).
+Per-channel azimuths make the class blind to the channel order, the mounting rotation and
+a mirror; signed gains and free offsets make it blind to the unit and an inverting front
+end. A position ratio decoder reads the same
 ``w_c``, so this class describing a set means ``--sensor psd`` can calibrate it.
 """
 
@@ -54,7 +55,7 @@ class PsdPinhole(ModelClass):
 
     @property
     def params(self) -> Tuple[EffectParam, ...]:
-        """Return ``r``, ``x0``, ``y0``, ``k``, ``q``, ``m``, then per channel azimuth, gain, offset."""
+        """Return r, x0, y0, k, q and m, then per channel azimuth, gain and offset."""
         out = [EffectParam('height_over_half', '', 2.0, 0.05, 50.0, 0.0, 0.0, False, 1.0),
                EffectParam('spot_x0', '', 0.0, -0.9, 0.9, 0.0, 0.0, False, 0.1),
                EffectParam('spot_y0', '', 0.0, -0.9, 0.9, 0.0, 0.0, False, 0.1),

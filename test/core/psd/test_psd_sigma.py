@@ -15,6 +15,7 @@ import pytest
 
 from sun_sensor_ros.core.frames import angles_to_vector
 from sun_sensor_ros.core.psd import decode_psd
+from sun_sensor_ros.core.parts import GAP, part
 from sun_sensor_ros.core.psd.sim import PsdSimParams, simulate_psd
 from sun_sensor_ros.core.registry import get_kind
 from sun_sensor_ros.io.params import load_params_file
@@ -24,7 +25,7 @@ SHIPPED = Path(__file__).resolve().parents[3] / 'config' / KIND.params_file
 
 
 def _sun(n, seed):
-    half = KIND.validation_fov_deg
+    half = part(KIND, GAP).validation_fov_deg
     a = np.radians(np.random.default_rng(seed).uniform(-half, half, (n, 2)))
     return angles_to_vector(a[:, 0], a[:, 1])
 

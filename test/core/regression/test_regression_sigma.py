@@ -15,6 +15,7 @@ import pytest
 
 from sun_sensor_ros.core.frames import angles_to_vector, vector_to_angles
 from sun_sensor_ros.core.frontend import effective_sigma, light_signals
+from sun_sensor_ros.core.parts import part, SIMULATION
 from sun_sensor_ros.core.registry import get_kind
 from sun_sensor_ros.core.regression.calibrate import model_residual_deg
 from sun_sensor_ros.core.regression.fit import fit_regression
@@ -34,9 +35,9 @@ def _sun(n, half_deg, seed):
 def _fitted(kind, form):
     """Return the shipped configuration of ``kind`` with a regression of ``form`` fitted."""
     cfg = kind.config(load_params_file(CONFIG / kind.params_file, kind.node_name))
-    sim = kind.sim_params(cfg)
+    sim = part(kind, SIMULATION).sim_params(cfg)
     train = _sun(6000, HALF_DEG[kind.name], 50)
-    raw = kind.simulate(train, sim, np.random.default_rng(51))
+    raw = part(kind, SIMULATION).simulate(train, sim, np.random.default_rng(51))
     light = light_signals(raw, cfg.dark_offset_v, cfg.polarity, cfg.channel_gain,
                           cfg.channel_map)
     fit = fit_regression(light, np.degrees(vector_to_angles(train)), forms=(form,))
@@ -69,6 +70,7 @@ def test_regression_sigma_states_its_errors(sigma_check, name, form):
     kind = get_kind(name)
     cfg, sim = _fitted(kind, form)
     sun = _sun(6000, HALF_DEG[name], 52)
-    res = kind.decoder(cfg).decode(kind.simulate(sun, sim, np.random.default_rng(53)))
+    raw = part(kind, SIMULATION).simulate(sun, sim, np.random.default_rng(53))
+    res = kind.decoder(cfg).decode(raw)
     assert res.valid.mean() > 0.95
     sigma_check(res.vector, res.sigma_deg, res.valid, sun)
