@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from sun_sensor_ros.core.frames import angles_to_vector
-from sun_sensor_ros.core.psd import decode_psd
 from sun_sensor_ros.core.parts import GAP, part
+from sun_sensor_ros.core.psd import decode_psd
 from sun_sensor_ros.core.psd.sim import PsdSimParams, simulate_psd
 from sun_sensor_ros.core.registry import get_kind
 from sun_sensor_ros.io.params import load_params_file
