@@ -45,13 +45,16 @@ class Flag(IntFlag):
     EDGES_DISAGREE = 1 << 12          # array: the edges do not agree on one angle
     STAMP_ANOMALY = 1 << 13           # stamp zero, repeated or going backwards
     NOT_CALIBRATED = 1 << 14          # decoder running on uncalibrated defaults
+    TRACKED = 1 << 15                 # decoded against the tracker's prediction (core/tracking)
 
 
 INVALID = (Flag.NO_SUN | Flag.TOO_FEW_LIT | Flag.OUT_OF_FINE_FOV | Flag.OUT_OF_FOV
            | Flag.SATURATED_UNCORRECTABLE | Flag.BAD_INPUT | Flag.AMBIGUOUS
            | Flag.READOUT_ERROR | Flag.OUTLIER_REJECTED | Flag.EDGES_DISAGREE)
+# A TRACKED sample is valid, but it is not independent of the samples before it (the
+# prediction chose its alternative and bounds what the sample alone leaves open): WARN.
 DEGRADED = (Flag.SATURATED_COMPENSATED | Flag.DEAD_PIXELS_MASKED | Flag.EDGES_REJECTED
-            | Flag.STAMP_ANOMALY | Flag.NOT_CALIBRATED)
+            | Flag.STAMP_ANOMALY | Flag.NOT_CALIBRATED | Flag.TRACKED)
 
 # diagnostic_msgs/DiagnosticStatus levels (bytes 0, 1, 2), repeated here to stay ROS-free.
 LEVEL_OK = 0
