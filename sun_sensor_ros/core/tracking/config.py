@@ -71,6 +71,12 @@ _TABLE: Tuple[Tuple[str, str, Dict[str, Any]], ...] = (
          description='a prediction longer than this (s) after its last accepted measurement '
                      'is stale: no valid filtered output, the next measurement restarts the '
                      'filter'),
+    _row('tracking.max_coast_s', 'max_coast_s',
+         default=0.0, min=0.0, max=1e6,
+         description='without a gyro: the filtered output stays valid this long (s) '
+                     'without a measurement (the constant-rate model cannot see an '
+                     'unexpected slew: 0, the default, publishes it only at '
+                     'measurements); with a gyro the staleness limits apply'),
     _row('tracking.max_prediction_sigma_deg', 'max_prediction_sigma_deg',
          default=0.5, min=1e-6, max=90.0,
          description='a prediction whose 1-sigma angle exceeds this (deg) is stale'),
@@ -120,6 +126,7 @@ class TrackingConfig:
     rate_sigma_deg_s: float = 1.0
     accel_noise_deg_s2_rt_hz: float = 0.2
     max_prediction_age_s: float = 120.0
+    max_coast_s: float = 0.0
     max_prediction_sigma_deg: float = 0.5
     gate_probability: float = 0.9999
     reset_after: int = 3

@@ -23,7 +23,10 @@ Per sample, in stamp order (:func:`run`):
    :func:`run` returns the prediction to the caller, which asks the kind and resumes;
 4. the innovation test (NIS against the gate); an accepted measurement updates the state;
    ``reset_after`` consecutive rejections restart the filter from the last (memoryless)
-   measurement; with no estimate a memoryless measurement starts it (re-acquisition).
+   measurement; with no estimate a memoryless measurement starts it (re-acquisition);
+5. a sample without a measurement coasts on the prediction; its filtered output is valid
+   only when the filter is locked and, without a gyro, for ``max_coast_s`` at most (the
+   constant-rate model cannot see a slew it does not expect).
 
 The per-sample arithmetic depends only on the state and the sample, so a sequence gives the
 same bits in one call or one sample at a time.
@@ -55,11 +58,13 @@ M_TRACKED = 3       # resolved against the prediction (set by the caller on resu
 M_UNRESOLVED = 4    # the kind could not resolve it (set by the caller on resuming)
 
 # ---- filter states (output, one per sample) ----------------------------------------------
-S_NONE, S_ACQUIRED, S_TRACKING, S_COASTING, S_REJECTED, S_RESET, S_STALE, S_OUT_OF_ORDER = \
-    range(8)
-#: Names of the states, by code (what the filtered status reports).
+S_NONE, S_ACQUIRED, S_TRACKING, S_COASTING, S_REJECTED, S_RESET, S_STALE, S_OUT_OF_ORDER, \
+    S_UNVERIFIED = range(9)
+#: Names of the states, by code (what the filtered status reports). 'unverified': the
+#: prediction runs on without a measurement, but nothing vouches for it (the filter is not
+#: locked, or without a gyro the constant-rate model coasted longer than it may).
 STATE_NAMES = ('no_estimate', 'acquired', 'tracking', 'coasting', 'rejected', 'reset',
-               'stale', 'out_of_order')
+               'stale', 'out_of_order', 'unverified')
 #: States whose filtered output is valid.
 VALID_STATES = (S_ACQUIRED, S_TRACKING, S_COASTING, S_RESET)
 
@@ -72,8 +77,8 @@ N_SI = 12
 
 # ---- configuration arrays (filled by TrackingConfig's packing, tracker.py) ----------------
 CF_GYRO_Q, CF_BIAS_Q, CF_BIAS_P0, CF_ACCEL_Q, CF_RATE_P0, CF_MAX_AGE_S, CF_MAX_VAR, \
-    CF_GATE, CF_GYRO_GAP_S, CF_RESOLVE_VAR, CF_INFLATION2 = range(11)
-N_CF = 11
+    CF_GATE, CF_GYRO_GAP_S, CF_RESOLVE_VAR, CF_INFLATION2, CF_MAX_COAST_S = range(12)
+N_CF = 12
 CI_GYRO, CI_RESET_AFTER, CI_LOCK_AFTER = range(3)
 N_CI = 3
 
@@ -437,6 +442,10 @@ def run(i0, resumed, stamps, m_code, m_vec, m_sig, m_half, m_cov, g_t, g_w, gi, 
                     state = S_RESET
         elif si[SI_HAS] == 1:
             state = S_COASTING
+            # coasting is trusted only from a locked filter, and without a gyro briefly
+            if si[SI_N_OK] < ci[CI_LOCK_AFTER] or (
+                    not gyro and (t_ns - si[SI_T_UPDATE_NS]) * _NS > cf[CF_MAX_COAST_S]):
+                state = S_UNVERIFIED
         else:
             state = S_STALE if stale_now else S_NONE
         if code == M_VALID:

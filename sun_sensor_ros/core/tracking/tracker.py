@@ -102,6 +102,7 @@ def _pack(t: TrackingConfig) -> Tuple[np.ndarray, np.ndarray]:
     cf[kf.CF_GYRO_GAP_S] = t.gyro_max_gap_s
     cf[kf.CF_RESOLVE_VAR] = math.radians(t.resolve_max_sigma_deg) ** 2
     cf[kf.CF_INFLATION2] = t.resolve_prior_inflation ** 2
+    cf[kf.CF_MAX_COAST_S] = t.max_coast_s
     ci = np.zeros(kf.N_CI, np.int64)
     ci[kf.CI_GYRO] = int(t.has_gyro)
     ci[kf.CI_RESET_AFTER] = t.reset_after
