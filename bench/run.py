@@ -19,7 +19,7 @@ import time
 import traceback
 
 SECTIONS = ('quadrant', 'array', 'psd', 'node_latency', 'bag', 'fleet', 'calibration', 'models',
-            'gap')
+            'gap', 'tracking')
 OPTIONAL = ('soak',)
 
 
