@@ -11,7 +11,13 @@ The message path itself is ROS-free and shared with ``sun_sensor_bag process``
   invalid) and ``status`` (diagnostic_msgs/DiagnosticArray with one DiagnosticStatus), both
   with the input's ``header.stamp`` and the configured ``frame_id``;
 * publishes ``/diagnostics`` every ``diagnostics.period_s`` with the input rate, validity
-  rate and calibration status.
+  rate and calibration status;
+* with ``tracking.enabled`` (off by default) runs the tracking estimator
+  (:mod:`sun_sensor_ros.pipeline.tracking`): it subscribes to the body rates of
+  ``tracking.gyro_topic`` (sensor_msgs/Imu, default ``imu``, relative; '' = no gyro) and
+  publishes, for every input message, ``filtered/sun_vector`` and ``filtered/status``
+  (Vector3Stamped and DiagnosticArray, the input's stamp); ``sun_vector`` then also
+  carries the samples the prediction resolved (flag TRACKED).
 
 Messages are taken serialized and already queued ones behind the one that woke the
 callback are taken too; they go through the bag tool's serialized path
@@ -32,9 +38,10 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Vector3Stamped
+import numpy as np
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import Image
+from sensor_msgs.msg import Image, Imu
 
 from sun_sensor_ros.core.errors import ParameterError
 from sun_sensor_ros.core.kind import SensorKind
@@ -139,6 +146,7 @@ class SensorNode(Node):
         self._vector_pub = self.create_publisher(Vector3Stamped, 'sun_vector', out_qos)
         self._status_pub = self.create_publisher(DiagnosticArray, 'status', out_qos)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._setup_tracking(values, out_qos)
         # Serialized in and out: the node runs the bag tool's CDR path (the same bytes) and
         # skips rclpy's conversion of every message to and from Python objects.
         self._raw_sub = self.create_subscription(Image, 'raw', self._on_raw,
@@ -149,6 +157,31 @@ class SensorNode(Node):
             f'{kind.name} sun sensor ready: raw -> sun_vector, status; frame_id '
             f"'{self._state.frame_id}', decoder '{self._state.decoder_method}', "
             f"calibration '{self._state.calibration_status}'")
+
+    def _setup_tracking(self, values: Mapping[str, Any], out_qos: QoSProfile) -> None:
+        """Create the filtered publishers and the gyro subscription (tracking.enabled)."""
+        self._filtered_pubs: Optional[Tuple[Any, Any]] = None
+        self._imu_sub = None
+        self.gyro_received = 0
+        tracking = self._state.tracking
+        if not tracking.enabled:
+            return
+        self._filtered_pubs = (
+            self.create_publisher(Vector3Stamped, 'filtered/sun_vector', out_qos),
+            self.create_publisher(DiagnosticArray, 'filtered/status', out_qos))
+        if tracking.has_gyro:
+            self._imu_sub = self.create_subscription(
+                Imu, tracking.gyro_topic, self._on_imu, qos_from_params(values, 'raw'))
+
+    def _on_imu(self, msg: Imu) -> None:
+        try:
+            w = msg.angular_velocity
+            stamp = int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
+            self._pipeline.add_gyro(np.array([stamp], dtype=np.int64),
+                                    np.array([[w.x, w.y, w.z]], dtype=np.float64))
+            self.gyro_received += 1
+        except Exception as exc:  # never let an exception escape into the executor
+            self._warn('imu', f'unexpected error handling an Imu message: {exc!r}')
 
     def _build_state(self, values: Mapping[str, Any]) -> SensorState:
         """Build config and decoder from full values; raises ParameterError if invalid."""
@@ -204,6 +237,8 @@ class SensorNode(Node):
         chunk = self._pipeline.run(datas)
         out = chunk.outputs
         problems = iter(chunk.unreadable)
+        filtered = iter(chunk.filtered or ())
+        pubs = self._filtered_pubs if chunk.filtered is not None else None
         i = 0
         for encoded in chunk.encoded:
             if encoded is None:  # not an Image at all: no stamp to answer with
@@ -211,6 +246,10 @@ class SensorNode(Node):
                 continue
             self._vector_pub.publish(encoded[0])
             self._status_pub.publish(encoded[1])
+            if pubs is not None:
+                f_vec, f_status = next(filtered)
+                pubs[0].publish(f_vec)
+                pubs[1].publish(f_status)
             flags = out.flags[i]
             self._counter.record(flags)
             self.inputs_handled += 1

@@ -31,6 +31,7 @@ from sun_sensor_ros.core.kind import Decoder, SensorKind
 from sun_sensor_ros.core.params import (CALIBRATION_STATUS, DECODER_METHOD, FRAME_ID, ParamSpec,
                                         resolve_params)
 from sun_sensor_ros.core.result import DecodeResult
+from sun_sensor_ros.core.tracking.config import TRACKING_PARAMS, TrackingConfig
 from sun_sensor_ros.io.image import image_to_array, images_to_array
 from sun_sensor_ros.io.status import status_columns, StatusColumns
 
@@ -90,7 +91,7 @@ NODE_PARAMS: Tuple[ParamSpec, ...] = (
     ParamSpec('executor', 'events', 'executor: events (rclpy EventsExecutor, fastest) or '
               'single_threaded (env SUN_SENSOR_EXECUTOR overrides)',
               choices=('events', 'single_threaded'), read_only=True),
-)
+) + TRACKING_PARAMS
 
 # Names rclpy declares or uses itself: neither ours to validate nor unknown.
 IGNORED_PARAMETERS = ('use_sim_time', 'start_type_description_service')
@@ -134,6 +135,7 @@ class SensorState:
         hardware_id: DiagnosticStatus.hardware_id (the frame_id when the parameter is empty).
         calibration_status: the ``calibration.status`` parameter ('unknown' if none).
         decoder_method: the ``decoder.method`` parameter ('' if none).
+        tracking: the ``tracking.*`` configuration (off by default).
 
     """
 
@@ -144,6 +146,7 @@ class SensorState:
     hardware_id: str
     calibration_status: str
     decoder_method: str
+    tracking: TrackingConfig = TrackingConfig()
 
 
 def build_state(kind: SensorKind, values: Mapping[str, Any]) -> SensorState:
@@ -163,7 +166,8 @@ def build_state(kind: SensorKind, values: Mapping[str, Any]) -> SensorState:
     return SensorState(kind=kind, cfg=cfg, decoder=kind.decoder(cfg), frame_id=frame_id,
                        hardware_id=str(values.get('hardware_id', '')) or frame_id,
                        calibration_status=str(values.get(CALIBRATION_STATUS, 'unknown')),
-                       decoder_method=str(values.get(DECODER_METHOD, '')))
+                       decoder_method=str(values.get(DECODER_METHOD, '')),
+                       tracking=TrackingConfig.from_params(values))
 
 
 # -- conversion ----------------------------------------------------------------------------

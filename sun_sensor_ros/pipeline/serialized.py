@@ -6,14 +6,20 @@ What the live node runs on every message it takes from ``raw`` and what ``sun_se
 process`` runs on every raw message of a bag: :class:`SensorPipeline` splits the CDR
 Images (:mod:`sun_sensor_ros.io.cdr`, all at once when they share a layout), runs the
 message path of :mod:`sun_sensor_ros.pipeline.path` (convert, decode with the header
-stamps, outputs with the stamp check) and encodes ``sun_vector`` (Vector3Stamped) and
-``status`` (DiagnosticArray) as CDR, the bytes the node publishes and the bag tool writes.
+stamps, with ``tracking.enabled`` the tracking stage of
+:mod:`sun_sensor_ros.pipeline.tracking`, outputs with the stamp check) and encodes
+``sun_vector`` (Vector3Stamped) and ``status`` (DiagnosticArray) as CDR, and with tracking
+``filtered/sun_vector`` and ``filtered/status``: the bytes the node publishes and the bag
+tool writes. Gyro samples (:meth:`SensorPipeline.add_gyro`) are used by the next raw
+messages, as received.
 So the node and the bag tool produce the same bytes for the same input. No rclpy here.
 """
 
 from dataclasses import dataclass, field
 from struct import error as struct_error
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
 
 from sun_sensor_ros.core.flags import DEGRADED, Flag, INVALID
 from sun_sensor_ros.core.kind import SensorKind
@@ -24,6 +30,7 @@ from sun_sensor_ros.io.params import load_params_file
 from sun_sensor_ros.pipeline.path import (build_state, convert, convert_values, decode,
                                           NODE_PARAMS, Outputs, outputs, resolve_node_params,
                                           SensorState, StampChecker, stamps_ns)
+from sun_sensor_ros.pipeline.tracking import TrackingStage
 
 __all__ = ['Chunk', 'SensorPipeline', 'build_pipeline', 'last_stamp']
 
@@ -43,6 +50,8 @@ class Chunk:
         outputs: the outputs of the readable inputs, in order (:class:`Outputs`).
         stamps: ``(sec, nanosec)`` of the readable inputs.
         unreadable: one problem text per unreadable input, in order.
+        filtered: with tracking, per readable input ``(filtered_vector_cdr,
+            filtered_status_cdr)``, in order; else None.
 
     """
 
@@ -50,6 +59,7 @@ class Chunk:
     outputs: Outputs
     stamps: List[Tuple[int, int]]
     unreadable: List[str]
+    filtered: Optional[List[Tuple[bytes, bytes]]] = None
 
 
 @dataclass
@@ -73,6 +83,7 @@ class SensorPipeline:
         ('inputs', 'valid', 'degraded', 'bad_input', 'stamp_anomaly', 'unreadable'), 0))
     _stamps: Any = None
     _encoder: Optional[OutputEncoder] = None
+    _tracking: Optional[TrackingStage] = None
 
     @property
     def frame_id(self) -> str:
@@ -88,10 +99,27 @@ class SensorPipeline:
         """Decode with ``state`` from the next message on (a runtime parameter change).
 
         The stamp check goes on across the change; the outputs' frame_id and hardware id
-        are those of the new state.
+        are those of the new state; a tracker starts again (its model may have changed).
         """
         self.state = state
         self._encoder = None
+        self._tracking = None
+
+    @property
+    def tracking(self) -> Optional[TrackingStage]:
+        """Return the tracking stage (created on first use), None when tracking is off."""
+        if self._tracking is None and self.state.tracking.enabled:
+            self._tracking = TrackingStage(self.kind, self.state.cfg, self.state.tracking)
+        return self._tracking
+
+    def add_gyro(self, stamps_ns: np.ndarray, rates_rad_s: np.ndarray) -> None:
+        """Queue gyro samples (M,) int ns, (M, 3) rad/s for the next messages (tracking).
+
+        Ignored when tracking is off or the tracker runs without a gyro.
+        """
+        stage = self.tracking
+        if stage is not None and self.state.tracking.has_gyro:
+            stage.add_gyro(stamps_ns, rates_rad_s)
 
     def seed_stamps(self, previous: Optional[Tuple[int, int]]) -> None:
         """Restart the stamp check as if the message before the next one had ``previous``.
@@ -144,7 +172,13 @@ class SensorPipeline:
     def _encode(self, conv: Any, stamps: List[Tuple[int, int]],
                 readable: Optional[List[bool]], problems: List[str]) -> Chunk:
         """Decode, stamp-check, encode and count the messages (None where unreadable)."""
-        out = outputs(decode(conv, stamps_ns(stamps), self.state), conv, stamps, self._stamps)
+        t_ns = stamps_ns(stamps)
+        res = decode(conv, t_ns, self.state)
+        stage = self.tracking
+        filt = None
+        if stage is not None:
+            res, filt = stage.apply(res, conv.raw, conv.index, t_ns)
+        out = outputs(res, conv, stamps, self._stamps)
         vector = self._encoder.vector
         secs = [sec for sec, _ in stamps]
         nanosecs = [nanosec for _, nanosec in stamps]
@@ -152,12 +186,18 @@ class SensorPipeline:
         encoded: List[Optional[Tuple[bytes, bytes]]] = [
             (vector(sec, nanosec, x, y, z), st) for sec, nanosec, (x, y, z), st
             in zip(secs, nanosecs, out.vectors, statuses)]
+        filtered = None
+        if stage is not None:
+            n = len(stamps)
+            f_status = self._encoder.status_many(secs, nanosecs, stage.status(filt, n))
+            filtered = [(vector(sec, nanosec, x, y, z), st) for sec, nanosec, (x, y, z), st
+                        in zip(secs, nanosecs, stage.vectors(filt, n), f_status)]
         self._count(out.flags, 0)
         if readable is not None and not all(readable):
             it = iter(encoded)
             self.counts['unreadable'] += len(readable) - len(encoded)
             encoded = [next(it) if ok else None for ok in readable]
-        return Chunk(encoded, out, stamps, problems)
+        return Chunk(encoded, out, stamps, problems, filtered)
 
     def _count(self, flags: List[int], unreadable: int) -> None:
         # Plain Python: a node's chunk is one message, where numpy calls cost more.

@@ -271,7 +271,7 @@ def _predicted(sf, P):
 
 @kernel
 def _update(code, z1, z2, r11, r12, r22, h1, h2, sf, si, P, d, F, tmp, keep, ca, cb, cf):
-    """Test and apply one measurement; return (NIS, accepted)."""
+    """Test and apply one measurement; return (NIS, accepted, innovation (2) rad)."""
     a1, a2, ht, _, _, _ = _predicted(sf, P)
     nu1 = _wrap(z1 - a1)
     nu2 = _wrap(z2 - a2)
@@ -296,9 +296,9 @@ def _update(code, z1, z2, r11, r12, r22, h1, h2, sf, si, P, d, F, tmp, keep, ca,
         for i in range(5):
             for j in range(5):
                 P[i, j] = keep[i, j]
-        return nis, False
+        return nis, False, nu1, nu2
     _inject(sf, P, d, F, tmp)
-    return nis, True
+    return nis, True, nu1, nu2
 
 
 @kernel
@@ -370,7 +370,7 @@ def _report(i, state, nis, sf, si, P, t_ns, o_vec, o_sigma, o_state, o_nis, o_co
 
 @_entry
 def run(i0, resumed, stamps, m_code, m_vec, m_sig, m_half, m_cov, g_t, g_w, gi, sf, si, P,
-        cf, ci, o_vec, o_sigma, o_state, o_nis, o_cov, o_age, req):
+        cf, ci, o_vec, o_sigma, o_state, o_nis, o_cov, o_age, o_inn, req):
     """Track samples ``i0 ..`` in order; return ``(i, gi)``.
 
     ``i`` is the sample count when done, else the sample whose prediction the caller must
@@ -380,7 +380,8 @@ def run(i0, resumed, stamps, m_code, m_vec, m_sig, m_half, m_cov, g_t, g_w, gi, 
     ``i0 = i`` and ``resumed`` True. ``gi``: the first gyro sample not consumed yet.
     Inputs per sample: ``m_code`` (M_*), ``m_vec`` (3) the measured vector, ``m_sig`` (2)
     per-axis Gaussian 1-sigma (rad), ``m_half`` (2) per-axis cell half-widths (rad, 0:
-    Gaussian), ``m_cov`` (3) a TRACKED sample's angle covariance.
+    Gaussian), ``m_cov`` (3) a TRACKED sample's angle covariance. ``o_inn`` (2) gets the
+    innovation (measured minus predicted per-axis angles, rad; NaN: none tested).
     """
     n = stamps.shape[0]
     gyro = ci[CI_GYRO] == 1
@@ -396,6 +397,7 @@ def run(i0, resumed, stamps, m_code, m_vec, m_sig, m_half, m_cov, g_t, g_w, gi, 
         stale_now = False
         if not (resumed and i == i0):
             if si[SI_HAS_T] == 1 and si[SI_T_SENSOR_NS] >= t_ns:
+                o_inn[i, 0] = o_inn[i, 1] = math.nan
                 _report(i, S_OUT_OF_ORDER, math.nan, sf, si, P, t_ns, o_vec, o_sigma,
                         o_state, o_nis, o_cov, o_age)
                 continue
@@ -421,12 +423,14 @@ def run(i0, resumed, stamps, m_code, m_vec, m_sig, m_half, m_cov, g_t, g_w, gi, 
             r11, r12, r22 = m_sig[i, 0] * m_sig[i, 0], 0.0, m_sig[i, 1] * m_sig[i, 1]
             h1, h2 = m_half[i, 0], m_half[i, 1]
         nis = math.nan
+        o_inn[i, 0] = o_inn[i, 1] = math.nan
         if code == M_VALID and si[SI_HAS] == 0:
             _start(sf, si, P, z1, z2, r11, r12, r22, h1, h2, t_ns, gyro, cf, ca)
             state = S_ACQUIRED
         elif (code == M_VALID or code == M_TRACKED) and si[SI_HAS] == 1:
-            nis, ok = _update(code, z1, z2, r11, r12, r22, h1, h2, sf, si, P, d, F, tmp, keep,
-                              ca, cb, cf)
+            nis, ok, o_inn[i, 0], o_inn[i, 1] = _update(code, z1, z2, r11, r12, r22, h1, h2,
+                                                        sf, si, P, d, F, tmp, keep, ca, cb,
+                                                        cf)
             if ok:
                 si[SI_N_OK] += 1
                 si[SI_N_BAD] = 0

@@ -33,9 +33,12 @@ from sun_sensor_ros.core.tracking import filter as kf
 from sun_sensor_ros.core.tracking.config import TrackingConfig
 from sun_sensor_ros.core.tracking.model import Prediction, track_model
 
-__all__ = ['Filtered', 'SunTracker', 'TrackResult']
+__all__ = ['Filtered', 'MAX_GYRO_BUFFER', 'SunTracker', 'TrackResult']
 
 _TRACKED = np.uint32(int(Flag.TRACKED))
+#: Most gyro samples held for sensor samples still to come (65 s at 1 kHz); older ones
+#: are dropped (counted in :attr:`SunTracker.late_gyro`): a gyro without a sensor.
+MAX_GYRO_BUFFER = 65536
 _INVALID = int(INVALID)
 
 
@@ -48,7 +51,8 @@ class Filtered:
     ``nis`` (N,) the normalised innovation squared of the sample's measurement (NaN: none
     tested); ``cov_rad2`` (N, 3) the direction's covariance (P11, P12, P22) in the basis of
     :func:`sun_sensor_ros.core.frames.tangent_basis` of ``vector``; ``age_s`` (N,) time
-    since the last accepted measurement.
+    since the last accepted measurement; ``innovation_rad`` (N, 2) the measured minus the
+    predicted per-axis angles of the tested measurement (NaN: none tested).
     """
 
     vector: np.ndarray
@@ -57,6 +61,7 @@ class Filtered:
     nis: np.ndarray
     cov_rad2: np.ndarray
     age_s: np.ndarray
+    innovation_rad: np.ndarray
 
     @property
     def valid(self) -> np.ndarray:
@@ -135,6 +140,7 @@ class SunTracker:
         self._sf, self._si, self._p = kf.new_state(float(self._cf[kf.CF_BIAS_P0]))
         self._g_t = np.zeros(0, np.int64)
         self._g_w = np.zeros((0, 3))
+        self._dropped = 0
         self.counters = _Counters()
 
     @property
@@ -145,7 +151,7 @@ class SunTracker:
     @property
     def late_gyro(self) -> int:
         """Return how many gyro samples came after a later sensor sample (dropped)."""
-        return int(self._si[kf.SI_LATE_GYRO])
+        return int(self._si[kf.SI_LATE_GYRO]) + self._dropped
 
     @property
     def bias_rad_s(self) -> np.ndarray:
@@ -169,8 +175,12 @@ class SunTracker:
         t = t[ok].astype(np.int64)
         g_t = np.concatenate([self._g_t, t])
         order = np.argsort(g_t, kind='stable')
-        self._g_t = np.ascontiguousarray(g_t[order])
-        self._g_w = np.ascontiguousarray(np.concatenate([self._g_w, w])[order])
+        g_w = np.concatenate([self._g_w, w])[order]
+        g_t = g_t[order]
+        drop = max(g_t.shape[0] - MAX_GYRO_BUFFER, 0)
+        self._dropped += drop
+        self._g_t = np.ascontiguousarray(g_t[drop:])
+        self._g_w = np.ascontiguousarray(g_w[drop:])
 
     def _codes(self, result: DecodeResult) -> np.ndarray:
         """Return the per-sample measurement codes (filter.M_*)."""
@@ -210,6 +220,7 @@ class SunTracker:
         o_vec, o_sigma = np.empty((n, 3)), np.empty(n)
         o_state = np.empty(n, np.int64)
         o_nis, o_cov, o_age = np.empty(n), np.empty((n, 3)), np.empty(n)
+        o_inn = np.empty((n, 2))
         req = np.empty(5)
         out_vec = np.array(result.vector, dtype=np.float64)
         out_flags = np.array(result.flags, dtype=np.uint32)
@@ -218,7 +229,7 @@ class SunTracker:
         while True:
             i, gi = kf.run(i, resumed, stamps, code, m_vec, m_sig, m_half, m_cov, self._g_t,
                            self._g_w, gi, self._sf, self._si, self._p, self._cf, self._ci,
-                           o_vec, o_sigma, o_state, o_nis, o_cov, o_age, req)
+                           o_vec, o_sigma, o_state, o_nis, o_cov, o_age, o_inn, req)
             if i >= n:
                 break
             self._resolve(i, req, raw, code, m_vec, m_cov, out_vec, out_flags, out_sigma)
@@ -226,7 +237,8 @@ class SunTracker:
         self._g_t = self._g_t[gi:]
         self._g_w = self._g_w[gi:]
         measurement = replace(result, vector=out_vec, flags=out_flags, sigma_deg=out_sigma)
-        return TrackResult(measurement, Filtered(o_vec, o_sigma, o_state, o_nis, o_cov, o_age))
+        return TrackResult(measurement, Filtered(o_vec, o_sigma, o_state, o_nis, o_cov, o_age,
+                                                 o_inn))
 
     def _resolve(self, i: int, req: np.ndarray, raw: np.ndarray, code: np.ndarray,
                  m_vec: np.ndarray, m_cov: np.ndarray, out_vec: np.ndarray,

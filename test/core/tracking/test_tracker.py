@@ -132,3 +132,15 @@ def test_kinds_track_models(quadrant, array):
     assert type(track_model(array[0])).__name__ == 'ArrayTrack'
     assert kf.STATE_NAMES[kf.S_UNVERIFIED] == 'unverified'
     assert isinstance(track_model(array[0]), TrackModel)
+
+
+def test_innovations_reported(quadrant, stream):
+    path, raw, res, g_t, g_w = stream
+    out = _tracker(quadrant).step(path.stamps_ns, res, raw, g_t, g_w)
+    f = out.filtered
+    tested = np.isfinite(f.nis)
+    assert tested.mean() > 0.9
+    np.testing.assert_array_equal(np.isfinite(f.innovation_rad).all(axis=1), tested)
+    # a consistent filter's innovations are a few of its sigmas, not more
+    inn_deg = np.degrees(np.abs(f.innovation_rad[tested]))
+    assert np.median(inn_deg) < 0.05
