@@ -83,6 +83,9 @@ def launch_arguments(config_dir: str) -> Tuple[LaunchArgument, ...]:
                        BOOLEAN_CHOICES),
         LaunchArgument('sensors', ','.join(kind_names()), 'comma-separated sensor kinds to '
                        'start (' + ', '.join(kind_names()) + ')'),
+        LaunchArgument('tracking', 'false', 'the sensor nodes run the tracking estimator '
+                       '(tracking.enabled; the gyro on <kind>/imu, which the simulator '
+                       'publishes)', BOOLEAN_CHOICES),
     ) + tuple(
         LaunchArgument(f'{k.name}_params', os.path.join(config_dir, k.params_file),
                        f'parameter YAML of the {k.node_name} node (must exist)')
@@ -129,8 +132,11 @@ def plan_launch(args: Mapping[str, str], config_dir: str) -> List[NodePlan]:
         raise LaunchError('sensors', f"'{','.join(bad) or ''}' is not a list of "
                           f"{', '.join(kind_names())}")
     files = {n: _existing_file(args, declared[f'{n}_params']) for n in dict.fromkeys(names)}
+    node_params: Dict[str, Any] = {'use_sim_time': sim_time}
+    if _choice(args, declared['tracking']) == 'true':
+        node_params['tracking.enabled'] = True
     nodes = [NodePlan('sun_sensor_node', get_kind(n).node_name, n, (path,),
-                      {'use_sim_time': sim_time}, (n,)) for n, path in files.items()]
+                      dict(node_params), (n,)) for n, path in files.items()]
     if sim:
         sim_file = _existing_file(args, declared['sim_params'])
         params: Dict[str, Any] = {f'{n}.params_file': path for n, path in files.items()}

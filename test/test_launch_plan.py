@@ -116,3 +116,12 @@ def test_sim_time_plan_end_to_end_diagnostics_arrive_stamped_in_sim_time(colcon_
     # stamp is sim time, nowhere near the wall clock.
     for stamp in [d.header.stamp for d in diagnostics] + [v.header.stamp for v in vectors]:
         assert 1000.0 <= _stamp_s(stamp) < 1000.0 + 120.0 < wall_s
+
+
+def test_tracking_argument_enables_the_estimator_on_every_sensor_node():
+    plan = _by_name(plan_launch({'sim': 'true', 'tracking': 'true'}, CONFIG))
+    sensors = [n for n in plan.values() if n.executable == 'sun_sensor_node']
+    assert sensors and all(n.params['tracking.enabled'] is True for n in sensors)
+    assert 'tracking.enabled' not in plan['sun_sensor_sim'].params
+    assert launch_arguments(CONFIG)[0].name  # declared with the others
+    assert {a.name: a for a in launch_arguments(CONFIG)}['tracking'].default == 'false'

@@ -156,6 +156,8 @@ def run_demo(duration_s: float = 20.0, rate_hz: float = 50.0, seed: int = 0,
     sensors = list(sensors or kind_names())
     yaml = {s: config_file(get_kind(s).params_file) for s in sensors}
     stats = {s: SensorStats(s) for s in sensors}
+    # the nodes track with the simulator's gyro (tracking.enabled): filtered/sun_vector
+    filtered = {s: SensorStats(f'{s} filt') for s in sensors}
     print(f"sun_sensor_demo: simulator + {', '.join(sensors)} sun-sensor nodes for "
           f'{duration_s:g} s', file=out)
     with Launcher(stop_timeout_s=5.0) as launcher:
@@ -167,14 +169,19 @@ def run_demo(duration_s: float = 20.0, rate_hz: float = 50.0, seed: int = 0,
         qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
         for s in sensors:
             st = stats[s]
-            node.create_subscription(Vector3Stamped, f'/{s}/truth', st.on_truth, qos)
+            ft = filtered[s]
+            node.create_subscription(Vector3Stamped, f'/{s}/truth',
+                                     lambda m, a=st, b=ft: (a.on_truth(m), b.on_truth(m)), qos)
+            node.create_subscription(Vector3Stamped, f'/{s}/filtered/sun_vector', ft.on_vector,
+                                     qos)
             node.create_subscription(Vector3Stamped, f'/{s}/sun_vector', st.on_vector, qos)
             node.create_subscription(DiagnosticArray, f'/{s}/status', st.on_status, qos)
         subs = node.subscriptions
         executor = SingleThreadedExecutor(context=ctx)
         executor.add_node(node)
         procs = [launcher.start('sun_sensor_node', name=s, args=[s], namespace=s,
-                                params_files=[yaml[s]]) for s in sensors]
+                                params_files=[yaml[s]], params={'tracking.enabled': True})
+                 for s in sensors]
         code = 0
         try:
             launcher.wait_for_topics(publishers=[f'/{s}/sun_vector' for s in sensors],
@@ -201,7 +208,8 @@ def run_demo(duration_s: float = 20.0, rate_hz: float = 50.0, seed: int = 0,
                 executor.spin_once(timeout_sec=0.05)
             executor.shutdown()
             node.destroy_node()
-        _summary(stats, codes, procs, out)
+        _summary({**stats, **{f'{s} filt': f for s, f in filtered.items()}}, codes, procs,
+                 out)
     if any(c != 0 for c in codes.values()) or not all(st.outputs for st in stats.values()):
         code = 1
     return code
@@ -261,14 +269,14 @@ def _table(executor: Any, stats: Dict[str, SensorStats], duration_s: float,
 def _summary(stats: Dict[str, SensorStats], codes: Dict[str, int], procs: List[Any],
              out: TextIO) -> None:
     print('\nsummary', file=out)
-    print(f"  {'sensor':<9} {'truth in':>8} {'outputs':>8} {'valid':>7} {'RMS err':>9} "
+    print(f"  {'sensor':<13} {'truth in':>8} {'outputs':>8} {'valid':>7} {'RMS err':>9} "
           f"{'max err':>9}  most frequent flags", file=out)
     for s, st in stats.items():
         rms, mx = st.rms_max()
         frac = f'{100.0 * st.valid / st.outputs:6.1f}%' if st.outputs else '    n/a'
         flags = sorted(st.flag_counts.items(), key=lambda kv: -kv[1])[:3]
         flag_text = ', '.join(f'{k} {v}' for k, v in flags)
-        print(f'  {s:<9} {len(st.truth):>8} {st.outputs:>8} {frac:>7} '
+        print(f'  {s:<13} {len(st.truth):>8} {st.outputs:>8} {frac:>7} '
               f"{'n/a' if math.isnan(rms) else f'{rms:.3f} deg':>9} "
               f"{'n/a' if math.isnan(mx) else f'{mx:.3f} deg':>9}  {flag_text}", file=out)
     text = ', '.join(f'{name} {code}' for name, code in codes.items())

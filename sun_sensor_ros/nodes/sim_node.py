@@ -9,7 +9,14 @@ Publishes, at ``rate_hz``, for each sensor kind in ``sensors`` (any registered k
   simulator's output, e.g. 2x2 32FC1 volts for the quadrant, mono8 2R x P codes for the
   array);
 - ``<kind>/truth``: the true sun vector (geometry_msgs/Vector3Stamped, the sensor frame,
-  same stamp as the raw message; the geometric direction, also during eclipses).
+  same stamp as the raw message; the geometric direction, also during eclipses);
+- ``<kind>/imu`` (``imu.enabled``): the body rates a gyro would read (sensor_msgs/Imu,
+  ``angular_velocity`` in the sensor frame, rad/s; the other fields unknown, covariance
+  ``[-1, ...]`` by REP 145): the mean rate over the step ending at the stamp that turns
+  the sun as the motion does (no roll about the sun line), plus ``imu.bias_deg_s`` and
+  white noise of ``imu.noise_deg_s_rt_hz``; published before the raw messages of the same
+  step, so a node tracking with it (``tracking.enabled``) has the rate when the sample
+  comes.
 
 Topic names are relative (a namespace or a remap moves them). The motion (slow spin,
 tumble, eclipses, passes out of the field of view) comes from ``motion.*``
@@ -31,7 +38,7 @@ import numpy as np
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import Image
+from sensor_msgs.msg import Image, Imu
 
 from sun_sensor_ros.core.errors import ParameterError
 from sun_sensor_ros.core.kind import SensorKind
@@ -45,7 +52,7 @@ from sun_sensor_ros.nodes.process import run_node
 from sun_sensor_ros.nodes.signals import StopSignals
 from sun_sensor_ros.pipeline.path import resolve_node_params
 
-__all__ = ['NODE_NAME', 'SIM_PARAMS', 'SunSensorSimNode', 'main']
+__all__ = ['NODE_NAME', 'SIM_PARAMS', 'SunSensorSimNode', 'body_rate', 'main']
 
 NODE_NAME = 'sun_sensor_sim'
 
@@ -87,6 +94,12 @@ SIM_PARAMS: Tuple[ParamSpec, ...] = (
               'long (s)', min=0.0, read_only=True),
     ParamSpec('reliable', True, 'publish raw and truth reliable (else best effort)',
               read_only=True),
+    ParamSpec('imu.enabled', True, 'publish <kind>/imu: the body rates of a gyro (tracking)',
+              read_only=True),
+    ParamSpec('imu.noise_deg_s_rt_hz', 0.005, 'gyro angle random walk: white rate noise '
+              'density (deg/s/sqrt(Hz))', min=0.0, max=10.0, read_only=True),
+    ParamSpec('imu.bias_deg_s', [0.05, -0.03, 0.04], 'gyro bias per axis (deg/s, sensor '
+              'frame)', length=3, read_only=True),
 ) + _kind_params() + _prefixed('', MOTION_PARAMS)
 
 
@@ -168,6 +181,14 @@ class SunSensorSimNode(Node):
                                self.create_publisher(Image, f'{name}/raw', qos),
                                self.create_publisher(Vector3Stamped, f'{name}/truth', qos),
                                img, truth))
+        self._imus = [self.create_publisher(Imu, f'{name}/imu', qos)
+                      for name, *_ in self._sims] if values['imu.enabled'] else []
+        self._imu_msg = Imu()
+        self._imu_msg.orientation_covariance[0] = -1.0
+        self._imu_msg.linear_acceleration_covariance[0] = -1.0
+        self._imu_bias = np.radians(np.asarray(values['imu.bias_deg_s'], dtype=np.float64))
+        self._imu_sigma = np.radians(float(values['imu.noise_deg_s_rt_hz'])) / np.sqrt(
+            self._dt_s)
         self._clock_pub = self.create_publisher(Clock, '/clock', 10) if self._own_clock \
             else None
         self._clock_msg = Clock()
@@ -215,8 +236,10 @@ class SunSensorSimNode(Node):
             stamp = self._clock_msg.clock
         else:
             stamp = self.get_clock().now().to_msg()
-        sun = self.motion.sun(np.array([t_s]))[0]
+        sun, before = self.motion.sun(np.array([t_s, t_s - self._dt_s]))
         lit = bool(self.motion.illuminated(np.array([t_s]))[0])
+        if self._imus:
+            self._publish_imu(stamp, before, sun)
         for _, sim, raw_pub, truth_pub, img, truth in self._sims:
             sim.image(sun, lit, self._rng, img)
             img.header.stamp = stamp
@@ -228,6 +251,32 @@ class SunSensorSimNode(Node):
         self._step += 1
         if self._max_steps and self._step >= self._max_steps:
             self.finished = True
+
+    def _publish_imu(self, stamp: Any, before: np.ndarray, sun: np.ndarray) -> None:
+        """Publish the gyro reading of the step from ``before`` to ``sun`` (module doc)."""
+        msg = self._imu_msg
+        msg.header.stamp = stamp
+        msg.header.frame_id = self._sims[0][1].frame_id
+        w = body_rate(before, sun, self._dt_s) + self._imu_bias \
+            + self._rng.normal(0.0, 1.0, 3) * self._imu_sigma
+        msg.angular_velocity.x, msg.angular_velocity.y, msg.angular_velocity.z = \
+            (float(c) for c in w)
+        for pub in self._imus:
+            pub.publish(msg)
+
+
+def body_rate(before: np.ndarray, after: np.ndarray, dt_s: float) -> np.ndarray:
+    """Return the rate (3,) rad/s that turns unit vector ``before`` into ``after`` in dt_s.
+
+    The smallest rotation (its axis perpendicular to both), with the tracker's convention:
+    a body turning at ``w`` sees the sun turn by ``-w`` (``ds/dt = -w x s``).
+    """
+    axis = np.cross(before, after)
+    sin = float(np.linalg.norm(axis))
+    if sin == 0.0:
+        return np.zeros(3)
+    angle = float(np.arctan2(sin, float(np.dot(before, after))))
+    return -axis / sin * angle / dt_s
 
 
 def main(args: Optional[List[str]] = None, stop: Optional[StopSignals] = None) -> int:

@@ -102,3 +102,47 @@ def test_play_errors(args):
     r = subprocess.run([sys.executable, '-m', 'sun_sensor_ros.cli.bag', *args],
                        capture_output=True, text=True, timeout=60)
     assert r.returncode in (1, 2) and 'error' in r.stderr
+
+
+def test_sim_publishes_gyro_rates_with_bias_and_noise():
+    from geometry_msgs.msg import Vector3Stamped
+    from sensor_msgs.msg import Image, Imu
+
+    from sun_sensor_ros.nodes.sim_node import body_rate
+    got = {k: [] for k in ('raw', 'truth', 'imu')}
+    with Launcher(stop_timeout_s=5.0) as launcher:
+        ctx = launcher.context()
+        node = rclpy.create_node('probe', context=ctx)
+        qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+        node.create_subscription(Image, '/sat/quadrant/raw', got['raw'].append, qos)
+        node.create_subscription(Vector3Stamped, '/sat/quadrant/truth', got['truth'].append,
+                                 qos)
+        node.create_subscription(Imu, '/sat/quadrant/imu', got['imu'].append, qos)
+        executor = SingleThreadedExecutor(context=ctx)
+        executor.add_node(node)
+        sim = launcher.start('sun_sensor_sim', name='sim', namespace='sat', params={
+            'sensors': ['quadrant'], 'rate_hz': 50.0, 'duration_s': 4.0,
+            'publish_clock': True, 'wait_for_subscribers': True, 'motion.kind': 'tumble',
+            'motion.tumble_rate_deg_s': 3.0, 'imu.bias_deg_s': [0.5, -0.3, 0.2]})
+        deadline = time.monotonic() + 60.0
+        while sim.poll() is None and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        end = time.monotonic() + 1.0
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.05)
+        executor.shutdown()
+        node.destroy_node()
+        assert launcher.stop() == {'sim': 0}, sim.output()
+    assert len(got['imu']) == len(got['raw']) == 200
+    stamp = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in got['imu']]
+    assert stamp == [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in got['raw']]
+    assert got['imu'][0].orientation_covariance[0] == -1.0
+    truth = np.array([[m.vector.x, m.vector.y, m.vector.z] for m in got['truth']])
+    w = np.array([[m.angular_velocity.x, m.angular_velocity.y, m.angular_velocity.z]
+                  for m in got['imu']])
+    want = np.array([body_rate(a, b, 0.02) for a, b in zip(truth[:-1], truth[1:])])
+    err = np.degrees(w[1:] - want)
+    # bias per axis, white noise of 0.005 deg/s/sqrt(Hz): 0.035 deg/s per 50 Hz sample
+    np.testing.assert_allclose(err.mean(axis=0), [0.5, -0.3, 0.2], atol=0.02)
+    np.testing.assert_allclose(err.std(axis=0), 0.005 / np.sqrt(0.02), rtol=0.3)
+    assert np.abs(np.degrees(want)).max() > 1.0         # the sun moves: rates are not zero
