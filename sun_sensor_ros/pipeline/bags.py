@@ -9,8 +9,12 @@ parameter YAML for its name and namespace): a ``sun_vector`` (geometry_msgs/Vect
 NaN components when invalid) and a ``status`` (diagnostic_msgs/DiagnosticArray with one
 DiagnosticStatus), both with the input's header stamp and the configured frame_id, written
 at the input's log time, in chunks of messages (a stateful decoder's history, the array's
-jump rejection, runs in message order across the whole bag). This module does not import
-rclpy.
+jump rejection, runs in message order across the whole bag). With ``tracking.enabled`` in
+the YAML it also writes ``filtered/sun_vector`` and ``filtered/status`` per raw message, and
+reads the node's gyro topic (``tracking.gyro_topic`` under the node's namespace,
+sensor_msgs/Imu) in bag order: each Imu message is handed to the tracker after the raw
+messages logged before it, as the node receives them, so the outputs are the node's byte
+for byte. This module does not import rclpy.
 """
 
 import os
@@ -30,9 +34,25 @@ __all__ = [
     'EXIT_OK',
     'EXIT_USAGE',
     'ProcessSummary',
+    'filtered_topics',
+    'gyro_topic',
     'output_topics',
     'process_bag',
 ]
+
+
+def filtered_topics(namespace: str) -> Tuple[str, str]:
+    """Return the ``filtered/sun_vector`` and ``filtered/status`` topics of a namespace."""
+    base = '' if namespace == '/' else '/' + namespace.strip('/')
+    return f'{base}/filtered/sun_vector', f'{base}/filtered/status'
+
+
+def gyro_topic(namespace: str, name: str) -> str:
+    """Return the absolute topic of a node's relative (or absolute) gyro topic name."""
+    if name.startswith('/'):
+        return name
+    base = '' if namespace == '/' else '/' + namespace.strip('/')
+    return f'{base}/{name}'
 
 
 def output_topics(raw_topic: str) -> Tuple[str, str, str]:
@@ -171,8 +191,16 @@ def process_bag(in_path: str, out_path: str, params: Optional[str],
             raise BagError(f"bag '{in_path}' already has {', '.join(clash)}; cannot copy the "
                            'inputs and add outputs of the same name')
         total = bag.topics[topic].count
-        if pipeline.kind.stateful:
-            jobs = 1  # the decoder's history must see every frame in order
+        tracking = pipeline.state.tracking
+        filt_topics = filtered_topics(ns) if tracking.enabled else ()
+        imu_topic = (gyro_topic(ns, tracking.gyro_topic)
+                     if tracking.enabled and tracking.has_gyro else '')
+        if imu_topic and imu_topic not in bag.topics:
+            summary.problems.append(f"no gyro topic '{imu_topic}' in the bag: tracking "
+                                    'without rates (the filter goes stale as the node would)')
+            imu_topic = ''
+        if pipeline.kind.stateful or tracking.enabled:
+            jobs = 1  # the decoder's history and the tracker must see every frame in order
         elif jobs <= 0:
             jobs = min(os.cpu_count() or 1, 4) if total >= _PARALLEL_MIN else 1
         show = (total >= 20000 and sys.stderr.isatty()) if progress is None else progress
@@ -181,6 +209,9 @@ def process_bag(in_path: str, out_path: str, params: Optional[str],
         with BagWriter(out_path, storage=storage, overwrite=overwrite) as out:
             out.add_topic(vec_topic, VECTOR3_STAMPED)
             out.add_topic(stat_topic, DIAGNOSTIC_ARRAY)
+            if filt_topics:
+                out.add_topic(filt_topics[0], VECTOR3_STAMPED)
+                out.add_topic(filt_topics[1], DIAGNOSTIC_ARRAY)
             copy_topics = set()
             if copy_inputs:
                 for name, meta in sorted(bag.topics.items()):
@@ -193,15 +224,20 @@ def process_bag(in_path: str, out_path: str, params: Optional[str],
             batch_d: List[bytes] = []
             runner = _Runner(pipeline, jobs, (sensor, params, ns, node_name))
 
-            def write(times: List[int], outputs: List[Any], problems: List[str]) -> None:
+            def write(times: List[int], outputs: List[Any], problems: List[str],
+                      filtered: Optional[List[Any]] = None) -> None:
                 # One problem per unreadable message, in order: name its topic and time.
                 lost = [t for t, p in zip(times, outputs) if p is None]
                 summary.problems.extend(f'{topic} message at log time {t} ns: {p}'
                                         for t, p in zip(lost, problems))
+                kept = [t for t, p in zip(times, outputs) if p is not None]
                 out.write_many(vec_topic, [(t, p[0]) for t, p in zip(times, outputs)
                                            if p is not None])
                 out.write_many(stat_topic, [(t, p[1]) for t, p in zip(times, outputs)
                                             if p is not None])
+                if filt_topics and filtered is not None:
+                    out.write_many(filt_topics[0], [(t, f[0]) for t, f in zip(kept, filtered)])
+                    out.write_many(filt_topics[1], [(t, f[1]) for t, f in zip(kept, filtered)])
                 bar.update(len(times))
 
             def flush() -> None:
@@ -212,12 +248,16 @@ def process_bag(in_path: str, out_path: str, params: Optional[str],
                 for done in runner.submit(times, datas):
                     write(*done)
 
-            read = None if copy_inputs else [topic]
+            read = None if copy_inputs else [topic] + ([imu_topic] if imu_topic else [])
             try:
                 for m in bag.messages(read):
                     if m.topic in copy_topics:
                         out.write(m.topic, m.log_time_ns, m.data)
                         summary.copied += 1
+                    if m.topic == imu_topic:
+                        if batch_d:
+                            flush()  # the raw messages before it did not have this rate
+                        _add_imu(pipeline, m.data, imu_topic, summary)
                     if m.topic == topic:
                         batch_t.append(m.log_time_ns)
                         batch_d.append(m.data)
@@ -242,6 +282,21 @@ def process_bag(in_path: str, out_path: str, params: Optional[str],
         summary.jobs = runner.jobs
     summary.elapsed_s = time.perf_counter() - t0
     return summary
+
+
+def _add_imu(pipeline: Any, data: bytes, topic: str, summary: ProcessSummary) -> None:
+    """Hand one serialized Imu message to the tracker (a bad one is a problem, skipped)."""
+    import numpy as np
+
+    from sun_sensor_ros.io.bags import deserialize, stamp_ns
+    try:
+        msg = deserialize(data, 'sensor_msgs/msg/Imu', topic)
+    except BagError as exc:
+        summary.problems.append(str(exc))
+        return
+    w = msg.angular_velocity
+    pipeline.add_gyro(np.array([stamp_ns(msg.header.stamp)], dtype=np.int64),
+                      np.array([[w.x, w.y, w.z]], dtype=np.float64))
 
 
 _WORKER_PIPELINE: Any = None
@@ -290,9 +345,13 @@ class _Runner:
         """Queue a chunk; return the chunks finished so far, in bag order."""
         if self._pool is None:
             before = dict(self.pipeline.counts)
-            outputs, problems = self.pipeline.process(datas)
+            if self.pipeline.state.tracking.enabled:   # the second output pair too
+                chunk = self.pipeline.run(datas)
+                done = (times, chunk.encoded, chunk.unreadable, chunk.filtered)
+            else:
+                done = (times, *self.pipeline.process(datas))
             self._add({k: v - before[k] for k, v in self.pipeline.counts.items()})
-            return [(times, outputs, problems)]
+            return [done]
         self._pending.append((times, self._pool.submit(_worker_run, self._previous, datas)))
         self._previous = last_stamp(datas) or self._previous
         done = []

@@ -14,8 +14,10 @@ order, with the gyro samples received so far) and returns
   without a valid estimate; the message is the filter's state; values ``state``,
   ``sigma_deg``, ``nis`` (the innovation test's normalised innovation squared),
   ``innovation_x_deg`` / ``innovation_y_deg`` (measured minus predicted per-axis angles),
-  ``age_s`` (since the last accepted measurement), the gyro bias (deg/s, sensor frame)
-  and the running counts of resets and resolved samples).
+  ``age_s`` (since the last accepted measurement), the filter's rate-like state
+  (``gyro_bias_{x,y,z}_deg_s`` with a gyro, ``sun_rate_{x,y,z}_deg_s`` without; sensor
+  frame) and the running counts of ``resets`` and ``resolved`` samples up to the sample:
+  every value is the sample's own, whatever the batching).
 
 The live node and ``sun_sensor_bag process`` call the same stage
 (:class:`~sun_sensor_ros.pipeline.serialized.SensorPipeline`), so both write the same
@@ -28,6 +30,7 @@ from typing import Any, List, Optional, Tuple
 
 import numpy as np
 
+from sun_sensor_ros.core.flags import Flag
 from sun_sensor_ros.core.kind import SensorKind
 from sun_sensor_ros.core.result import DecodeResult
 from sun_sensor_ros.core.tracking import filter as kf
@@ -37,10 +40,12 @@ from sun_sensor_ros.io.status import StatusColumns
 
 __all__ = ['FILTERED_KEYS', 'TrackingStage']
 
-#: The keys of the ``filtered/status`` values, in order.
+#: The keys of the ``filtered/status`` values, in order (``{rate}``: ``gyro_bias`` with a
+#: gyro, ``sun_rate`` without).
 FILTERED_KEYS = ('state', 'sigma_deg', 'nis', 'innovation_x_deg', 'innovation_y_deg',
-                 'age_s', 'gyro_bias_x_deg_s', 'gyro_bias_y_deg_s', 'gyro_bias_z_deg_s',
-                 'resets', 'resolved')
+                 'age_s', '{rate}_x_deg_s', '{rate}_y_deg_s', '{rate}_z_deg_s', 'resets',
+                 'resolved')
+_TRACKED = int(Flag.TRACKED)
 _LEVEL = {kf.S_TRACKING: 0, kf.S_ACQUIRED: 1, kf.S_RESET: 1, kf.S_COASTING: 1}
 
 
@@ -57,6 +62,11 @@ class TrackingStage:
         self._gyro_t: List[np.ndarray] = []
         self._gyro_w: List[np.ndarray] = []
         self.errors = 0
+        rate = 'gyro_bias' if tracking.has_gyro else 'sun_rate'
+        self.keys = [k.format(rate=rate) for k in FILTERED_KEYS]
+        self._resets = 0
+        self._resolved = 0
+        self._counts: Tuple[List[str], List[str]] = ([], [])
 
     def add_gyro(self, stamps_ns: np.ndarray, rates_rad_s: np.ndarray) -> None:
         """Queue gyro samples (M,) int ns and (M, 3) rad/s for the next :meth:`apply`."""
@@ -81,7 +91,14 @@ class TrackingStage:
             out = self.tracker.step(stamps_ns, res, full, g_t, g_w)
         except Exception:  # a bug must not take the message path down
             self.errors += 1
+            n = len(res)
+            self._counts = ([str(self._resets)] * n, [str(self._resolved)] * n)
             return res, None
+        resets = self._resets + np.cumsum(out.filtered.state == kf.S_RESET)
+        resolved = self._resolved + np.cumsum((out.measurement.flags & _TRACKED) != 0)
+        if len(res):
+            self._resets, self._resolved = int(resets[-1]), int(resolved[-1])
+        self._counts = ([str(v) for v in resets.tolist()], [str(v) for v in resolved.tolist()])
         return out.measurement, out.filtered
 
     def vectors(self, filtered: Optional[Filtered], n: int) -> List[List[float]]:
@@ -92,15 +109,11 @@ class TrackingStage:
         return vec.tolist()
 
     def status(self, filtered: Optional[Filtered], n: int) -> StatusColumns:
-        """Return the ``filtered/status`` contents of n messages (module docstring)."""
-        tr = self.tracker
-        bias = np.degrees(tr.bias_rad_s) if tr.tracking.has_gyro else np.full(3, math.nan)
-        counts = [str(tr.resets), str(tr.counters.resolved)]
-        bias_s = [_num(float(b)) for b in bias]
+        """Return the ``filtered/status`` contents of the n messages of the last apply."""
+        counts = list(self._counts)
         if filtered is None:
-            cols = [['error'] * n] + [['nan'] * n for _ in range(5)] + \
-                [[b] * n for b in bias_s] + [[c] * n for c in counts]
-            return StatusColumns([2] * n, ['tracker error'] * n, list(FILTERED_KEYS), cols,
+            cols = [['error'] * n] + [['nan'] * n for _ in range(8)] + counts
+            return StatusColumns([2] * n, ['tracker error'] * n, list(self.keys), cols,
                                  [''] * n)
         names = filtered.state_names()
         states = filtered.state.tolist()
@@ -110,5 +123,6 @@ class TrackingStage:
                 [_num(x) for x in filtered.nis.tolist()],
                 [_num(x) for x in inn[:, 0].tolist()], [_num(x) for x in inn[:, 1].tolist()],
                 [_num(x) for x in filtered.age_s.tolist()]]
-        cols += [[b] * n for b in bias_s] + [[c] * n for c in counts]
-        return StatusColumns(levels, list(names), list(FILTERED_KEYS), cols, [''] * n)
+        rate = np.degrees(filtered.rate_rad_s)
+        cols += [[_num(x) for x in rate[:, k].tolist()] for k in range(3)] + counts
+        return StatusColumns(levels, list(names), list(self.keys), cols, [''] * n)

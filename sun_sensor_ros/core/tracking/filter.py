@@ -352,7 +352,8 @@ def _advance(sf, si, P, F, tmp, ca, t_ns, g_t, g_w, gi, gyro, cf):
 
 
 @kernel
-def _report(i, state, nis, sf, si, P, t_ns, o_vec, o_sigma, o_state, o_nis, o_cov, o_age):
+def _report(i, state, nis, sf, si, P, t_ns, o_vec, o_sigma, o_state, o_nis, o_cov, o_age,
+            o_x):
     o_state[i] = state
     o_nis[i] = nis
     valid = (state == S_ACQUIRED or state == S_TRACKING or state == S_COASTING
@@ -361,16 +362,18 @@ def _report(i, state, nis, sf, si, P, t_ns, o_vec, o_sigma, o_state, o_nis, o_co
         o_vec[i, 0], o_vec[i, 1], o_vec[i, 2] = sf[SF_S], sf[SF_S + 1], sf[SF_S + 2]
         o_sigma[i] = math.degrees(math.sqrt(max(P[0, 0] + P[1, 1], 0.0)))
         o_cov[i, 0], o_cov[i, 1], o_cov[i, 2] = P[0, 0], 0.5 * (P[0, 1] + P[1, 0]), P[1, 1]
+        o_x[i, 0], o_x[i, 1], o_x[i, 2] = sf[SF_X], sf[SF_X + 1], sf[SF_X + 2]
     else:
         o_vec[i, :] = math.nan
         o_sigma[i] = math.nan
         o_cov[i, :] = math.nan
+        o_x[i, :] = math.nan
     o_age[i] = (t_ns - si[SI_T_UPDATE_NS]) * _NS if si[SI_HAS] == 1 else math.nan
 
 
 @_entry
 def run(i0, resumed, stamps, m_code, m_vec, m_sig, m_half, m_cov, g_t, g_w, gi, sf, si, P,
-        cf, ci, o_vec, o_sigma, o_state, o_nis, o_cov, o_age, o_inn, req):
+        cf, ci, o_vec, o_sigma, o_state, o_nis, o_cov, o_age, o_inn, o_x, req):
     """Track samples ``i0 ..`` in order; return ``(i, gi)``.
 
     ``i`` is the sample count when done, else the sample whose prediction the caller must
@@ -381,7 +384,8 @@ def run(i0, resumed, stamps, m_code, m_vec, m_sig, m_half, m_cov, g_t, g_w, gi, 
     Inputs per sample: ``m_code`` (M_*), ``m_vec`` (3) the measured vector, ``m_sig`` (2)
     per-axis Gaussian 1-sigma (rad), ``m_half`` (2) per-axis cell half-widths (rad, 0:
     Gaussian), ``m_cov`` (3) a TRACKED sample's angle covariance. ``o_inn`` (2) gets the
-    innovation (measured minus predicted per-axis angles, rad; NaN: none tested).
+    innovation (measured minus predicted per-axis angles, rad; NaN: none tested), ``o_x``
+    (3) the rate-like state (the gyro bias, or the sun direction's rate; rad/s).
     """
     n = stamps.shape[0]
     gyro = ci[CI_GYRO] == 1
@@ -399,7 +403,7 @@ def run(i0, resumed, stamps, m_code, m_vec, m_sig, m_half, m_cov, g_t, g_w, gi, 
             if si[SI_HAS_T] == 1 and si[SI_T_SENSOR_NS] >= t_ns:
                 o_inn[i, 0] = o_inn[i, 1] = math.nan
                 _report(i, S_OUT_OF_ORDER, math.nan, sf, si, P, t_ns, o_vec, o_sigma,
-                        o_state, o_nis, o_cov, o_age)
+                        o_state, o_nis, o_cov, o_age, o_x)
                 continue
             gi = _advance(sf, si, P, F, tmp, ca, t_ns, g_t, g_w, gi, gyro, cf)
             si[SI_T_SENSOR_NS] = t_ns
@@ -458,5 +462,5 @@ def run(i0, resumed, stamps, m_code, m_vec, m_sig, m_half, m_cov, g_t, g_w, gi, 
             si[SI_HAS_LAST] = 1
         else:
             si[SI_HAS_LAST] = 0
-        _report(i, state, nis, sf, si, P, t_ns, o_vec, o_sigma, o_state, o_nis, o_cov, o_age)
+        _report(i, state, nis, sf, si, P, t_ns, o_vec, o_sigma, o_state, o_nis, o_cov, o_age, o_x)
     return n, gi

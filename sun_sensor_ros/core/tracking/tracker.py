@@ -52,7 +52,9 @@ class Filtered:
     tested); ``cov_rad2`` (N, 3) the direction's covariance (P11, P12, P22) in the basis of
     :func:`sun_sensor_ros.core.frames.tangent_basis` of ``vector``; ``age_s`` (N,) time
     since the last accepted measurement; ``innovation_rad`` (N, 2) the measured minus the
-    predicted per-axis angles of the tested measurement (NaN: none tested).
+    predicted per-axis angles of the tested measurement (NaN: none tested); ``rate_rad_s``
+    (N, 3) the filter's rate-like state: the gyro bias with a gyro, else the sun
+    direction's rate (rad/s, sensor frame; NaN where not valid).
     """
 
     vector: np.ndarray
@@ -62,6 +64,7 @@ class Filtered:
     cov_rad2: np.ndarray
     age_s: np.ndarray
     innovation_rad: np.ndarray
+    rate_rad_s: np.ndarray
 
     @property
     def valid(self) -> np.ndarray:
@@ -221,6 +224,7 @@ class SunTracker:
         o_state = np.empty(n, np.int64)
         o_nis, o_cov, o_age = np.empty(n), np.empty((n, 3)), np.empty(n)
         o_inn = np.empty((n, 2))
+        o_x = np.empty((n, 3))
         req = np.empty(5)
         out_vec = np.array(result.vector, dtype=np.float64)
         out_flags = np.array(result.flags, dtype=np.uint32)
@@ -229,7 +233,8 @@ class SunTracker:
         while True:
             i, gi = kf.run(i, resumed, stamps, code, m_vec, m_sig, m_half, m_cov, self._g_t,
                            self._g_w, gi, self._sf, self._si, self._p, self._cf, self._ci,
-                           o_vec, o_sigma, o_state, o_nis, o_cov, o_age, o_inn, req)
+                           o_vec, o_sigma, o_state, o_nis, o_cov, o_age, o_inn, o_x,
+                           req)
             if i >= n:
                 break
             self._resolve(i, req, raw, code, m_vec, m_cov, out_vec, out_flags, out_sigma)
@@ -238,7 +243,7 @@ class SunTracker:
         self._g_w = self._g_w[gi:]
         measurement = replace(result, vector=out_vec, flags=out_flags, sigma_deg=out_sigma)
         return TrackResult(measurement, Filtered(o_vec, o_sigma, o_state, o_nis, o_cov, o_age,
-                                                 o_inn))
+                                                 o_inn, o_x))
 
     def _resolve(self, i: int, req: np.ndarray, raw: np.ndarray, code: np.ndarray,
                  m_vec: np.ndarray, m_cov: np.ndarray, out_vec: np.ndarray,
