@@ -157,7 +157,10 @@ def evaluate(params_path: str, data: Any, sensor: Optional[str] = None) -> Dict[
 
     ``data`` is a path or a MeasurementSet. The summary holds ``stats`` (ErrorStats as a
     dict), ``flag_counts``, ``decoding`` (time series or sample by sample, and why) and
-    the per-sample arrays under ``samples``.
+    the per-sample arrays under ``samples``. With ``tracking.enabled`` in the YAML the
+    tracker runs over the set in time order (its gyro the set's ``w_x, w_y, w_z``): the
+    per-sample rows then carry the samples it resolved (TRACKED), ``samples['filtered']``
+    its rows and ``filtered`` their scores (valid fraction, RMS and max error in deg).
     """
     from sun_sensor_ros.calibration.common import (decode_set, error_stats, load_sensor_params,
                                                    make_config, sample_errors)
@@ -171,14 +174,42 @@ def evaluate(params_path: str, data: Any, sensor: Optional[str] = None) -> Dict[
     cfg = make_config(ms.sensor, values)
     decoding = set_decoding(ms, cfg)
     res = decode_set(ms, values, cfg, decoding)
+    filtered, filtered_stats = None, None
+    tracking = _tracking_config(params_path, ms.sensor, values)
+    if tracking.enabled:
+        from sun_sensor_ros.core.tracking.offline import track_set
+        tracked = track_set(ms, cfg, tracking, res)
+        res, filtered = tracked.measurement, tracked.filtered
+        filtered_stats = _filtered_stats(ms, filtered)
     stats = error_stats(ms, res)
     flags = np.asarray(res.flags, dtype=np.int64)
     counts = {f.name: int(np.count_nonzero(flags & f.value)) for f in Flag
               if f.value and np.count_nonzero(flags & f.value)}
     return {'sensor': ms.sensor, 'params': str(params_path), 'n': len(ms),
             'stats': stats.as_dict(), 'flag_counts': counts, 'unknown_params': unknown,
-            'decoding': decoding.text,
-            'samples': {'ms': ms, 'result': res, 'errors': sample_errors(ms, res)}}
+            'decoding': decoding.text, 'filtered': filtered_stats,
+            'samples': {'ms': ms, 'result': res, 'errors': sample_errors(ms, res),
+                        'filtered': filtered}}
+
+
+def _tracking_config(params_path: str, sensor: str, values: Dict[str, Any]) -> Any:
+    """Return the YAML's ``tracking.*`` configuration (with the sensor's mounting)."""
+    from sun_sensor_ros.core.params import MOUNTING_RPY_DEG
+    from sun_sensor_ros.core.tracking.config import TrackingConfig
+    from sun_sensor_ros.io.params import load_params_file
+    given = load_params_file(params_path, get_kind(sensor).node_name)
+    own = {k: v for k, v in given.items() if k.startswith('tracking.')}
+    return TrackingConfig.from_params({**own, MOUNTING_RPY_DEG: values[MOUNTING_RPY_DEG]})
+
+
+def _filtered_stats(ms: Any, filtered: Any) -> Dict[str, Any]:
+    """Return the filtered rows' valid fraction and RMS / max error (deg) against truth."""
+    from sun_sensor_ros.core.frames import angular_error_deg
+    v = filtered.valid
+    err = angular_error_deg(filtered.vector[v], ms.sun[v])
+    return {'n': len(ms), 'n_valid': int(v.sum()), 'valid_fraction': float(v.mean()),
+            'rms': float(np.sqrt(np.mean(err ** 2))) if err.size else None,
+            'max': float(err.max()) if err.size else None}
 
 
 def _per_sample_csv(summary: Dict[str, Any]) -> str:
@@ -189,16 +220,21 @@ def _per_sample_csv(summary: Dict[str, Any]) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator='\n')
     extras = sorted(res.extras)
+    filt = summary['samples'].get('filtered')
     w.writerow(['t', 'sun_x', 'sun_y', 'sun_z', 'vec_x', 'vec_y', 'vec_z', 'valid', 'flags',
-                'flag_names', 'sigma_deg', 'err_x_deg', 'err_y_deg', 'err_deg'] + extras)
+                'flag_names', 'sigma_deg', 'err_x_deg', 'err_y_deg', 'err_deg'] + extras
+               + (['filt_x', 'filt_y', 'filt_z', 'filt_sigma_deg'] if filt is not None
+                  else []))
 
     def f(v: float) -> str:
         return '' if not np.isfinite(v) else format(float(v), '.9g')
     for i in range(len(ms)):
+        tail = ([f(x) for x in filt.vector[i]] + [f(filt.sigma_deg[i])] if filt is not None
+                else [])
         w.writerow([f(ms.t[i])] + [f(x) for x in ms.sun[i]] + [f(x) for x in res.vector[i]]
                    + [int(res.valid[i]), int(res.flags[i]), '|'.join(flag_names(res.flags[i])),
                       f(res.sigma_deg[i]), f(err['err_x_deg'][i]), f(err['err_y_deg'][i]),
-                      f(err['err_deg'][i])] + [str(res.extras[k][i]) for k in extras])
+                      f(err['err_deg'][i])] + [str(res.extras[k][i]) for k in extras] + tail)
     return buf.getvalue()
 
 
@@ -219,6 +255,12 @@ def _evaluate(args: argparse.Namespace) -> int:
                                       for v in vals))
     if summary['flag_counts']:
         print('flags: ' + ', '.join(f'{k} {v}' for k, v in summary['flag_counts'].items()))
+    fs = summary['filtered']
+    if fs is not None:
+        rms = 'n/a' if fs['rms'] is None else f"{fs['rms']:.4f}"
+        mx = 'n/a' if fs['max'] is None else f"{fs['max']:.4f}"
+        print(f"filtered (tracking): valid {fs['valid_fraction']:.4f} ({fs['n_valid']}/"
+              f"{fs['n']}), RMS {rms} deg, max {mx} deg")
     if args.out_csv:
         atomic_write_text(args.out_csv, _per_sample_csv(summary))
         print(f'wrote {args.out_csv}')
