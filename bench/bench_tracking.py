@@ -13,7 +13,8 @@ memoryless decoder's rows, ``sun_vector`` (the same rows plus the TRACKED sample
 * array (1 bit) sweeps along the diagonals over +-14 deg: RMS per axis, NEES;
 * re-acquisition after a 60 s eclipse; paths that leave the field and come back, and
   10 deg/s slews (a gyro that sees them, one that misses them, none): outputs wrong by
-  more than max(0.5 deg, 5 sigma), resets.
+  more than max(0.5 deg, 5 sigma), resets;
+* the per-message cost of the node's message path with tracking off and on.
 
 Run standalone (``python bench/bench_tracking.py``, ``--quick`` for shorter paths) or
 from bench/run.py (``--only tracking``).
@@ -157,6 +158,53 @@ def _robustness_table(checks: List[Check]) -> None:
                            f'({"gyro" if gyro else "no gyro"})', n <= 10, f'{n} samples'))
 
 
+def _cost_table(checks: List[Check], n: int) -> None:
+    """Per-message cost of the node's message path (one raw CDR message), tracking off / on.
+
+    The in-process part of the node's latency at 1 kHz (the node_latency section measures
+    the whole node; it was not rerun with tracking here).
+    """
+    from sun_sensor_ros.core.tracking.paths import gyro_samples, make_path, sensor_samples
+    from sun_sensor_ros.io.cdr import encode_image
+    from sun_sensor_ros.pipeline.serialized import build_pipeline
+    yaml = os.path.join(ROOT, 'config', 'horyu4_quadrant.yaml')
+    base = build_pipeline('quadrant', yaml)
+    # 2 deg/s from 3.5 deg: the sun reaches the fine-field edge, where samples are resolved
+    path = make_path((3.5, 0.0), [((5.0, 0.3), 2.0)], rate_hz=1000.0, oversample=2)
+    rng = np.random.default_rng(SEED)
+    raw, _ = sensor_samples(base.kind, base.cfg, path, rng)
+    g_t, g_w = gyro_samples(path, sc.GYRO_NOISE_DEG_S_RT_HZ, sc.GYRO_BIAS_DEG_S, rng)
+    values, encoding = base.kind.to_images(raw, base.cfg)
+    msgs = []
+    for i, t in enumerate(path.stamps_ns[:n].tolist()):
+        img = values[i].astype('<f4')
+        msgs.append(encode_image(t // 10**9, t % 10**9, 'q', 2, 2, encoding, 8, img.tobytes()))
+    print(f'\nPer-message cost of the message path (quadrant, one raw message per call, 1 kHz '
+          f'path to the fine-field edge, {len(msgs)} messages; ms):')
+    print(f'  {"tracking":<26s} {"p50":>8s} {"p99":>8s} {"max":>8s} {"CPU p50":>8s} '
+          f'{"CPU p99":>8s}   (wall time includes the other jobs of a shared machine)')
+    for label, over in (('off', {}), ('on, gyro at 1 kHz', {'tracking.enabled': True})):
+        pipe = build_pipeline('quadrant', yaml, overrides=over)
+        times, cpu = [], []
+        for i, m in enumerate(msgs):
+            t0, c0 = time.perf_counter(), time.thread_time()
+            if over:
+                pipe.add_gyro(g_t[i:i + 1], g_w[i:i + 1])
+            pipe.run([m])
+            times.append(1e3 * (time.perf_counter() - t0))
+            cpu.append(1e3 * (time.thread_time() - c0))
+        tt = np.array(times[50:])              # after the first calls (caches, compile)
+        cc = np.array(cpu[50:])
+        p50, p99 = np.percentile(tt, [50, 99])
+        c50, c99 = np.percentile(cc, [50, 99])
+        print(f'  {label:<26s} {p50:8.3f} {p99:8.3f} {tt.max():8.3f} {c50:8.3f} {c99:8.3f}')
+        if over:
+            resolved = pipe.tracking.tracker.counters.resolved
+            print(f'  ({resolved} samples resolved against the prediction)')
+            checks.append(('message path with tracking, CPU p99 per message < 1 ms (of the '
+                           "node's 2 ms)", c99 < 1.0, f'{c99:.3f} ms'))
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Print the tables and the checks; return 0."""
     parser = argparse.ArgumentParser(description=__doc__)
@@ -166,6 +214,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     _quadrant_table(checks, 1.0 if args.quick else 0.5)
     _array_table(checks, 10.0 if args.quick else 14.0)
     _robustness_table(checks)
+    _cost_table(checks, 2000 if args.quick else 5000)
     print('\nChecks (issue 24):')
     for name, ok, value in checks:
         print(f'  [{"PASS" if ok else "FAIL"}] {name}: {value}')

@@ -166,6 +166,7 @@ class SensorNode(Node):
         tracking = self._state.tracking
         if not tracking.enabled:
             return
+        self._pipeline.tracking  # build the tracker now: its compiled code loads before spin
         self._filtered_pubs = (
             self.create_publisher(Vector3Stamped, 'filtered/sun_vector', out_qos),
             self.create_publisher(DiagnosticArray, 'filtered/status', out_qos))

@@ -53,11 +53,39 @@ def _num(x: float) -> str:
     return f'{x:.6g}' if math.isfinite(x) else 'nan'
 
 
+def warm_up(kind: SensorKind, cfg: Any, tracking: TrackingConfig) -> None:
+    """Run a throw-away tracker once, so the first real sample waits for no compiler.
+
+    A stream of one dark sample (every kind), and for a kind of one fixed sample shape a
+    sample decoded, tracked and handed to the kind's resolver against a made-up prediction
+    (the quadrant's edge fit, the slowest path).
+    """
+    from sun_sensor_ros.core.tracking.model import Prediction
+    tr = SunTracker(kind, cfg, tracking)
+    dark = DecodeResult(np.full((1, 3), math.nan), np.full(1, int(Flag.NO_SUN), np.uint32),
+                        np.full(1, math.nan), {e.name: e.column(1) for e in kind.extras})
+    tr.step(np.array([1], dtype=np.int64), dark, None, np.array([1], dtype=np.int64),
+            np.zeros((1, 3)))
+    shape = kind.fixed_sample_shape
+    if shape is None:
+        return
+    raw = np.full((1,) + tuple(shape), 0.5)
+    try:
+        res = kind.decoder(cfg).decode(raw, np.array([2], dtype=np.int64))
+        tr.step(np.array([2], dtype=np.int64), res, raw)
+        pred = Prediction(np.array([0.08, 0.0]), np.eye(2) * 1e-8,
+                          tracking.resolve_prior_inflation, tracking.gate_chi2)
+        tr.model.resolve(raw[0], pred, cfg)
+    except Exception:  # a warm-up must never stop a node; the first sample pays instead
+        pass
+
+
 class TrackingStage:
     """The tracker of one input stream and the formatting of its outputs."""
 
     def __init__(self, kind: SensorKind, cfg: Any, tracking: TrackingConfig) -> None:
-        """Track samples of ``kind`` decoded with ``cfg``."""
+        """Track samples of ``kind`` decoded with ``cfg`` (compiled code loaded first)."""
+        warm_up(kind, cfg, tracking)
         self.tracker = SunTracker(kind, cfg, tracking)
         self._gyro_t: List[np.ndarray] = []
         self._gyro_w: List[np.ndarray] = []

@@ -36,6 +36,7 @@ from sun_sensor_ros.core.tracking.model import Prediction, track_model
 __all__ = ['Filtered', 'MAX_GYRO_BUFFER', 'SunTracker', 'TrackResult']
 
 _TRACKED = np.uint32(int(Flag.TRACKED))
+_VALID_STATE = np.isin(np.arange(len(kf.STATE_NAMES)), kf.VALID_STATES)
 #: Most gyro samples held for sensor samples still to come (65 s at 1 kHz); older ones
 #: are dropped (counted in :attr:`SunTracker.late_gyro`): a gyro without a sensor.
 MAX_GYRO_BUFFER = 65536
@@ -69,7 +70,7 @@ class Filtered:
     @property
     def valid(self) -> np.ndarray:
         """(N,) bool: the filtered output is valid."""
-        return np.isin(self.state, kf.VALID_STATES)
+        return _VALID_STATE[self.state]
 
     def state_names(self) -> Tuple[str, ...]:
         """Return the state of each row by name."""

@@ -144,3 +144,20 @@ def test_innovations_reported(quadrant, stream):
     # a consistent filter's innovations are a few of its sigmas, not more
     inn_deg = np.degrees(np.abs(f.innovation_rad[tested]))
     assert np.median(inn_deg) < 0.05
+
+
+def test_body_frame_gyro_turned_by_the_mounting(quadrant, stream):
+    from sun_sensor_ros.core.rates import mounting_matrix
+    path, raw, res, g_t, g_w = stream
+    rpy = [10.0, -20.0, 90.0]
+    m = mounting_matrix(rpy)
+    body = g_w @ m.T                     # the same rates seen in the body frame
+    a = _tracker(quadrant).step(path.stamps_ns, res, raw, g_t, g_w)
+    b = _tracker(quadrant, **{'tracking.gyro_frame': 'body', 'mounting.rpy_deg': rpy}).step(
+        path.stamps_ns, res, raw, g_t, body)
+    np.testing.assert_array_equal(a.filtered.state, b.filtered.state)
+    np.testing.assert_allclose(b.filtered.vector, a.filtered.vector, atol=1e-12)
+    # the unturned body rates are a wrong gyro: the innovation test sees it
+    c = _tracker(quadrant).step(path.stamps_ns, res, raw, g_t, body)
+    assert (c.filtered.state == kf.S_REJECTED).sum() > 10 * max(
+        (a.filtered.state == kf.S_REJECTED).sum(), 1)
