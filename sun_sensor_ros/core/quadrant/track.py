@@ -42,9 +42,10 @@ from sun_sensor_ros.core.flags import Flag
 from sun_sensor_ros.core.frames import spot_to_vector
 from sun_sensor_ros.core.kernels.frontend import light4
 from sun_sensor_ros.core.quadrant.config import QuadrantConfig
-from sun_sensor_ros.core.quadrant.forward import model_signals
 from sun_sensor_ros.core.quadrant.kernels import layout as lay
+from sun_sensor_ros.core.quadrant.kernels.track import map_fit, spot_sigma_batch
 from sun_sensor_ros.core.quadrant.packed import packed
+from sun_sensor_ros.core.quadrant.validity import unit_model
 from sun_sensor_ros.core.result import DecodeResult
 from sun_sensor_ros.core.tracking.model import Prediction, Resolved, TrackModel, UNRESOLVED
 
@@ -52,7 +53,7 @@ __all__ = ['QuadrantTrack', 'TRACK']
 
 #: Gauss-Newton steps of the MAP fit, started at the prediction (it converges in 2-3).
 MAP_ITERATIONS = 6
-# Ridge on the normal equations (relative), as the decoder's fit.
+# Ridge on the information matrix (relative to its trace).
 _RIDGE = 1e-12
 
 
@@ -81,18 +82,16 @@ class QuadrantTrack(TrackModel):
         fp = packed(cfg).fp
         if not (ok.any() and math.isfinite(fp[lay.F_I_REF_V])):
             return sig, half
-        sp = spot[ok]
+        sp = np.ascontiguousarray(spot[ok])
         inten = np.full(len(sp), fp[lay.F_I_REF_V])
-        _, jac = model_signals(sp, inten, cfg)
-        var = fp[lay.F_SIGMA_V] ** 2 + (fp[lay.F_MODEL_TOL] * inten) ** 2
-        info = np.einsum('nki,nkj->nij', jac, jac) / var[:, None, None]
-        info += _RIDGE * np.eye(3) * np.trace(info, axis1=1, axis2=2)[:, None, None]
-        cov = np.linalg.inv(info)
+        sd_mm = spot_sigma_batch(sp, inten, float(fp[lay.F_SIGMA_V]) ** 2,
+                                 float(fp[lay.F_MODEL_TOL]), float(cfg.u_sat_v), fp,
+                                 packed(cfg).src)
         rel = sp - np.array([fp[lay.F_OFFSET_X_MM], fp[lay.F_OFFSET_Y_MM]])
         h = fp[lay.F_HEIGHT_MM]
         # alpha = atan(-p / h): d alpha / d p = -h / (h^2 + p^2)
         dadp = h / (h * h + rel ** 2)
-        sd = np.sqrt(np.stack([cov[:, 0, 0], cov[:, 1, 1]], -1)) * dadp
+        sd = sd_mm * dadp
         sig[ok] = sd
         return sig, half
 
@@ -124,44 +123,29 @@ class QuadrantTrack(TrackModel):
         except np.linalg.LinAlgError:
             return UNRESOLVED
         i_ref = fp[lay.F_I_REF_V]
-        unit, _ = model_signals(spot0[None], np.ones(1), cfg, with_jac=False)
+        unit = unit_model(spot0[None], cfg)[0]
         tot = float(unit.sum())
         inten = float(u.sum()) / tot if tot > 0.0 else i_ref
         if not (math.isfinite(inten) and inten > 0.0):
             return UNRESOLVED
-        theta = np.array([spot0[0], spot0[1], inten])
-        sig2 = fp[lay.F_SIGMA_V] ** 2
-        cov = None
-        for _ in range(MAP_ITERATIONS):
-            m, jac = model_signals(theta[None, :2], theta[2:], cfg)
-            m, jac = m[0], jac[0]
-            var = sig2 + (fp[lay.F_MODEL_TOL] * theta[2]) ** 2
-            a = jac.T @ jac / var
-            a[:2, :2] += lam
-            b = jac.T @ (u - m) / var
-            b[:2] -= lam @ (theta[:2] - spot0)
-            a += _RIDGE * np.trace(a) * np.eye(3)
-            try:
-                step = np.linalg.solve(a, b)
-                cov = np.linalg.inv(a)
-            except np.linalg.LinAlgError:
-                return UNRESOLVED
-            theta = theta + step
-        m, _ = model_signals(theta[None, :2], theta[2:], cfg, with_jac=False)
-        var = sig2 + (fp[lay.F_MODEL_TOL] * theta[2]) ** 2
-        chi2 = float(((u - m[0]) ** 2).sum() / var)
+        x, y, i_fit, c00, c01, c11, chi2 = map_fit(
+            u, float(spot0[0]), float(spot0[1]), inten, float(lam[0, 0]), float(lam[0, 1]),
+            float(lam[1, 1]), MAP_ITERATIONS, float(cfg.u_sat_v), float(fp[lay.F_SIGMA_V]) ** 2,
+            float(fp[lay.F_MODEL_TOL]), fp, p.src)
+        theta = np.array([x, y, i_fit])
+        cov = np.array([[c00, c01], [c01, c11]])
         d = theta[:2] - spot0
         nis = float(d @ lam @ d)
         i_ok = (math.isfinite(i_ref)
                 and abs(theta[2] / i_ref - 1.0) <= fp[lay.F_INTENSITY_TOL])
         fine = bool(np.all(np.abs(theta[:2]) <= fp[lay.F_FINE_HALF_MM]))
-        if not (cov is not None and chi2 <= fp[lay.F_MAX_CHI2] and nis <= prediction.gate_chi2
-                and i_ok and fine and np.isfinite(theta).all()):
+        if not (chi2 <= fp[lay.F_MAX_CHI2] and nis <= prediction.gate_chi2 and i_ok and fine
+                and np.isfinite(theta).all() and np.isfinite(cov).all()):
             return UNRESOLVED
         vec = spot_to_vector(theta[:2] - off, h)
         ang = np.arctan2(vec[:2], vec[2])
         s = _spot_scale(ang, h)
-        cov_ang = cov[:2, :2] / (s[:, None] * s[None, :])
+        cov_ang = cov / (s[:, None] * s[None, :])
         sigma_deg = math.degrees(math.sqrt(max(cov_ang[0, 0] + cov_ang[1, 1], 0.0)))
         return Resolved(vec, sigma_deg, True, cov_ang)
 

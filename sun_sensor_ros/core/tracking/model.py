@@ -89,10 +89,16 @@ class TrackModel:
 def track_model(kind: SensorKind) -> TrackModel:
     """Return ``kind``'s :class:`TrackModel`: ``TRACK`` of its ``track`` module, or the default.
 
-    The module sits in the kind's folder (the package of its descriptor's class).
+    The module sits in the kind's folder: the package of its descriptor's class, else
+    ``sun_sensor_ros.core.<kind.name>`` (a descriptor class defined in a shared module).
     """
     package = type(kind).__module__.rpartition('.')[0]
-    name = f'{package}.track'
-    if package and find_spec(name) is not None:
-        return import_module(name).TRACK
+    names = ([f'{package}.track'] if package else []) + [f'sun_sensor_ros.core.{kind.name}.track']
+    for name in names:
+        try:
+            found = find_spec(name) is not None
+        except ModuleNotFoundError:  # the parent package does not exist
+            found = False
+        if found:
+            return import_module(name).TRACK
     return TrackModel()
