@@ -76,8 +76,8 @@ def test_bag_process_writes_the_node_outputs_with_tracking(tmp_path):
             if m.topic == '/quadrant/imu':
                 msg = deserialize(m.data, 'sensor_msgs/msg/Imu')
                 w = msg.angular_velocity
-                pipe.add_gyro(np.array([stamp_ns(msg.header.stamp)]), np.array([[w.x, w.y,
-                                                                                  w.z]]))
+                pipe.add_gyro(np.array([stamp_ns(msg.header.stamp)]),
+                              np.array([[w.x, w.y, w.z]]))
                 continue
             chunk = pipe.run([bytes(m.data)])
             for topic, data in zip(want, chunk.encoded[0] + chunk.filtered[0]):

@@ -23,7 +23,7 @@ FILT = ['filt_x', 'filt_y', 'filt_z', 'filt_sigma_deg']
 
 @pytest.fixture(scope='module')
 def tracked_set(tmp_path_factory):
-    """A CSV with gyro columns along a path to the fine-field edge, and a tracking YAML."""
+    """Return a CSV with gyro columns along a path to the fine-field edge, a tracking YAML."""
     tmp = tmp_path_factory.mktemp('track')
     pipe = build_pipeline('quadrant', str(YAML))
     path = make_path((0.0, 0.0), [((4.95, -0.5), 1.0), ((2.0, 0.0), 1.0)], hold_s=0.5)
