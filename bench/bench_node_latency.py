@@ -49,7 +49,12 @@ NODES = {
     'array': ('array_sun_sensor', 'config/descent_array.yaml'),
     # The quadrant node with a decoder that costs nothing: the node layer's own share.
     'passthrough': ('passthrough_sun_sensor', 'config/horyu4_quadrant.yaml'),
+    # The quadrant node with tracking.enabled and an Imu topic at the telemetry rate.
+    'quadrant_tracking': ('quadrant_sun_sensor', 'config/horyu4_quadrant.yaml'),
 }
+#: Rows whose node tracks (tracking.enabled, issue 24): the publisher also sends an Imu
+#: message before each raw one; the value is the kind whose telemetry is sent.
+TRACKING = {'quadrant_tracking': 'quadrant'}
 TARGET_P99_MS = 2.0
 TARGET_MAX_MS = 10.0
 TARGET_P50_VS_PASSTHROUGH = 1.5
@@ -134,12 +139,19 @@ def _publisher(sensor: str, topic: str, rate_hz: float, duration_s: float, out: 
     from sensor_msgs.msg import Image
 
     from sun_sensor_ros.io.cdr import encode_image
-    images = _telemetry(sensor, 500)
+    images = _telemetry(TRACKING.get(sensor, sensor), 500)
     rclpy.init()
     node = rclpy.create_node('latency_publisher')
     qos = (qos_profile_sensor_data if qos_mode == 'best_effort' else
            QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE))
     pub = node.create_publisher(Image, topic, qos)
+    imu_pub, imu = None, None
+    if sensor in TRACKING:
+        from sensor_msgs.msg import Imu
+        imu_pub = node.create_publisher(Imu, topic.rsplit('/', 1)[0] + '/imu', qos)
+        imu = Imu()
+        imu.angular_velocity.x = 1e-4   # a slow, constant rate (rad/s)
+        wait_for_reader(imu_pub)
     wait_for_reader(pub)
     n = int(round(rate_hz * duration_s))
     stamps = np.zeros(n, dtype=np.int64)
@@ -157,6 +169,9 @@ def _publisher(sensor: str, topic: str, rate_hz: float, duration_s: float, out: 
         h, w, enc, step, data = layouts[i % len(layouts)]
         now = time.time_ns()
         sec, nanosec = divmod(now, 1_000_000_000)
+        if imu_pub is not None:  # the rate of the step first, as a gyro on the bus would
+            imu.header.stamp.sec, imu.header.stamp.nanosec = sec, nanosec
+            imu_pub.publish(imu)
         pub.publish(encode_image(sec, nanosec, 'raw', h, w, enc, step, data))
         returned[i] = time.time_ns()
         stamps[i] = now
@@ -263,6 +278,8 @@ def measure(sensor: str, rate_hz: float = 1000.0, duration_s: float = 10.0,
     exe, yaml_file = NODES[sensor]
     ns = f'bench_{sensor}'
     command, args, module, node_env = _node_command(sensor, rev_dir)
+    if sensor in TRACKING:
+        params = dict(params or {}, **{'tracking.enabled': 'true'})
     with tempfile.TemporaryDirectory() as tmp, Launcher(env=env) as launcher:
         trace_file = os.path.join(tmp, 'trace.npz')
         node_env = dict(node_env, **{TRACE_ENV: trace_file})
@@ -472,8 +489,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument('--duration', type=float, default=10.0, help='seconds per node')
     parser.add_argument('--rate', type=float, default=1000.0, help='input rate (Hz)')
     parser.add_argument('--sensors', nargs='+', choices=sorted(NODES),
-                        default=['quadrant', 'array', 'passthrough'],
-                        help='passthrough: the quadrant node with a no-cost decoder')
+                        default=['quadrant', 'array', 'passthrough', 'quadrant_tracking'],
+                        help='passthrough: the quadrant node with a no-cost decoder; '
+                        'quadrant_tracking: with tracking.enabled and an Imu topic')
     parser.add_argument('--executor', choices=('events', 'single_threaded'), default=None,
                         help='executor of the node (default: its parameter, events)')
     parser.add_argument('--param', action='append', default=[], metavar='NAME:=VALUE',
@@ -531,7 +549,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         for transient in (False, True):
             for qos in args.qos:
                 for sensor in [s for s, t in runs if t == transient]:
-                    rows[(NODES[sensor][0], qos, transient)] = measure(
+                    name = NODES[sensor][0] + (' + tracking' if sensor in TRACKING else '')
+                    rows[(name, qos, transient)] = measure(
                         sensor, args.rate, args.duration, env, params, qos, rev_dir,
                         JOIN_AT_S if transient else -1.0)
     if args.rev:

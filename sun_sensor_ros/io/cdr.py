@@ -21,6 +21,7 @@ __all__ = [
     'OutputEncoder',
     'decode_image',
     'decode_images_uniform',
+    'decode_imu_rates',
     'decode_vector3_stamped',
     'encode_diagnostic_array',
     'encode_image',
@@ -86,6 +87,29 @@ def decode_image(buf: bytes) -> ImageView:
         raise ValueError('image data runs past the end of the buffer')
     v.data = buf[start:start + n]
     return v
+
+
+_XYZ_RATES = struct.Struct('<3d')
+
+
+def decode_imu_rates(buf: bytes) -> Tuple[int, float, float, float]:
+    """Return ``(stamp ns, w_x, w_y, w_z)`` of a CDR sensor_msgs/Imu (rad/s).
+
+    Only the stamp and ``angular_velocity`` are read (the tracker's gyro input). ValueError
+    if it is not a well-formed little-endian buffer.
+    """
+    if buf[:4] != _ENCAPSULATION_LE:
+        raise ValueError('not little-endian CDR')
+    sec, nanosec, n = _HEAD.unpack_from(buf, 4)
+    end = 16 + n
+    if n == 0 or end > len(buf) or buf[end - 1] != 0:
+        raise ValueError('bad frame_id string')
+    pos = end + (-(end - 4) & 7)          # orientation: doubles, 8-aligned (relative to 4)
+    pos += 32 + 72                        # orientation (4 doubles), its covariance (9)
+    if pos + 24 > len(buf):
+        raise ValueError('Imu message too short')
+    wx, wy, wz = _XYZ_RATES.unpack_from(buf, pos)
+    return sec * 1_000_000_000 + nanosec, wx, wy, wz
 
 
 def decode_images_uniform(bufs: Sequence[bytes]

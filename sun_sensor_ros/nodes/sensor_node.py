@@ -32,13 +32,13 @@ Run: ``ros2 run sun_sensor_ros sun_sensor_node <kind> --ros-args --params-file <
 
 import math
 import os
+import struct
 import sys
 import time
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Vector3Stamped
-import numpy as np
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Image, Imu
@@ -46,6 +46,7 @@ from sensor_msgs.msg import Image, Imu
 from sun_sensor_ros.core.errors import ParameterError
 from sun_sensor_ros.core.kind import SensorKind
 from sun_sensor_ros.core.registry import get_kind, kinds
+from sun_sensor_ros.io.cdr import decode_imu_rates
 from sun_sensor_ros.io.status import diagnostics_fields, RateCounter, StatusFields
 from sun_sensor_ros.nodes.latency_trace import trace_from_env
 from sun_sensor_ros.nodes.parameters import declare_specs, read_overrides, RuntimeParameters
@@ -171,16 +172,18 @@ class SensorNode(Node):
             self.create_publisher(Vector3Stamped, 'filtered/sun_vector', out_qos),
             self.create_publisher(DiagnosticArray, 'filtered/status', out_qos))
         if tracking.has_gyro:
+            # serialized: the stamp and the three rates are read straight from the CDR
             self._imu_sub = self.create_subscription(
-                Imu, tracking.gyro_topic, self._on_imu, qos_from_params(values, 'raw'))
+                Imu, tracking.gyro_topic, self._on_imu, qos_from_params(values, 'raw'),
+                raw=True)
 
-    def _on_imu(self, msg: Imu) -> None:
+    def _on_imu(self, data: bytes) -> None:
         try:
-            w = msg.angular_velocity
-            stamp = int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
-            self._pipeline.add_gyro(np.array([stamp], dtype=np.int64),
-                                    np.array([[w.x, w.y, w.z]], dtype=np.float64))
+            stamp, wx, wy, wz = decode_imu_rates(data)
+            self._pipeline.add_gyro_sample(stamp, wx, wy, wz)
             self.gyro_received += 1
+        except (ValueError, struct.error) as exc:
+            self._warn('imu', f'Imu message not readable, ignored: {exc}')
         except Exception as exc:  # never let an exception escape into the executor
             self._warn('imu', f'unexpected error handling an Imu message: {exc!r}')
 

@@ -18,6 +18,7 @@ for byte. This module does not import rclpy.
 """
 
 import os
+from struct import error as struct_error
 import sys
 import time
 from typing import Any, Dict, List, Optional, Tuple
@@ -285,18 +286,17 @@ def process_bag(in_path: str, out_path: str, params: Optional[str],
 
 
 def _add_imu(pipeline: Any, data: bytes, topic: str, summary: ProcessSummary) -> None:
-    """Hand one serialized Imu message to the tracker (a bad one is a problem, skipped)."""
-    import numpy as np
+    """Hand one serialized Imu message to the tracker, read as the node reads it.
 
-    from sun_sensor_ros.io.bags import deserialize, stamp_ns
+    A message the node could not read is a problem here too (named, skipped).
+    """
+    from sun_sensor_ros.io.cdr import decode_imu_rates
     try:
-        msg = deserialize(data, 'sensor_msgs/msg/Imu', topic)
-    except BagError as exc:
-        summary.problems.append(str(exc))
+        stamp, wx, wy, wz = decode_imu_rates(bytes(data))
+    except (ValueError, struct_error) as exc:
+        summary.problems.append(f"topic '{topic}': Imu message not readable, ignored: {exc}")
         return
-    w = msg.angular_velocity
-    pipeline.add_gyro(np.array([stamp_ns(msg.header.stamp)], dtype=np.int64),
-                      np.array([[w.x, w.y, w.z]], dtype=np.float64))
+    pipeline.add_gyro_sample(stamp, wx, wy, wz)
 
 
 _WORKER_PIPELINE: Any = None

@@ -121,6 +121,12 @@ class SensorPipeline:
         if stage is not None and self.state.tracking.has_gyro:
             stage.add_gyro(stamps_ns, rates_rad_s)
 
+    def add_gyro_sample(self, stamp_ns: int, wx: float, wy: float, wz: float) -> None:
+        """Queue one gyro sample (the node's Imu callback: no array per message)."""
+        stage = self.tracking
+        if stage is not None and self.state.tracking.has_gyro:
+            stage.add_gyro_sample(stamp_ns, wx, wy, wz)
+
     def seed_stamps(self, previous: Optional[Tuple[int, int]]) -> None:
         """Restart the stamp check as if the message before the next one had ``previous``.
 

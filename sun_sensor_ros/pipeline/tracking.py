@@ -89,6 +89,8 @@ class TrackingStage:
         self.tracker = SunTracker(kind, cfg, tracking)
         self._gyro_t: List[np.ndarray] = []
         self._gyro_w: List[np.ndarray] = []
+        self._one_t: List[int] = []
+        self._one_w: List[Tuple[float, float, float]] = []
         self.errors = 0
         rate = 'gyro_bias' if tracking.has_gyro else 'sun_rate'
         self.keys = [k.format(rate=rate) for k in FILTERED_KEYS]
@@ -98,8 +100,21 @@ class TrackingStage:
 
     def add_gyro(self, stamps_ns: np.ndarray, rates_rad_s: np.ndarray) -> None:
         """Queue gyro samples (M,) int ns and (M, 3) rad/s for the next :meth:`apply`."""
+        self._flush_samples()
         self._gyro_t.append(np.asarray(stamps_ns, dtype=np.int64).reshape(-1))
         self._gyro_w.append(np.asarray(rates_rad_s, dtype=np.float64).reshape(-1, 3))
+
+    def add_gyro_sample(self, stamp_ns: int, wx: float, wy: float, wz: float) -> None:
+        """Queue one gyro sample (kept as Python numbers until :meth:`apply`)."""
+        self._one_t.append(stamp_ns)
+        self._one_w.append((wx, wy, wz))
+
+    def _flush_samples(self) -> None:
+        """Move the single samples into the array queue, in arrival order."""
+        if self._one_t:
+            self._gyro_t.append(np.array(self._one_t, dtype=np.int64))
+            self._gyro_w.append(np.array(self._one_w, dtype=np.float64).reshape(-1, 3))
+            self._one_t, self._one_w = [], []
 
     def apply(self, res: DecodeResult, raw: Optional[np.ndarray], index: np.ndarray,
               stamps_ns: np.ndarray) -> Tuple[DecodeResult, Optional[Filtered]]:
@@ -108,6 +123,7 @@ class TrackingStage:
         ``raw`` holds the accepted messages' samples, ``index`` their message indices
         (rejected messages are BAD_INPUT rows, never resolved); ``stamps_ns`` (n,).
         """
+        self._flush_samples()
         g_t = np.concatenate(self._gyro_t) if self._gyro_t else None
         g_w = np.concatenate(self._gyro_w) if self._gyro_w else None
         self._gyro_t, self._gyro_w = [], []
