@@ -177,6 +177,10 @@ class SunTracker:
         self.counters.bad_gyro += int((~ok).sum())
         w = w[ok] @ self._to_sensor.T
         t = t[ok].astype(np.int64)
+        if (self._g_t.shape[0] == 0 and t.shape[0] <= MAX_GYRO_BUFFER
+                and (t.shape[0] < 2 or bool(np.all(t[1:] >= t[:-1])))):
+            self._g_t, self._g_w = np.ascontiguousarray(t), np.ascontiguousarray(w)
+            return                          # the usual case: consumed, then in order
         g_t = np.concatenate([self._g_t, t])
         order = np.argsort(g_t, kind='stable')
         g_w = np.concatenate([self._g_w, w])[order]
