@@ -11,7 +11,13 @@ The message path itself is ROS-free and shared with ``sun_sensor_bag process``
   invalid) and ``status`` (diagnostic_msgs/DiagnosticArray with one DiagnosticStatus), both
   with the input's ``header.stamp`` and the configured ``frame_id``;
 * publishes ``/diagnostics`` every ``diagnostics.period_s`` with the input rate, validity
-  rate and calibration status.
+  rate and calibration status;
+* with ``tracking.enabled`` (off by default) runs the tracking estimator
+  (:mod:`sun_sensor_ros.pipeline.tracking`): it subscribes to the body rates of
+  ``tracking.gyro_topic`` (sensor_msgs/Imu, default ``imu``, relative; '' = no gyro) and
+  publishes, for every input message, ``filtered/sun_vector`` and ``filtered/status``
+  (Vector3Stamped and DiagnosticArray, the input's stamp); ``sun_vector`` then also
+  carries the samples the prediction resolved (flag TRACKED).
 
 Messages are taken serialized and already queued ones behind the one that woke the
 callback are taken too; they go through the bag tool's serialized path
@@ -26,6 +32,7 @@ Run: ``ros2 run sun_sensor_ros sun_sensor_node <kind> --ros-args --params-file <
 
 import math
 import os
+import struct
 import sys
 import time
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
@@ -34,12 +41,13 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Vector3Stamped
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import Image
+from sensor_msgs.msg import Image, Imu
 
 from sun_sensor_ros.core.errors import ParameterError
 from sun_sensor_ros.core.kind import SensorKind
 from sun_sensor_ros.core.params import CALIBRATION_STATUS, UNCALIBRATED
 from sun_sensor_ros.core.registry import get_kind, kinds
+from sun_sensor_ros.io.cdr import decode_imu_rates
 from sun_sensor_ros.io.status import diagnostics_fields, RateCounter, StatusFields
 from sun_sensor_ros.nodes.latency_trace import trace_from_env
 from sun_sensor_ros.nodes.parameters import declare_specs, read_overrides, RuntimeParameters
@@ -140,6 +148,7 @@ class SensorNode(Node):
         self._vector_pub = self.create_publisher(Vector3Stamped, 'sun_vector', out_qos)
         self._status_pub = self.create_publisher(DiagnosticArray, 'status', out_qos)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._setup_tracking(values, out_qos)
         # Serialized in and out: the node runs the bag tool's CDR path (the same bytes) and
         # skips rclpy's conversion of every message to and from Python objects.
         self._raw_sub = self.create_subscription(Image, 'raw', self._on_raw,
@@ -151,6 +160,34 @@ class SensorNode(Node):
             f"'{self._state.frame_id}', decoder '{self._state.decoder_method}', "
             f"calibration '{self._state.calibration_status}'")
         self._warn_if_uncalibrated()
+
+    def _setup_tracking(self, values: Mapping[str, Any], out_qos: QoSProfile) -> None:
+        """Create the filtered publishers and the gyro subscription (tracking.enabled)."""
+        self._filtered_pubs: Optional[Tuple[Any, Any]] = None
+        self._imu_sub = None
+        self.gyro_received = 0
+        tracking = self._state.tracking
+        if not tracking.enabled:
+            return
+        self._pipeline.tracking  # build the tracker now: its compiled code loads before spin
+        self._filtered_pubs = (
+            self.create_publisher(Vector3Stamped, 'filtered/sun_vector', out_qos),
+            self.create_publisher(DiagnosticArray, 'filtered/status', out_qos))
+        if tracking.has_gyro:
+            # serialized: the stamp and the three rates are read straight from the CDR
+            self._imu_sub = self.create_subscription(
+                Imu, tracking.gyro_topic, self._on_imu, qos_from_params(values, 'raw'),
+                raw=True)
+
+    def _on_imu(self, data: bytes) -> None:
+        try:
+            stamp, wx, wy, wz = decode_imu_rates(data)
+            self._pipeline.add_gyro_sample(stamp, wx, wy, wz)
+            self.gyro_received += 1
+        except (ValueError, struct.error) as exc:
+            self._warn('imu', f'Imu message not readable, ignored: {exc}')
+        except Exception as exc:  # never let an exception escape into the executor
+            self._warn('imu', f'unexpected error handling an Imu message: {exc!r}')
 
     def _build_state(self, values: Mapping[str, Any]) -> SensorState:
         """Build config and decoder from full values; raises ParameterError if invalid."""
@@ -216,6 +253,8 @@ class SensorNode(Node):
         chunk = self._pipeline.run(datas)
         out = chunk.outputs
         problems = iter(chunk.unreadable)
+        filtered = iter(chunk.filtered or ())
+        pubs = self._filtered_pubs if chunk.filtered is not None else None
         i = 0
         for encoded in chunk.encoded:
             if encoded is None:  # not an Image at all: no stamp to answer with
@@ -223,6 +262,10 @@ class SensorNode(Node):
                 continue
             self._vector_pub.publish(encoded[0])
             self._status_pub.publish(encoded[1])
+            if pubs is not None:
+                f_vec, f_status = next(filtered)
+                pubs[0].publish(f_vec)
+                pubs[1].publish(f_status)
             flags = out.flags[i]
             self._counter.record(flags)
             self.inputs_handled += 1
