@@ -62,6 +62,9 @@ POLARITY_MARGIN = 0.05
 #: An intensity variation counts when its direction-independent part has at least this
 #: many times the variance its per-sample estimation noise explains.
 INTENSITY_F = 4.0
+#: Levels count as identified when the darkest readings as levels fit worse by this many
+#: noise variances per channel.
+REFERENCE_MARGIN = 10.0
 _BASIS_DEGREE = 4
 _ALS_ITERATIONS = 60
 
@@ -258,6 +261,20 @@ class _Settled:
     text: str
 
 
+def _cost_at(x: np.ndarray, basis: np.ndarray, ref: np.ndarray) -> float:
+    """Return the least residual sum of squares of ``x = ref + I_n P(s_n)`` at fixed ``ref``."""
+    y = x - ref[None, :]
+    inten = np.ones(x.shape[0])
+    for _ in range(_ALS_ITERATIONS // 3):
+        coef = np.linalg.lstsq(inten[:, None] * basis, y, rcond=None)[0]
+        shape = basis @ coef
+        norm = np.sum(shape * shape, axis=1)
+        inten = np.where(norm > 0.0, np.sum(shape * y, axis=1) / np.where(norm > 0.0, norm,
+                                                                           1.0), 1.0)
+    r = y - inten[:, None] * (basis @ coef)
+    return float(np.sum(r * r))
+
+
 def intensity_reference(raw: np.ndarray, sun: np.ndarray, noise: Optional[float] = None
                         ) -> Tuple[Optional[_Settled], np.ndarray, str]:
     """Fit ``raw_nk = ref_k + I_n P_k(s_n)``; the references when the intensity varies.
@@ -290,6 +307,7 @@ def intensity_reference(raw: np.ndarray, sun: np.ndarray, noise: Optional[float]
             break
     pred = ref + inten[:, None] * shape
     resid = x - pred
+    cost = float(np.sum(resid * resid))
     dof = max(n * c - c * (basis.shape[1] + 1) - n, 1)
     sigma = float(np.sqrt(np.sum(resid * resid) / dof)) if noise is None else float(noise)
     smooth = basis @ np.linalg.lstsq(basis, inten, rcond=None)[0]
@@ -303,6 +321,14 @@ def intensity_reference(raw: np.ndarray, sun: np.ndarray, noise: Optional[float]
     if ratio < INTENSITY_F or spread < 0.02:
         smooth_pred = basis @ np.linalg.lstsq(basis, x, rcond=None)[0]
         return None, smooth_pred, how + ': one intensity, the reference is not identified by it'
+    # (the levels trade against the intensities where the light hardly varies with the
+    # direction: a reading at the end of each channel's range, either sign, must fit
+    # clearly worse, else the levels are not identified, or the fit did not converge)
+    for pol in (1.0, -1.0):
+        alt = np.min(x, axis=0) if pol > 0 else np.max(x, axis=0)
+        if _cost_at(x, basis, alt) <= cost + REFERENCE_MARGIN * c * sigma * sigma:
+            return None, pred, how + (': the levels are not identified by it (the darkest '
+                                      'readings as levels fit as well)')
     cov = np.linalg.pinv(design.T @ design) * sigma * sigma
     se = tuple(float(math.sqrt(max(cov[0, 0], 0.0))) for _ in range(c))
     light = (x - ref) * np.sign(np.mean(shape, axis=0))[None, :]

@@ -102,3 +102,29 @@ def test_wrongly_signed_data_is_not_more_confident_than_correct_data(qvalues):
     assert bad['unexplained_fraction'] > good['unexplained_fraction']
     for e in bad['effects']:
         assert isinstance(e['at_bound'], list)
+
+
+def test_psd_class_data_is_flagged_and_calibration_as_that_kind_advised(qvalues):
+    cls = next(c for c in model_classes((4,)) if c.name == 'psd_pinhole')
+    assert cls.kind == 'psd'
+    r = run_class_case('quadrant', qvalues, cls, 500, seed=34, effect_names=SUBSET)
+    assert r['flagged'], r['reason']
+    assert r['best_class'] == 'psd_pinhole'
+
+
+def test_an_inverting_psd_is_not_explained_by_the_front_end_effect(qvalues):
+    # The case: a PSD behind a pinhole through an inverting stage, diagnosed with the
+    # quadrant YAML. The front-end effect explains most of the gap, yet the residual after
+    # it stays far above the data's noise: the class is wrong, and the PSD is named.
+    from sun_sensor_ros.calibration.lab_sensors import grid_deg, lab_set, psd_light
+    from sun_sensor_ros.gap.classes import MAX_LOSS_RATIO
+    ms = lab_set(grid_deg(15.0, 1.0), lambda s: psd_light(s, 'tetra', 5.0, 2.5, 0.3), 0.6,
+                 [1.8, 1.75, 1.85, 1.8], [-1, -1, -1, -1], 0.002, 12, 3.3, 35)
+    rep = diagnose(ms, qvalues, seed=35, localise_gap=False, effect_names=SUBSET + [
+        'front_end'])
+    assert not rep['model_class_ok']
+    assert rep['selected']['loss_ratio'] > MAX_LOSS_RATIO
+    assert 'x the loss of the noise alone' in rep['model_class_reason']
+    assert rep['model_class_best'] == 'psd_pinhole'
+    assert 'sun_sensor_calibrate fit --sensor psd' in rep['model_class_reason']
+    assert 'psd_pinhole' in rep['verdict']
