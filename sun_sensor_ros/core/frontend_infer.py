@@ -269,8 +269,8 @@ def _cost_at(x: np.ndarray, basis: np.ndarray, ref: np.ndarray) -> float:
         coef = np.linalg.lstsq(inten[:, None] * basis, y, rcond=None)[0]
         shape = basis @ coef
         norm = np.sum(shape * shape, axis=1)
-        inten = np.where(norm > 0.0, np.sum(shape * y, axis=1) / np.where(norm > 0.0, norm,
-                                                                           1.0), 1.0)
+        safe = np.where(norm > 0.0, norm, 1.0)
+        inten = np.where(norm > 0.0, np.sum(shape * y, axis=1) / safe, 1.0)
     r = y - inten[:, None] * (basis @ coef)
     return float(np.sum(r * r))
 
