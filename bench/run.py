@@ -19,7 +19,7 @@ import time
 import traceback
 
 SECTIONS = ('quadrant', 'array', 'psd', 'node_latency', 'bag', 'fleet', 'calibration', 'models',
-            'gap', 'tracking')
+            'gap', 'tracking', 'foreign')
 OPTIONAL = ('soak',)
 
 
