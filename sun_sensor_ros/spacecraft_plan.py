@@ -21,7 +21,7 @@ from sun_sensor_ros.core.fusion import FusionConfig
 from sun_sensor_ros.core.fusion.config import NODE_NAME
 from sun_sensor_ros.core.registry import get_kind, kind_names, kinds
 from sun_sensor_ros.io.params import load_params_file
-from sun_sensor_ros.launch_plan import BOOLEAN_CHOICES, LaunchArgument, LaunchError, NodePlan
+from sun_sensor_ros.launch_plan import BOOLEAN_VALUES, LaunchArgument, LaunchError, NodePlan
 
 __all__ = ['plan_spacecraft', 'spacecraft_arguments']
 
@@ -31,8 +31,8 @@ FUSION_FILE = 'spacecraft_fusion.yaml'
 def spacecraft_arguments(config_dir: str) -> Tuple[LaunchArgument, ...]:
     """Return the launch file's arguments; file defaults are in ``config_dir``."""
     return (
-        LaunchArgument('sim', 'false', 'also start sun_sensor_sim: a tumbling spacecraft',
-                       BOOLEAN_CHOICES),
+        LaunchArgument('sim', 'false', 'also start sun_sensor_sim: a tumbling spacecraft '
+                       '(true or false, any case, or 1 / 0)', boolean=True),
         LaunchArgument('fusion_params', os.path.join(config_dir, FUSION_FILE),
                        'fusion YAML: the sensors, their namespaces and mountings'),
         LaunchArgument('sim_params', os.path.join(config_dir, 'sun_sensor_sim.yaml'),
@@ -54,9 +54,11 @@ def plan_spacecraft(args: Mapping[str, str], config_dir: str) -> List[NodePlan]:
     unknown = sorted(set(args) - set(declared))
     if unknown:
         raise LaunchError(unknown[0], f"unknown (known: {', '.join(declared)})")
-    sim = str(args.get('sim', 'false')).strip()
-    if sim not in BOOLEAN_CHOICES:
-        raise LaunchError('sim', f"'{sim}' is not one of {', '.join(BOOLEAN_CHOICES)}")
+    sim_text = str(args.get('sim', declared['sim'].default)).strip()
+    if sim_text.lower() not in BOOLEAN_VALUES:
+        raise LaunchError('sim', f"'{sim_text}' is not a boolean (true or false in any case, "
+                          'or 1 or 0, as launch conditions take)')
+    sim = BOOLEAN_VALUES[sim_text.lower()]
     fusion_file = _file(args, declared['fusion_params'])
     try:
         cfg = FusionConfig.from_params(load_params_file(fusion_file, NODE_NAME))
@@ -69,7 +71,7 @@ def plan_spacecraft(args: Mapping[str, str], config_dir: str) -> List[NodePlan]:
     files = {n: _file(args, declared[f'{n}_params']) for n in cfg.names}
     nodes = [NodePlan('sun_sensor_node', get_kind(m.name).node_name, m.namespace.strip('/'),
                       (files[m.name],), {}, (m.name,)) for m in cfg.sensors]
-    if sim == 'true':
+    if sim:
         wrong = [m.name for m in cfg.sensors if m.namespace.strip('/') != m.name]
         if wrong:
             raise LaunchError('fusion_params', f"simulated sensor '{wrong[0]}' must be in "

@@ -30,6 +30,9 @@ def test_the_default_plan_runs_every_sensor_of_the_fusion_yaml_and_the_fusion():
     assert sim[3].executable == 'sun_sensor_sim'
     assert sim[3].params['body_frame_file'].endswith('spacecraft_fusion.yaml')
     assert sim[3].params['sensors'] == ['css', 'quadrant', 'array']
+    # sim is read as launch conditions read it (any case, or 1 / 0)
+    assert plan_spacecraft({'sim': 'True'}, CONFIG) == sim
+    assert plan_spacecraft({'sim': '0'}, CONFIG) == plan
 
 
 @pytest.mark.parametrize('args, name', [({'sim': 'yes'}, 'sim'),

@@ -21,8 +21,8 @@ __all__ = [
     'OutputEncoder',
     'decode_image',
     'decode_images_uniform',
+    'decode_imu_rates',
     'decode_vector3_stamped',
-    'encode_diagnostic_array',
     'encode_image',
     'encode_vector3_stamped',
 ]
@@ -86,6 +86,29 @@ def decode_image(buf: bytes) -> ImageView:
         raise ValueError('image data runs past the end of the buffer')
     v.data = buf[start:start + n]
     return v
+
+
+_XYZ_RATES = struct.Struct('<3d')
+
+
+def decode_imu_rates(buf: bytes) -> Tuple[int, float, float, float]:
+    """Return ``(stamp ns, w_x, w_y, w_z)`` of a CDR sensor_msgs/Imu (rad/s).
+
+    Only the stamp and ``angular_velocity`` are read (the tracker's gyro input). ValueError
+    if it is not a well-formed little-endian buffer.
+    """
+    if buf[:4] != _ENCAPSULATION_LE:
+        raise ValueError('not little-endian CDR')
+    sec, nanosec, n = _HEAD.unpack_from(buf, 4)
+    end = 16 + n
+    if n == 0 or end > len(buf) or buf[end - 1] != 0:
+        raise ValueError('bad frame_id string')
+    pos = end + (-(end - 4) & 7)          # orientation: doubles, 8-aligned (relative to 4)
+    pos += 32 + 72                        # orientation (4 doubles), its covariance (9)
+    if pos + 24 > len(buf):
+        raise ValueError('Imu message too short')
+    wx, wy, wz = _XYZ_RATES.unpack_from(buf, pos)
+    return sec * 1_000_000_000 + nanosec, wx, wy, wz
 
 
 def decode_images_uniform(bufs: Sequence[bytes]
@@ -161,34 +184,19 @@ class OutputEncoder:
         self._diag_mid = fid + _U32.pack(1)
         self._name_hw = (_enc_string(name), _enc_string(hardware_id))
 
-    def vector(self, sec: int, nanosec: int, x: float, y: float, z: float) -> bytes:
+    def encode_vector(self, sec: int, nanosec: int, x: float, y: float, z: float) -> bytes:
         """Return a CDR geometry_msgs/Vector3Stamped."""
         return b''.join((_ENCAPSULATION_LE, _STAMP.pack(sec, nanosec), self._vec_mid,
                          _XYZ.pack(x, y, z)))
 
-    def status(self, sec: int, nanosec: int, level: int, message: str,
-               values: Sequence[Tuple[str, str]]) -> bytes:
-        """Return a CDR diagnostic_msgs/DiagnosticArray with one status."""
-        name, hw = self._name_hw
-        keys, vals = _KEYS, _VALUES
-        parts = [_ENCAPSULATION_LE, _STAMP.pack(sec, nanosec), self._diag_mid, _LEVELS[level],
-                 name, vals.get(message) or _value(message), hw, _U32.pack(len(values))]
-        append = parts.append
-        for k, v in values:
-            append(keys.get(k) or _key(k))
-            append(vals.get(v) or _value(v))
-        out = b''.join(parts)
-        if not values:
-            return out  # the sequence count ends the message: no string padding to cut
-        cut = -(len(values[-1][1].encode('utf-8')) + 1) & 3  # padding after the last string
-        return out[:len(out) - cut] if cut else out
+    def encode_statuses(self, secs: Sequence[int], nanosecs: Sequence[int], cols: Any
+                        ) -> List[bytes]:
+        """Return the CDR DiagnosticArrays (one status each) of n statuses given as columns.
 
-    def status_many(self, secs: Sequence[int], nanosecs: Sequence[int], cols: Any
-                    ) -> List[bytes]:
-        """Return the CDR DiagnosticArrays of n statuses given as columns.
-
-        ``cols`` is a :class:`sun_sensor_ros.io.status.StatusColumns`; each message equals
-        :meth:`status` of ``(cols.levels[i], cols.messages[i], cols.values(i))``.
+        ``cols`` is a :class:`sun_sensor_ros.io.status.StatusColumns`: message ``i`` holds
+        level ``cols.levels[i]``, message ``cols.messages[i]`` and the values
+        ``cols.values(i)``. The only DiagnosticArray encoder of the package (a chunk of one
+        message is the node's usual case).
         """
         name, hw = self._name_hw
         vals, value = _VALUES, _value
@@ -272,33 +280,6 @@ def encode_vector3_stamped(sec: int, nanosec: int, frame_id: str,
     if pad:
         out += b'\x00' * pad
     out += _XYZ.pack(x, y, z)
-    return bytes(out)
-
-
-def encode_diagnostic_array(sec: int, nanosec: int, frame_id: str,
-                            statuses: Sequence[Tuple[int, str, str, str,
-                                                     Sequence[Tuple[str, str]]]]) -> bytes:
-    """Serialize a diagnostic_msgs/DiagnosticArray.
-
-    ``statuses``: ``(level, name, message, hardware_id, [(key, value), ...])`` each.
-    """
-    out = _header(sec, nanosec, frame_id)
-    pad = -(len(out) - 4) & 3
-    if pad:
-        out += b'\x00' * pad
-    out += _U32.pack(len(statuses))
-    for level, name, message, hardware_id, values in statuses:
-        out.append(int(level) & 0xFF)
-        _put_string(out, name)
-        _put_string(out, message)
-        _put_string(out, hardware_id)
-        pad = -(len(out) - 4) & 3
-        if pad:
-            out += b'\x00' * pad
-        out += _U32.pack(len(values))
-        for key, value in values:
-            _put_string(out, key)
-            _put_string(out, value)
     return bytes(out)
 
 

@@ -14,7 +14,13 @@ The message path itself is ROS-free and shared with ``sun_sensor_bag process``
   optional ``earth_vector`` (Vector3Stamped, body frame;
   :mod:`sun_sensor_ros.nodes.earth_input`);
 * publishes ``/diagnostics`` every ``diagnostics.period_s`` with the input rate, validity
-  rate and calibration status.
+  rate and calibration status;
+* with ``tracking.enabled`` (off by default) runs the tracking estimator
+  (:mod:`sun_sensor_ros.pipeline.tracking`): it subscribes to the body rates of
+  ``tracking.gyro_topic`` (sensor_msgs/Imu, default ``imu``, relative; '' = no gyro) and
+  publishes, for every input message, ``filtered/sun_vector`` and ``filtered/status``
+  (Vector3Stamped and DiagnosticArray, the input's stamp); ``sun_vector`` then also
+  carries the samples the prediction resolved (flag TRACKED).
 
 Messages are taken serialized and already queued ones behind the one that woke the
 callback are taken too; they go through the bag tool's serialized path
@@ -29,6 +35,7 @@ Run: ``ros2 run sun_sensor_ros sun_sensor_node <kind> --ros-args --params-file <
 
 import math
 import os
+import struct
 import sys
 import time
 from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
@@ -37,12 +44,13 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Vector3Stamped
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import Image
+from sensor_msgs.msg import Image, Imu
 
 from sun_sensor_ros.core.errors import InputError, ParameterError
 from sun_sensor_ros.core.kind import SensorKind
-from sun_sensor_ros.core.params import MOUNTING_RPY_DEG
+from sun_sensor_ros.core.params import CALIBRATION_STATUS, MOUNTING_RPY_DEG, UNCALIBRATED
 from sun_sensor_ros.core.registry import get_kind, kinds
+from sun_sensor_ros.io.cdr import decode_imu_rates
 from sun_sensor_ros.io.status import diagnostics_fields, RateCounter, StatusFields
 from sun_sensor_ros.nodes.earth_input import earth_setter, EARTH_TOPIC, EarthInput
 from sun_sensor_ros.nodes.latency_trace import trace_from_env
@@ -144,6 +152,7 @@ class SensorNode(Node):
         self._vector_pub = self.create_publisher(Vector3Stamped, 'sun_vector', out_qos)
         self._status_pub = self.create_publisher(DiagnosticArray, 'status', out_qos)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._setup_tracking(values, out_qos)
         # Serialized in and out: the node runs the bag tool's CDR path (the same bytes) and
         # skips rclpy's conversion of every message to and from Python objects.
         self._raw_sub = self.create_subscription(Image, 'raw', self._on_raw,
@@ -155,6 +164,35 @@ class SensorNode(Node):
             f'{kind.name} sun sensor ready: raw -> sun_vector, status; frame_id '
             f"'{self._state.frame_id}', decoder '{self._state.decoder_method}', "
             f"calibration '{self._state.calibration_status}'")
+        self._warn_if_uncalibrated()
+
+    def _setup_tracking(self, values: Mapping[str, Any], out_qos: QoSProfile) -> None:
+        """Create the filtered publishers and the gyro subscription (tracking.enabled)."""
+        self._filtered_pubs: Optional[Tuple[Any, Any]] = None
+        self._imu_sub = None
+        self.gyro_received = 0
+        tracking = self._state.tracking
+        if not tracking.enabled:
+            return
+        self._pipeline.tracking  # build the tracker now: its compiled code loads before spin
+        self._filtered_pubs = (
+            self.create_publisher(Vector3Stamped, 'filtered/sun_vector', out_qos),
+            self.create_publisher(DiagnosticArray, 'filtered/status', out_qos))
+        if tracking.has_gyro:
+            # serialized: the stamp and the three rates are read straight from the CDR
+            self._imu_sub = self.create_subscription(
+                Imu, tracking.gyro_topic, self._on_imu, qos_from_params(values, 'raw'),
+                raw=True)
+
+    def _on_imu(self, data: bytes) -> None:
+        try:
+            stamp, wx, wy, wz = decode_imu_rates(data)
+            self._pipeline.add_gyro_sample(stamp, wx, wy, wz)
+            self.gyro_received += 1
+        except (ValueError, struct.error) as exc:
+            self._warn('imu', f'Imu message not readable, ignored: {exc}')
+        except Exception as exc:  # never let an exception escape into the executor
+            self._warn('imu', f'unexpected error handling an Imu message: {exc!r}')
 
     def _earth_input(self, values: Mapping[str, Any]) -> Optional[EarthInput]:
         """Subscribe to ``earth_vector`` when the decoder corrects for the Earth's albedo."""
@@ -190,10 +228,20 @@ class SensorNode(Node):
         if self._earth is not None:
             self._earth.apply_to(state.decoder)
         self._pipeline.set_state(state)
-        what = f"parameters updated ({', '.join(changed)})" if changed else \
-            'parameters set to the values in force'
-        self.get_logger().info(f'{what}; decoder rebuilt (calibration '
-                               f"'{state.calibration_status}')")
+        self.get_logger().info(f"parameters updated ({', '.join(changed)}); decoder rebuilt "
+                               f"(calibration '{state.calibration_status}')")
+        if CALIBRATION_STATUS in changed:
+            self._warn_if_uncalibrated()
+
+    def _warn_if_uncalibrated(self) -> None:
+        """Say at WARN that the node runs on built-in defaults, and how to calibrate it."""
+        if self._state.calibration_status != UNCALIBRATED:
+            return
+        shipped = f' (shipped: config/{self.kind.params_file})' if self.kind.params_file else ''
+        self.get_logger().warning(
+            f"running uncalibrated ({CALIBRATION_STATUS} '{UNCALIBRATED}'): the decoder uses "
+            'built-in defaults, not a calibration of this sensor; start it with --ros-args '
+            f'--params-file <its YAML>{shipped} or fit one with sun_sensor_calibrate')
 
     @property
     def values(self) -> Dict[str, Any]:
@@ -236,6 +284,8 @@ class SensorNode(Node):
         chunk = self._pipeline.run(datas)
         out = chunk.outputs
         problems = iter(chunk.unreadable)
+        filtered = iter(chunk.filtered or ())
+        pubs = self._filtered_pubs if chunk.filtered is not None else None
         i = 0
         for encoded in chunk.encoded:
             if encoded is None:  # not an Image at all: no stamp to answer with
@@ -243,6 +293,10 @@ class SensorNode(Node):
                 continue
             self._vector_pub.publish(encoded[0])
             self._status_pub.publish(encoded[1])
+            if pubs is not None:
+                f_vec, f_status = next(filtered)
+                pubs[0].publish(f_vec)
+                pubs[1].publish(f_status)
             flags = out.flags[i]
             self._counter.record(flags)
             self.inputs_handled += 1

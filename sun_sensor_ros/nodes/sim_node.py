@@ -9,14 +9,22 @@ Publishes, at ``rate_hz``, for each sensor kind in ``sensors`` (any registered k
   simulator's output, e.g. 2x2 32FC1 volts for the quadrant, mono8 2R x P codes for the
   array);
 - ``<kind>/truth``: the true sun vector (geometry_msgs/Vector3Stamped, the sensor frame,
-  same stamp as the raw message; the geometric direction, also during eclipses).
+  same stamp as the raw message; the geometric direction, also during eclipses);
+- ``<kind>/imu`` (``imu.enabled``): the body rates a gyro would read (sensor_msgs/Imu,
+  ``angular_velocity`` in the sensor frame, rad/s; the other fields unknown, covariance
+  ``[-1, ...]`` by REP 145): the mean rate over the step ending at the stamp that turns
+  the sun as the motion does (no roll about the sun line), plus ``imu.bias_deg_s`` and
+  white noise of ``imu.noise_deg_s_rt_hz``; published before the raw messages of the same
+  step, so a node tracking with it (``tracking.enabled``) has the rate when the sample
+  comes.
 
 Topic names are relative (a namespace or a remap moves them). The motion (slow spin,
 tumble, eclipses, passes out of the field of view) comes from ``motion.*``
 (:mod:`sun_sensor_ros.core.motion`). Each simulator is built from the sensor's own parameter
 YAML (``<kind>.params_file``, empty: nominal defaults) so that geometry and calibration
 match the node decoding it; the kind's ``<kind>.*`` overrides change the YAML when set
-(:meth:`SensorKind.sim_node_specs`).
+(the kind's simulation part, :class:`~sun_sensor_ros.core.parts.Simulation`); a kind
+without one is not simulated.
 
 With ``body_frame_file`` (a fusion YAML) the motion's sun is the spacecraft body's: each
 kind sees it through its mounting in that file (``<kind>.mounting.rpy_deg``), its truth
@@ -35,13 +43,14 @@ import numpy as np
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import Image
+from sensor_msgs.msg import Image, Imu
 
 from sun_sensor_ros.core.errors import ParameterError
 from sun_sensor_ros.core.kind import SensorKind
 from sun_sensor_ros.core.motion import Motion, MOTION_PARAMS, MotionParams
 from sun_sensor_ros.core.params import ParamSpec, resolve_params
-from sun_sensor_ros.core.registry import get_kind, kind_names, kinds
+from sun_sensor_ros.core.parts import find_part, part, SIMULATION
+from sun_sensor_ros.core.registry import get_kind, kinds
 from sun_sensor_ros.io.image import encoding_dtype
 from sun_sensor_ros.io.params import load_params_file
 from sun_sensor_ros.nodes.parameters import declare_specs, read_overrides
@@ -49,7 +58,7 @@ from sun_sensor_ros.nodes.process import run_node
 from sun_sensor_ros.nodes.signals import StopSignals
 from sun_sensor_ros.pipeline.path import resolve_node_params
 
-__all__ = ['NODE_NAME', 'SIM_PARAMS', 'SunSensorSimNode', 'main']
+__all__ = ['NODE_NAME', 'SIM_PARAMS', 'SunSensorSimNode', 'body_rate', 'main']
 
 NODE_NAME = 'sun_sensor_sim'
 
@@ -61,20 +70,26 @@ def _prefixed(prefix: str, specs: Tuple[ParamSpec, ...]) -> Tuple[ParamSpec, ...
                            min_length=s.min_length, kind=s.kind) for s in specs)
 
 
+def _simulated() -> Tuple[str, ...]:
+    """Return the names of the registered kinds that have a simulation part."""
+    return tuple(k.name for k in kinds() if find_part(k, SIMULATION) is not None)
+
+
 def _kind_params() -> Tuple[ParamSpec, ...]:
     out: Tuple[ParamSpec, ...] = ()
-    for kind in kinds():
+    for name in _simulated():
+        kind = get_kind(name)
         out += (ParamSpec(f'{kind.name}.params_file', '', f'{kind.node_name} parameter YAML '
                           'the simulator is built from (empty: nominal defaults)',
                           read_only=True),)
-        out += _prefixed(f'{kind.name}.', kind.sim_node_specs)
+        out += _prefixed(f'{kind.name}.', part(kind, SIMULATION).sim_node_specs)
     return out
 
 
 SIM_PARAMS: Tuple[ParamSpec, ...] = (
     # Every registered kind by default: a new kind is simulated without naming it here.
-    ParamSpec('sensors', list(kind_names()), 'sensor kinds to simulate (' +
-              ', '.join(kind_names()) + ')', read_only=True, min_length=1),
+    ParamSpec('sensors', list(_simulated()), 'sensor kinds to simulate (' +
+              ', '.join(_simulated()) + ')', read_only=True, min_length=1),
     ParamSpec('rate_hz', 50.0, 'telemetry rate of each sensor (Hz)', min=0.1, max=10000.0,
               read_only=True),
     ParamSpec('seed', 0, 'seed of the noise generator', min=0, read_only=True),
@@ -95,6 +110,12 @@ SIM_PARAMS: Tuple[ParamSpec, ...] = (
               "kind sees it through that file's <kind>.mounting.rpy_deg (a spacecraft); "
               "also publishes body/truth. Empty: every kind's sensor frame is the motion's",
               read_only=True),
+    ParamSpec('imu.enabled', True, 'publish <kind>/imu: the body rates of a gyro (tracking)',
+              read_only=True),
+    ParamSpec('imu.noise_deg_s_rt_hz', 0.005, 'gyro angle random walk: white rate noise '
+              'density (deg/s/sqrt(Hz))', min=0.0, max=10.0, read_only=True),
+    ParamSpec('imu.bias_deg_s', [0.05, -0.03, 0.04], 'gyro bias per axis (deg/s, sensor '
+              'frame)', length=3, read_only=True),
 ) + _kind_params() + _prefixed('', MOTION_PARAMS)
 
 
@@ -103,18 +124,19 @@ class _KindSim:
 
     def __init__(self, kind: SensorKind, values: Mapping[str, Any]) -> None:
         self.kind = kind
+        self.sim = part(kind, SIMULATION)
         prefix = f'{kind.name}.'
         self.cfg = kind.config(_sensor_values(kind, values[prefix + 'params_file']))
-        own = {s.name: values[prefix + s.name] for s in kind.sim_node_specs}
-        self.params = kind.sim_node_params(self.cfg, own)
-        self.dark = kind.sim_scaled(self.params, 0.0)
+        own = {s.name: values[prefix + s.name] for s in self.sim.sim_node_specs}
+        self.params = self.sim.sim_node_params(self.cfg, own)
+        self.dark = self.sim.sim_scaled(self.params, 0.0)
         self.frame_id = str(self.cfg.frame_id)
         # Warm: the first step must not wait for the simulator's compiled kernels.
-        kind.simulate(np.array([[0.0, 0.0, 1.0]]), self.params, np.random.default_rng(0))
+        self.sim.simulate(np.array([[0.0, 0.0, 1.0]]), self.params, np.random.default_rng(0))
 
     def image(self, sun: np.ndarray, lit: bool, rng: np.random.Generator, msg: Image) -> None:
         """Simulate one sample and write it into ``msg`` (layout fields included)."""
-        raw = self.kind.simulate(sun[None], self.params if lit else self.dark, rng)
+        raw = self.sim.simulate(sun[None], self.params if lit else self.dark, rng)
         values, encoding = self.kind.to_images(raw, self.cfg)
         data = values[0].astype(encoding_dtype(encoding))
         msg.height, msg.width = data.shape
@@ -168,8 +190,8 @@ class SunSensorSimNode(Node):
         for name in unknown:
             self.get_logger().warning(f"unknown parameter '{name}' ignored")
         for s in values['sensors']:
-            if s not in kind_names():
-                raise ParameterError('sensors', f"'{s}' is not one of {', '.join(kind_names())}")
+            if s not in _simulated():
+                raise ParameterError('sensors', f"'{s}' is not one of {', '.join(_simulated())}")
         self.motion = Motion(MotionParams.from_params(values))
         declare_specs(self, SIM_PARAMS, values)
         self.values = values
@@ -199,6 +221,14 @@ class SunSensorSimNode(Node):
                                self.create_publisher(Image, f'{name}/raw', qos),
                                self.create_publisher(Vector3Stamped, f'{name}/truth', qos),
                                img, truth))
+        self._imus = [self.create_publisher(Imu, f'{name}/imu', qos)
+                      for name, *_ in self._sims] if values['imu.enabled'] else []
+        self._imu_msg = Imu()
+        self._imu_msg.orientation_covariance[0] = -1.0
+        self._imu_msg.linear_acceleration_covariance[0] = -1.0
+        self._imu_bias = np.radians(np.asarray(values['imu.bias_deg_s'], dtype=np.float64))
+        self._imu_sigma = np.radians(float(values['imu.noise_deg_s_rt_hz'])) / np.sqrt(
+            self._dt_s)
         self._clock_pub = self.create_publisher(Clock, '/clock', 10) if self._own_clock \
             else None
         self._clock_msg = Clock()
@@ -246,13 +276,15 @@ class SunSensorSimNode(Node):
             stamp = self._clock_msg.clock
         else:
             stamp = self.get_clock().now().to_msg()
-        sun = self.motion.sun(np.array([t_s]))[0]
+        sun, before = self.motion.sun(np.array([t_s, t_s - self._dt_s]))
         lit = bool(self.motion.illuminated(np.array([t_s]))[0])
         if self._body_pub is not None:
             self._body_msg.header.stamp = stamp
             self._body_msg.vector.x, self._body_msg.vector.y, self._body_msg.vector.z = (
                 float(c) for c in sun)
             self._body_pub.publish(self._body_msg)
+        if self._imus:
+            self._publish_imu(stamp, before, sun)
         body_sun = sun
         for name, sim, raw_pub, truth_pub, img, truth in self._sims:
             if self._turns:
@@ -267,6 +299,34 @@ class SunSensorSimNode(Node):
         self._step += 1
         if self._max_steps and self._step >= self._max_steps:
             self.finished = True
+
+    def _publish_imu(self, stamp: Any, before: np.ndarray, sun: np.ndarray) -> None:
+        """Publish the gyro reading of the step from ``before`` to ``sun`` (module doc)."""
+        msg = self._imu_msg
+        msg.header.stamp = stamp
+        w = body_rate(before, sun, self._dt_s) + self._imu_bias \
+            + self._rng.normal(0.0, 1.0, 3) * self._imu_sigma
+        for (name, sim, *_), pub in zip(self._sims, self._imus):
+            # with a body frame each kind's gyro reads the body rate in its own mounting
+            w_s = self._turns[name].T @ w if self._turns else w
+            msg.header.frame_id = sim.frame_id
+            msg.angular_velocity.x, msg.angular_velocity.y, msg.angular_velocity.z = \
+                (float(c) for c in w_s)
+            pub.publish(msg)
+
+
+def body_rate(before: np.ndarray, after: np.ndarray, dt_s: float) -> np.ndarray:
+    """Return the rate (3,) rad/s that turns unit vector ``before`` into ``after`` in dt_s.
+
+    The smallest rotation (its axis perpendicular to both), with the tracker's convention:
+    a body turning at ``w`` sees the sun turn by ``-w`` (``ds/dt = -w x s``).
+    """
+    axis = np.cross(before, after)
+    sin = float(np.linalg.norm(axis))
+    if sin == 0.0:
+        return np.zeros(3)
+    angle = float(np.arctan2(sin, float(np.dot(before, after))))
+    return -axis / sin * angle / dt_s
 
 
 def main(args: Optional[List[str]] = None, stop: Optional[StopSignals] = None) -> int:

@@ -20,9 +20,9 @@ from sun_sensor_ros.core.errors import BagError
 from sun_sensor_ros.core.fusion import FusionConfig, FusionCore
 from sun_sensor_ros.core.fusion.config import NODE_NAME
 from sun_sensor_ros.core.fusion.report import fused_status, SamplePairs
-from sun_sensor_ros.io.cdr import (decode_vector3_stamped, encode_diagnostic_array,
-                                   encode_vector3_stamped)
+from sun_sensor_ros.io.cdr import decode_vector3_stamped, OutputEncoder
 from sun_sensor_ros.io.params import load_params_file
+from sun_sensor_ros.io.status import StatusColumns
 
 __all__ = ['FusionPipeline', 'FusionSummary', 'fuse_bag']
 
@@ -40,6 +40,7 @@ class FusionPipeline:
         self.status_name = status_name
         self._pairs = SamplePairs()
         self._trigger = set(cfg.trigger)
+        self._encoder = OutputEncoder(cfg.frame_id, status_name, cfg.frame_id)
         self.fused = 0
 
     def vector(self, name: str, sec: int, nanosec: int, xyz: Tuple[float, float, float]
@@ -66,11 +67,12 @@ class FusionPipeline:
         out = self.core.fuse(stamp_ns)
         sec, nsec = divmod(stamp_ns, 1_000_000_000)
         level, message, values = fused_status(out)
-        frame = self.cfg.frame_id
+        # one status of its own keys (the residuals differ from sample to sample)
+        cols = StatusColumns([level], [message], [k for k, _ in values],
+                             [[v] for _, v in values], [''])
         self.fused += 1
-        return (encode_vector3_stamped(sec, nsec, frame, *(float(c) for c in out.vector)),
-                encode_diagnostic_array(sec, nsec, frame, [(level, self.status_name, message,
-                                                            frame, values)]))
+        return (self._encoder.encode_vector(sec, nsec, *(float(c) for c in out.vector)),
+                self._encoder.encode_statuses([sec], [nsec], cols)[0])
 
 
 @dataclass
@@ -144,13 +146,13 @@ def fuse_bag(in_path: str, out_path: str, fusion_params: str,
                         summary.problems.append(f'{msg.topic} at {msg.log_time_ns} ns: {exc}')
                     continue
                 name = topics[msg.topic]
-                encoded, problems = pipes[name].process([msg.data])
+                chunk = pipes[name].run([msg.data])
                 summary.raw[name] += 1
-                if encoded[0] is None:
-                    summary.problems.append(f'{msg.topic} at {msg.log_time_ns} ns: '
-                                            f'{problems[0] if problems else "unreadable"}')
+                if chunk.encoded[0] is None:
+                    problem = chunk.unreadable[0] if chunk.unreadable else 'unreadable'
+                    summary.problems.append(f'{msg.topic} at {msg.log_time_ns} ns: {problem}')
                     continue
-                vec_cdr, stat_cdr = encoded[0]
+                vec_cdr, stat_cdr = chunk.encoded[0]
                 ns = msg.topic[:-len('/raw')]
                 out.write(f'{ns}/sun_vector', msg.log_time_ns, vec_cdr)
                 out.write(f'{ns}/status', msg.log_time_ns, stat_cdr)

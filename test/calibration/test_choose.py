@@ -8,7 +8,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from sun_sensor_ros.calibration.lab_sensors import cosine_diodes_light, lab_set, sweep_deg
+from sun_sensor_ros.calibration.lab_sensors import cosine_diodes_light, grid_deg, lab_set
 from sun_sensor_ros.cli import calibrate as cli
 from sun_sensor_ros.core.measurements import MeasurementSet
 from sun_sensor_ros.io.measurements import write_measurements_csv
@@ -23,7 +23,7 @@ _BASE = {'signal.unit': 'counts', 'signal.full_scale_v': 1023.0, 'signal.adc_bit
 
 
 def _cosine_set(seed, intensities=(1.0,)):
-    return lab_set(sweep_deg(35.0, 0.25), lambda s: cosine_diodes_light(
+    return lab_set(grid_deg(20.0, 1.0), lambda s: cosine_diodes_light(
         s, 35.0, (1.0, 1.05, 0.97, 1.02)), 250.0, _BASE['signal.dark_offset_v'],
         _BASE['signal.polarity'], 1.0, 10, 1023.0, seed, intensities)
 
@@ -125,7 +125,8 @@ def test_node_message_path_decodes_the_regression_yaml_as_the_report(cosine):
     from sun_sensor_ros.core.result import DecodeResult
     from sun_sensor_ros.io.measurements import read_measurements
     from sun_sensor_ros.io.params import load_params_file
-    from sun_sensor_ros.pipeline.path import build_state, NODE_PARAMS, run, StampChecker
+    from pipeline_rows import run_path
+    from sun_sensor_ros.pipeline.path import build_state, NODE_PARAMS, StampChecker
     ms = read_measurements(cosine.data)
     hold, _ = split_holdout(ms, 0.25, 'random', 0)
     kind = get_kind('quadrant')
@@ -139,7 +140,7 @@ def test_node_message_path_decodes_the_regression_yaml_as_the_report(cosine):
         msgs.append(SimpleNamespace(height=2, width=2, encoding='32FC1', is_bigendian=0,
                                     step=8, data=data, header=SimpleNamespace(
                                         stamp=SimpleNamespace(sec=1 + i, nanosec=0))))
-    out = run(msgs, state, StampChecker())
+    out = run_path(msgs, state, StampChecker())
     res = DecodeResult(np.array(out.vectors), np.array(out.flags, dtype=np.uint32),
                        np.zeros(len(msgs)))
     stats = error_stats(ms.subset(hold), res)

@@ -69,7 +69,8 @@ def test_node_reproduces_held_out_accuracy(work):
     # ... and the node's own message path (Image in 32FC1, as on the 'raw' topic).
     pytest.importorskip('rclpy')
     from sun_sensor_ros.core.registry import get_kind
-    from sun_sensor_ros.pipeline.path import build_state, NODE_PARAMS, run, StampChecker
+    from pipeline_rows import run_path
+    from sun_sensor_ros.pipeline.path import build_state, NODE_PARAMS, StampChecker
     kind = get_kind('quadrant')
     node_values, _ = resolve_params(kind.specs + NODE_PARAMS, overrides)
     state = build_state(kind, node_values)
@@ -79,7 +80,7 @@ def test_node_reproduces_held_out_accuracy(work):
         msgs.append(SimpleNamespace(height=2, width=2, encoding='32FC1', is_bigendian=0,
                                     step=8, data=data, header=SimpleNamespace(
                                         stamp=SimpleNamespace(sec=1 + i, nanosec=0))))
-    out = run(msgs, state, StampChecker())
+    out = run_path(msgs, state, StampChecker())
     vec = np.array(out.vectors)
     flags = np.array(out.flags, dtype=np.uint32)
     node_res = DecodeResult(vec, flags, np.zeros(len(vec)))
@@ -286,8 +287,15 @@ def test_default_fit_is_never_worse_held_out_than_the_regression(work):
     assert set(rows) == {'quadrant/physical', 'quadrant/regression', 'psd/physical'}
     chosen = next(r for r in rows.values() if r['chosen'])
     assert report['holdout']['rms'] == chosen['holdout']['rms']
-    # the choice compares the classes on the samples both decode
-    assert chosen['common_rms'] <= rows['quadrant/regression']['common_rms']
+    # the choice compares the classes on the samples both decode, among those that pass the
+    # out-of-field check (the regression extrapolates on suns beyond the +-5 deg sweep)
+    reg = rows['quadrant/regression']
+    if reg['outside'] is not None and not reg['outside']['ok']:
+        assert reg['common_rms'] is None and reg['outside']['n_wrong'] > 0
+        assert 'quadrant/regression (decodes suns outside the field wrongly' in report['choice']
+    else:
+        assert chosen['common_rms'] <= reg['common_rms']
+    assert chosen['outside']['ok']
     # On its own simulator the physical model is the better class.
     assert chosen['model'] == 'quadrant/physical' and chosen['kind'] == 'quadrant'
     assert report['sensor'] == report['data_sensor'] == 'quadrant'

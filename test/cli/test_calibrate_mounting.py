@@ -7,6 +7,7 @@ import numpy as np
 from sun_sensor_ros.cli import bag as bag_cli, calibrate as cli
 from sun_sensor_ros.core.fusion import FusionConfig
 from sun_sensor_ros.core.fusion.config import NODE_NAME
+from sun_sensor_ros.core.parts import part, SIMULATION
 from sun_sensor_ros.core.rates import mounting_matrix
 from sun_sensor_ros.core.registry import get_kind
 from sun_sensor_ros.io.bags import BagWriter, IMAGE
@@ -32,7 +33,8 @@ def test_mounting_fit_from_a_bag_within_0_05_deg(tmp_path):
         for name, rpy in (('quadrant', (0.0, 90.0, 0.0)), ('array', TRUE_ARRAY_RPY)):
             kind = get_kind(name)
             cfg = kind.config({})
-            raw = kind.simulate(sun @ mounting_matrix(rpy), kind.sim_params(cfg), rng)
+            sim = part(kind, SIMULATION)
+            raw = sim.simulate(sun @ mounting_matrix(rpy), sim.sim_params(cfg), rng)
             values, enc = kind.to_images(raw, cfg)
             out.add_topic(f'/{name}/raw', IMAGE)
             for k in range(n):

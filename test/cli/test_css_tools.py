@@ -9,6 +9,7 @@ import numpy as np
 from sun_sensor_ros.cli import bag as bag_cli, calibrate as cli, simulate as sim_cli
 from sun_sensor_ros.core.frames import angular_error_deg
 from sun_sensor_ros.core.measurements import MeasurementSet
+from sun_sensor_ros.core.parts import part, SIMULATION
 from sun_sensor_ros.core.rates import mounting_matrix
 from sun_sensor_ros.core.registry import get_kind
 from sun_sensor_ros.io.bags import BagReader, deserialize, stamp_ns
@@ -17,6 +18,7 @@ from sun_sensor_ros.io.params import load_params_file
 
 ROOT = Path(__file__).resolve().parents[2]
 KIND = get_kind('css')
+SIM = part(KIND, SIMULATION)
 YAML = ROOT / 'config' / KIND.params_file
 
 
@@ -27,10 +29,10 @@ def test_calibrate_fit_sensor_css_recovers_a_turned_assembly(tmp_path):
     sun /= np.linalg.norm(sun, axis=1, keepdims=True)       # the whole sphere: every face
     rpy_deg = (1.0, 0.5, -0.5)
     gains = (1.05, 0.95, 1.0, 1.0, 1.1, 0.9)
-    p = KIND.sim_params(cfg, rotation_rpy_deg=rpy_deg, channel_gain=gains)
+    p = SIM.sim_params(cfg, rotation_rpy_deg=rpy_deg, channel_gain=gains)
     data = tmp_path / 'css.csv'
     write_measurements_csv(data, MeasurementSet('css', np.arange(1500) * 0.1, sun,
-                                                KIND.simulate(sun, p, rng)))
+                                                SIM.simulate(sun, p, rng)))
     out = tmp_path / 'fit.yaml'
     assert cli.main(['fit', '--sensor', 'css', '--data', str(data), '--out', str(out),
                      '--no-progress']) == 0

@@ -8,6 +8,7 @@ import numpy as np
 
 from sun_sensor_ros.cli.bag import main
 from sun_sensor_ros.core.fusion.spacecraft import default_sensors, tumble
+from sun_sensor_ros.core.parts import part, SIMULATION
 from sun_sensor_ros.core.registry import get_kind
 from sun_sensor_ros.io.bags import (BagReader, BagWriter, deserialize, IMAGE, serialize,
                                     stamp_ns, typestore, VECTOR3_STAMPED)
@@ -46,9 +47,10 @@ def _bag(path, n=300):
         for s in sensors:
             kind = get_kind(s.kind)
             cfg = kind.config({})
-            p = kind.sim_params(cfg, **dict(s.sim))
-            raw = np.array([kind.simulate((traj.sun[k] @ s.matrix)[None],
-                                          p if traj.lit[k] else kind.sim_scaled(p, 0.0), rng)[0]
+            sim = part(kind, SIMULATION)
+            p = sim.sim_params(cfg, **dict(s.sim))
+            raw = np.array([sim.simulate((traj.sun[k] @ s.matrix)[None],
+                                         p if traj.lit[k] else sim.sim_scaled(p, 0.0), rng)[0]
                             for k in range(n)])
             raws[s.name] = (kind.to_images(raw, cfg), cfg)
         for k, t in enumerate(traj.stamps_ns):

@@ -17,6 +17,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
+from sun_sensor_ros.core.css.columns import diode_names
 from sun_sensor_ros.core.css.config import CssConfig, NORMALS, normals_param
 from sun_sensor_ros.core.errors import CalibrationError
 from sun_sensor_ros.core.fitting import CalibrationFit, FitParam, robust_least_squares
@@ -26,7 +27,7 @@ from sun_sensor_ros.core.frontend_n import fix_polarity_n
 from sun_sensor_ros.core.measurements import MeasurementSet
 from sun_sensor_ros.core.params import CALIBRATION_STATUS
 
-__all__ = ['FIT_GROUPS', 'MIN_SAMPLES', 'diode_names', 'fit_css']
+__all__ = ['Calibration', 'FIT_GROUPS', 'MIN_SAMPLES', 'fit_css']
 
 #: What a calibration can fit (``--fit`` names), all by default.
 FIT_GROUPS = (NORMALS, GAIN, DARK_OFFSET)
@@ -35,11 +36,6 @@ MIN_SAMPLES = 30
 _MIN_LIT = 10
 # A diode counts as lit in a sample whose cosine is above this (the fit's own samples).
 _LIT_COSINE = 0.05
-
-
-def diode_names(n: int) -> List[str]:
-    """Return the diode names d0 .. d{n-1} (the measurement-set columns)."""
-    return [f'd{k}' for k in range(n)]
 
 
 def _start(sun: np.ndarray, y: np.ndarray, m0: np.ndarray, c0: float, full_sun: float
@@ -199,3 +195,32 @@ def fit_css(ms: MeasurementSet, base: Mapping[str, Any], fit: Optional[Sequence[
              'unit': cfg.signal_unit}
     notes = [finding] if finding else []
     return CalibrationFit(values, params, notes, [stage], rejected, '; '.join(reasons))
+
+
+class Calibration:
+    """The CSS's calibration part (:mod:`sun_sensor_ros.core.parts`): :func:`fit_css`."""
+
+    calibration_options: Tuple[str, ...] = ()
+    # One model class, the cosine law: no choice between models.
+    calibration_models = ('cosine',)
+    shared_models: Tuple[str, ...] = ()
+
+    def __init__(self, kind: Any) -> None:
+        """Calibrate the css kind."""
+        self.kind = kind
+
+    def calibrate(self, ms: MeasurementSet, base: Mapping[str, Any],
+                  fit: Optional[Sequence[str]] = None, clip_sigma: float = 4.0,
+                  progress: Optional[Callable[[int], Any]] = None,
+                  **options: Any) -> CalibrationFit:
+        """Fit normals, gains and dark levels (:func:`fit_css`)."""
+        model = options.pop('model', self.calibration_models[0])
+        if model not in self.calibration_models:
+            raise CalibrationError(f"model '{model}' is not one of "
+                                   + ', '.join(self.calibration_models))
+        return fit_css(ms, base, fit, clip_sigma, progress, **options)
+
+    def nominal_params(self, **options: Any) -> Tuple[Dict[str, Any], str]:
+        """Return :func:`~sun_sensor_ros.core.css.nominal.nominal_params` (six faces)."""
+        from sun_sensor_ros.core.css.nominal import nominal_params
+        return nominal_params(**options)

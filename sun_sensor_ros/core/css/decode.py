@@ -32,9 +32,9 @@ import time
 from typing import Optional
 
 import numpy as np
-from scipy.special import chdtri
 
 from sun_sensor_ros.core.albedo import EARTH_ORDER
+from sun_sensor_ros.core.chi2 import chi2_isf
 from sun_sensor_ros.core.css import kernels as kn
 from sun_sensor_ros.core.css.config import CssConfig
 from sun_sensor_ros.core.errors import InputError
@@ -92,7 +92,7 @@ def packed(cfg: CssConfig) -> np.ndarray:
                         ('map', kn.F_OFF_MAP), ('dark', kn.F_OFF_DARK), ('pol', kn.F_OFF_POL),
                         ('gain', kn.F_OFF_GAIN), ('quad', kn.F_OFF_QUAD)):
         fp[field] = start[name]
-    chi2 = [math.inf] + [float(chdtri(d, cfg.chi2_probability)) for d in range(1, n + 1)]
+    chi2 = [math.inf] + [chi2_isf(cfg.chi2_probability, d) for d in range(1, n + 1)]
     fp[start['chi2']:start['chi2'] + n + 1] = chi2
     fp[start['normals']:start['normals'] + 3 * n] = cfg.unit_normals.ravel()
     fp[start['map']:start['map'] + n] = cfg.channel_map

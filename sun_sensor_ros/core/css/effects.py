@@ -1,16 +1,17 @@
 # Copyright 2026 sun_sensor_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The coarse sun sensor's catalogue of candidate unmodelled effects (gap diagnosis).
+"""The coarse sun sensor's catalogue of candidate unmodelled effects, its gap part.
 
 Each effect modifies :class:`~sun_sensor_ros.core.css.sim.CssSimParams` with
 ``dataclasses.replace`` (conventions: :mod:`sun_sensor_ros.core.effects`). The catalogue
 does not depend on the diode count: its parameters act on every diode through its normal
 (an assembly rotation, a gain that varies with the facing direction, a response other
 than the cosine law, a field stop) or on all alike (diffuse light, the Earth disc).
+:class:`Gap` is the kind's gap part (:mod:`sun_sensor_ros.core.parts`).
 """
 
 from dataclasses import replace
-from typing import Any, Dict
+from typing import Any, Dict, Mapping, Tuple
 
 import numpy as np
 
@@ -18,7 +19,7 @@ from sun_sensor_ros.core.effects import (apply_earth_albedo, EARTH_ALBEDO_PARAMS
                                          EffectParam, sample_earth_albedo, Theta)
 from sun_sensor_ros.core.frontend import light_signals
 
-__all__ = ['CSS_EFFECTS', 'earth_peak', 'effect_context']
+__all__ = ['CSS_EFFECTS', 'Gap', 'earth_peak']
 
 
 def _rotation(base: Any, th: np.ndarray) -> Any:
@@ -107,9 +108,32 @@ CSS_EFFECTS: Dict[str, Effect] = {e.name: e for e in (
 )}
 
 
-def effect_context(sun: np.ndarray, params: Any) -> Dict[str, Any]:
-    """Return ``peak_channel_v``: the noise-free largest diode signal over sun vectors."""
-    from sun_sensor_ros.core.css.sim import simulate_css
-    v = simulate_css(sun, replace(params, noise_sigma_v=0.0, adc_bits=0), None)
-    light = light_signals(v, params.dark_offset_v, params.polarity, None, params.channel_map)
-    return {'peak_channel_v': float(np.max(light))}
+class Gap:
+    """The CSS's gap part: :data:`CSS_EFFECTS`, Gaussian diode residuals."""
+
+    validation_fov_deg = 60.0
+
+    def __init__(self, kind: Any) -> None:
+        """Diagnose the css kind."""
+        self.kind = kind
+
+    def gap_model(self, ms: Any, values: Mapping[str, Any]) -> Any:
+        """Return a :class:`~sun_sensor_ros.core.css.gap_model.CssGapModel`."""
+        from sun_sensor_ros.core.css.gap_model import CssGapModel
+        return CssGapModel(ms, values)
+
+    def effects(self) -> Mapping[str, Effect]:
+        """Return :data:`CSS_EFFECTS`."""
+        return CSS_EFFECTS
+
+    def effect_context(self, sun: np.ndarray, params: Any) -> Dict[str, Any]:
+        """Return ``peak_channel_v``: the noise-free largest diode signal over sun vectors."""
+        from sun_sensor_ros.core.css.sim import simulate_css
+        v = simulate_css(sun, replace(params, noise_sigma_v=0.0, adc_bits=0), None)
+        light = light_signals(v, params.dark_offset_v, params.polarity, None,
+                              params.channel_map)
+        return {'peak_channel_v': float(np.max(light))}
+
+    def model_classes(self) -> Tuple[Any, ...]:
+        """Return no model classes of the kind's own."""
+        return ()

@@ -21,7 +21,7 @@ from typing import Any, Dict, List, Mapping, Optional, Tuple
 
 import numpy as np
 
-from sun_sensor_ros.core.css.calibrate import diode_names
+from sun_sensor_ros.core.css.columns import diode_names
 from sun_sensor_ros.core.css.config import CssConfig
 from sun_sensor_ros.core.css.decode import decode_css
 from sun_sensor_ros.core.css.sim import CssSimParams, simulate_css

@@ -34,8 +34,8 @@ from sun_sensor_ros.core.params import ParamSpec
 from sun_sensor_ros.core.rates import mounting_matrix
 from sun_sensor_ros.core.source import source_directions
 
-__all__ = ['CssSimParams', 'SIM_NODE_PARAMS', 'diode_light', 'sim_node_overrides',
-           'simulate_css']
+__all__ = ['CssSimParams', 'SIM_NODE_PARAMS', 'Simulation', 'diode_light',
+           'sim_node_overrides', 'simulate_css']
 
 _N6 = 6
 
@@ -167,3 +167,44 @@ def sim_node_overrides(values: Mapping[str, Any]) -> Dict[str, Any]:
         if values[name] >= 0:
             over[name] = cast(values[name])
     return over
+
+
+class Simulation:
+    """The CSS's simulation part (:mod:`sun_sensor_ros.core.parts`)."""
+
+    sweep_range_deg = 80.0
+    sweep_step_deg = 2.0
+    sim_node_specs = SIM_NODE_PARAMS
+
+    def __init__(self, kind: Any) -> None:
+        """Simulate the css kind."""
+        self.kind = kind
+
+    def sim_params(self, cfg: CssConfig, **overrides: Any) -> CssSimParams:
+        """Return :meth:`CssSimParams.from_config`."""
+        return CssSimParams.from_config(cfg, **overrides)
+
+    def simulate(self, sun: np.ndarray, params: CssSimParams,
+                 rng: Optional[np.random.Generator] = None,
+                 earth_ref: Optional[np.ndarray] = None,
+                 earth: Optional[np.ndarray] = None) -> np.ndarray:
+        """Return :func:`simulate_css` readings (n, N).
+
+        ``earth`` (n, 3), beyond the protocol: the Earth's centre per sample in the CSS
+        frame (a spacecraft's nadir), for the albedo of a real orbit.
+        """
+        return simulate_css(sun, params, rng, earth_ref, earth=earth)
+
+    def sim_scaled(self, params: CssSimParams, factor: float) -> CssSimParams:
+        """Return ``params`` with the sun's intensity times ``factor`` (0: eclipse)."""
+        return replace(params, intensity=params.intensity * factor)
+
+    def sim_node_params(self, cfg: CssConfig, values: Mapping[str, Any]) -> CssSimParams:
+        """Return :meth:`sim_params` with :func:`sim_node_overrides` of ``values``."""
+        return self.sim_params(cfg, **sim_node_overrides(values))
+
+    def corrupt(self, raw: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """Return ``raw`` with one diode a quarter of the full scale higher per sample."""
+        out = np.array(raw, dtype=np.float64)
+        out[np.arange(len(out)), rng.integers(0, out.shape[1], len(out))] += 0.8
+        return out

@@ -15,7 +15,6 @@ import math
 from typing import Any, Dict, Mapping, Sequence, Tuple
 
 import numpy as np
-from scipy.stats import chi2
 
 from sun_sensor_ros.core.errors import ParameterError
 from sun_sensor_ros.core.params import MOUNTING_RPY_DEG, ParamSpec, resolve_params
@@ -127,8 +126,11 @@ class FusionConfig:
 
     @property
     def gate_chi2(self) -> float:
-        """Return the chi-square (2 dof) above which a sensor disagrees."""
-        return float(chi2.isf(self.gate_probability, 2))
+        """Return the chi-square (2 dof) above which a sensor disagrees.
+
+        The 2-dof tail is ``exp(-x / 2)``, so the bound is ``-2 ln p`` (no scipy in a node).
+        """
+        return -2.0 * math.log(self.gate_probability)
 
     @property
     def names(self) -> Tuple[str, ...]:

@@ -23,6 +23,7 @@ from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from sun_sensor_ros.core.fusion.align import rotate
+from sun_sensor_ros.core.parts import part, SIMULATION
 from sun_sensor_ros.core.rates import mounting_matrix
 from sun_sensor_ros.core.registry import get_kind
 from sun_sensor_ros.core.result import DecodeResult
@@ -144,19 +145,19 @@ def simulate_sensors(traj: Trajectory, sensors: Sequence[MountedSensor],
         rot = s.matrix
         sun_s = traj.sun @ rot          # rows: R^T s
         earth_s = traj.earth @ rot
-        params = kind.sim_params(cfg, **dict(s.sim))
-        dark = kind.sim_scaled(params, 0.0)
+        sim = part(kind, SIMULATION)
+        params = sim.sim_params(cfg, **dict(s.sim))
+        dark = sim.sim_scaled(params, 0.0)
         raw = None
         for lit in (True, False):
             sel = traj.lit == lit
             if not sel.any():
                 continue
             p = params if lit else dark
-            if s.albedo:
-                from sun_sensor_ros.core.css.sim import simulate_css
-                got = simulate_css(sun_s[sel], p, rng, earth=earth_s[sel])
+            if s.albedo:    # a simulator that takes the Earth per sample (the css kind)
+                got = sim.simulate(sun_s[sel], p, rng, earth=earth_s[sel])
             else:
-                got = kind.simulate(sun_s[sel], p, rng)
+                got = sim.simulate(sun_s[sel], p, rng)
             if raw is None:
                 raw = np.zeros((len(traj.t_s),) + got.shape[1:])
             raw[sel] = got

@@ -22,12 +22,15 @@ Pipeline per sample:
    :mod:`sun_sensor_ros.core.quadrant.validity` (spot inside ``|x|, |y| <= r - g/2``, the
    dimmer side of each gap lit well above the noise, residual chi-square, intensity vs
    U_max, sigma) -> else OUT_OF_FINE_FOV: outside the fine region one side is dark and
-   every decoder's answer there is arbitrary.
+   every decoder's answer there is arbitrary; a spot that fails the intensity check alone
+   (four equal channels far from the light U_max implies: the spot at the centre, the
+   light implausible) is INTENSITY_MISMATCH.
 5. Sun vector from the spot with the pinhole offset removed and the height h
    (as :func:`sun_sensor_ros.core.frames.spot_to_vector`); NaN for invalid samples.
-   ``sigma_deg``: forward fits from the fit covariance; polynomial methods from the ratio
-   noise propagated through the polynomial slope (both with the configured noise and the
-   ADC rounding). The polynomial methods add NOT_CALIBRATED while
+   ``sigma_deg``: forward fits from the fit covariance; ``polynomial`` from the ratio
+   noise propagated through the polynomial slope, ``polynomial_gaps`` through the
+   derivative of its gap-corrected spot with respect to each reading (all with the
+   configured noise and the ADC rounding). The polynomial methods add NOT_CALIBRATED while
    ``calibration.status`` is 'uncalibrated' or ``calibration.poly_ratio`` does not match
    the method ('plain' for polynomial, 'gap_corrected' for polynomial_gaps).
 

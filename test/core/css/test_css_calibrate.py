@@ -10,8 +10,10 @@ from sun_sensor_ros.core.css.sim import CssSimParams, simulate_css
 from sun_sensor_ros.core.errors import CalibrationError
 from sun_sensor_ros.core.frames import angular_error_deg
 from sun_sensor_ros.core.measurements import MeasurementSet
+from sun_sensor_ros.core.parts import CALIBRATION, part
 
 BASE = CssConfig(dark_offset_v=(0.1,) * 6, calibration_status='nominal-model')
+CAL = part(KIND, CALIBRATION)
 
 
 def _truth(seed):
@@ -34,7 +36,7 @@ def test_normals_gains_and_dark_levels_are_recovered_within_their_sigma():
     normals, gains, darks = _truth(1)
     p = CssSimParams.from_config(BASE, normals=tuple(normals.ravel()), channel_gain=gains,
                                  dark_offset_v=darks)
-    fit = KIND.calibrate(_set(p, 3000, 2), BASE.to_params())
+    fit = CAL.calibrate(_set(p, 3000, 2), BASE.to_params())
     got = np.array(fit.values['geometry.normals']).reshape(-1, 3)
     err_deg = angular_error_deg(got, normals)
     assert np.max(err_deg) < 0.1            # 1.7 deg misalignments fitted to < 0.1 deg
@@ -61,7 +63,7 @@ def test_an_inverted_channel_is_found_and_fixed():
     # d2 is an inverting stage about 3.0 V; the YAML knows the level, not the sign
     darks = (0.1, 0.1, 3.0, 0.1, 0.1, 0.1)
     p = CssSimParams.from_config(BASE, polarity=(1, 1, -1, 1, 1, 1), dark_offset_v=darks)
-    fit = KIND.calibrate(_set(p, 1000, 4), BASE.replace(dark_offset_v=darks).to_params())
+    fit = CAL.calibrate(_set(p, 1000, 4), BASE.replace(dark_offset_v=darks).to_params())
     assert fit.values['signal.polarity'] == [1, 1, -1, 1, 1, 1]
     assert fit.values['signal.dark_offset_v'][2] == pytest.approx(3.0, abs=5e-3)
     assert any('d2' in n for n in fit.notes)
@@ -69,7 +71,7 @@ def test_an_inverted_channel_is_found_and_fixed():
 
 def test_gains_only_keep_the_normals():
     p = CssSimParams.from_config(BASE, channel_gain=(1.1,) + (1.0,) * 5)
-    fit = KIND.calibrate(_set(p, 600, 5), BASE.to_params(), fit=['signal.channel_gain'])
+    fit = CAL.calibrate(_set(p, 600, 5), BASE.to_params(), fit=['signal.channel_gain'])
     assert fit.values['geometry.normals'] == pytest.approx(list(BASE.normals))
     assert fit.values['signal.channel_gain'][0] == pytest.approx(1.1, abs=5e-3)
     assert {q.name.split('[')[0] for q in fit.params} == {'signal.channel_gain'}
@@ -83,6 +85,6 @@ def test_a_face_the_set_does_not_cover_is_named():
     p = CssSimParams.from_config(BASE)
     ms = MeasurementSet('css', np.arange(500) * 0.1, sun, simulate_css(sun, p, rng))
     with pytest.raises(CalibrationError, match='diode d0'):
-        KIND.calibrate(ms, BASE.to_params())
+        CAL.calibrate(ms, BASE.to_params())
     with pytest.raises(CalibrationError, match='--fit'):
-        KIND.calibrate(ms, BASE.to_params(), fit=['geometry.pinhole_height_mm'])
+        CAL.calibrate(ms, BASE.to_params(), fit=['geometry.pinhole_height_mm'])

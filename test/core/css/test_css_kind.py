@@ -10,14 +10,17 @@ import pytest
 from sun_sensor_ros.core.css import CssConfig, KIND
 from sun_sensor_ros.core.css.nominal import pyramid
 from sun_sensor_ros.core.errors import InputError, MeasurementSetError, ParameterError
+from sun_sensor_ros.core.parts import CALIBRATION, GAP, MEASUREMENTS, part, SIMULATION
 from sun_sensor_ros.io.params import load_params_file
 
 ROOT = Path(__file__).resolve().parents[3]
+COLUMNS = part(KIND, MEASUREMENTS)
+SIM = part(KIND, SIMULATION)
 
 
 def test_the_shipped_file_is_the_nominal_values():
     given = load_params_file(str(ROOT / 'config' / KIND.params_file), KIND.node_name, '/')
-    values, _ = KIND.nominal_params()
+    values, _ = part(KIND, CALIBRATION).nominal_params()
     assert given == values
     cfg = KIND.config(given)
     assert cfg.n_diodes == 6 and cfg.calibration_status == 'nominal-model'
@@ -70,27 +73,27 @@ def test_bad_images_name_the_field(shape, encoding, field):
 
 
 def test_recorded_images_carry_their_own_width():
-    raw = KIND.measurement_from_images(np.ones((3, 1, 5)), '32FC1')
+    raw = COLUMNS.measurement_from_images(np.ones((3, 1, 5)), '32FC1')
     assert raw.shape == (3, 5)
 
 
 def test_measurement_set_columns():
     names = ['t', 'sun_x', 'sun_y', 'sun_z', 'd0', 'd1', 'd2', 'd3', 'temperature_c']
-    assert KIND.find_raw_columns(names) == ([4, 5, 6, 7], (4,))
-    assert KIND.raw_columns((4,)) == ['d0', 'd1', 'd2', 'd3']
-    assert KIND.find_raw_columns(['t', 'A', 'B']) is None
+    assert COLUMNS.find_raw_columns(names) == ([4, 5, 6, 7], (4,))
+    assert COLUMNS.raw_columns((4,)) == ['d0', 'd1', 'd2', 'd3']
+    assert COLUMNS.find_raw_columns(['t', 'A', 'B']) is None
     with pytest.raises(MeasurementSetError, match="'d1'"):
-        KIND.find_raw_columns(['t', 'd0', 'd2', 'd3'])
+        COLUMNS.find_raw_columns(['t', 'd0', 'd2', 'd3'])
     with pytest.raises(MeasurementSetError, match='at least 3'):
-        KIND.find_raw_columns(['t', 'd0', 'd1'])
+        COLUMNS.find_raw_columns(['t', 'd0', 'd1'])
 
 
 def test_the_descriptor_simulates_decodes_and_scales():
     cfg = KIND.config({'signal.dark_offset_v': [0.1] * 6})
-    p = KIND.sim_params(cfg)
+    p = SIM.sim_params(cfg)
     sun = np.array([[0.3, 0.4, 0.866]])
-    lit = KIND.simulate(sun, p, np.random.default_rng(0))
-    dark = KIND.simulate(sun, KIND.sim_scaled(p, 0.0), np.random.default_rng(0))
+    lit = SIM.simulate(sun, p, np.random.default_rng(0))
+    dark = SIM.simulate(sun, SIM.sim_scaled(p, 0.0), np.random.default_rng(0))
     assert KIND.decoder(cfg).decode(lit).valid.all()
     assert not KIND.decoder(cfg).decode(dark).valid.any()
-    assert set(KIND.effects()) >= {'extended_albedo', 'assembly_rotation', 'field_stop'}
+    assert set(part(KIND, GAP).effects()) >= {'extended_albedo', 'assembly_rotation', 'field_stop'}

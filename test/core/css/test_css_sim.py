@@ -10,6 +10,10 @@ import pytest
 from sun_sensor_ros.core.css import CssConfig, KIND
 from sun_sensor_ros.core.css.sim import CssSimParams, diode_light, simulate_css
 from sun_sensor_ros.core.measurements import MeasurementSet
+from sun_sensor_ros.core.parts import GAP, part, SIMULATION
+
+SIM = part(KIND, SIMULATION)
+GAP_PART = part(KIND, GAP)
 
 
 def _sphere(n, seed):
@@ -37,16 +41,16 @@ def test_the_cosine_law_and_the_earth_disc():
     assert night[0, 5] == pytest.approx(1.0)
 
 
-@pytest.mark.parametrize('name', sorted(KIND.effects()))
+@pytest.mark.parametrize('name', sorted(GAP_PART.effects()))
 def test_every_effect_is_null_at_its_null_and_visible_when_drawn(name):
-    eff = KIND.effect(name)
-    base = KIND.sim_params(CssConfig(), noise_sigma_v=0.0, adc_bits=0)
+    eff = GAP_PART.effects()[name]
+    base = SIM.sim_params(CssConfig(), noise_sigma_v=0.0, adc_bits=0)
     sun = _sphere(200, 1)
-    ref = KIND.simulate(sun, base)
-    np.testing.assert_allclose(KIND.simulate(sun, eff.apply(base, eff.null())), ref)
-    ctx = KIND.effect_context(sun, base)
+    ref = SIM.simulate(sun, base)
+    np.testing.assert_allclose(SIM.simulate(sun, eff.apply(base, eff.null())), ref)
+    ctx = GAP_PART.effect_context(sun, base)
     theta = eff.sample(np.random.default_rng(2), base, ctx)
-    moved = KIND.simulate(sun, eff.apply(base, theta))
+    moved = SIM.simulate(sun, eff.apply(base, theta))
     assert np.max(np.abs(moved - ref)) > 0.02      # well above 1 % noise somewhere
 
 
@@ -55,11 +59,11 @@ def test_the_gap_model_finds_the_noise_and_an_unmodelled_earth():
     sun = _sphere(3000, 3)
     p = CssSimParams.from_config(cfg)
     rng = np.random.default_rng(4)
-    eff = KIND.effect('extended_albedo')
+    eff = GAP_PART.effects()['extended_albedo']
     theta = np.array([0.3, 30.0, 90.0, 120.0])
     truth = eff.apply(p, theta)
     ms = MeasurementSet('css', np.arange(3000) * 0.1, sun, simulate_css(sun, truth, rng))
-    gm = KIND.gap_model(ms, cfg.to_params())
+    gm = GAP_PART.gap_model(ms, cfg.to_params())
     assert gm.sigma_v == pytest.approx(0.02, rel=0.1)
     idx = np.arange(3000)
     nominal = np.mean(gm.sample_loss(gm.base, np.zeros(1), idx))
