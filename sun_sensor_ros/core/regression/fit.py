@@ -91,11 +91,16 @@ def _cv_rms(a: np.ndarray, y: np.ndarray, folds: np.ndarray, k: int, w: np.ndarr
     """
     sw = np.sqrt(w)
     aw, yw = a * sw[:, None], y * sw
+    # (each fold's normal equations once: a training set's are the total less its fold's,
+    # a small solve instead of a least squares over every training row)
+    parts = [(aw[folds == f], yw[folds == f]) for f in range(k)]
+    grams = [(af.T @ af, af.T @ yf) for af, yf in parts]
+    g_all = sum(g for g, _ in grams)
+    b_all = sum(b for _, b in grams)
     sq = 0.0
-    for f in range(k):
-        test = folds == f
-        coef = np.linalg.lstsq(aw[~test], yw[~test], rcond=None)[0]
-        sq += float(np.sum((aw[test] @ coef - yw[test]) ** 2))
+    for (af, yf), (g, b) in zip(parts, grams):
+        coef = np.linalg.lstsq(g_all - g, b_all - b, rcond=None)[0]
+        sq += float(np.sum((af @ coef - yf) ** 2))
     return math.sqrt(sq / y.shape[0])
 
 
