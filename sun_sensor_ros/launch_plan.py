@@ -94,7 +94,7 @@ def launch_arguments(config_dir: str) -> Tuple[LaunchArgument, ...]:
                        'start (' + ', '.join(kind_names()) + ')'),
         LaunchArgument('tracking', 'false', 'the sensor nodes run the tracking estimator '
                        '(tracking.enabled; the gyro on <kind>/imu, which the simulator '
-                       'publishes)', BOOLEAN_CHOICES),
+                       'publishes; true or false, any case, or 1 / 0)', boolean=True),
     ) + tuple(
         LaunchArgument(f'{k.name}_params', os.path.join(config_dir, k.params_file),
                        f'parameter YAML of the {k.node_name} node (must exist)')
@@ -143,7 +143,7 @@ def plan_launch(args: Mapping[str, str], config_dir: str) -> List[NodePlan]:
                           f"{', '.join(kind_names())}")
     files = {n: _existing_file(args, declared[f'{n}_params']) for n in dict.fromkeys(names)}
     node_params: Dict[str, Any] = {'use_sim_time': sim_time}
-    if _choice(args, declared['tracking']) == 'true':
+    if _boolean(args, declared['tracking']):
         node_params['tracking.enabled'] = True
     nodes = [NodePlan('sun_sensor_node', get_kind(n).node_name, n, (path,),
                       dict(node_params), (n,)) for n, path in files.items()]

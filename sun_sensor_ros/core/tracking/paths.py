@@ -168,7 +168,8 @@ def sensor_samples(kind: SensorKind, cfg: Any, path: Path, rng: np.random.Genera
     """Return the kind's raw samples along ``path`` and its memoryless decoder's result.
 
     The simulator is the kind's simulation part at ``sim_params(cfg, **sim_overrides)``
-    (the configuration's noise, ADC and source), dark where the path is eclipsed; the decoder gets the stamps.
+    (the configuration's noise, ADC and source), dark where the path is eclipsed; the
+    decoder gets the stamps.
     """
     sim = part(kind, SIMULATION)
     params = sim.sim_params(cfg, **sim_overrides)
