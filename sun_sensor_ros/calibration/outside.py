@@ -25,7 +25,6 @@ import math
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from sun_sensor_ros.calibration.common import decode_set, make_config
 from sun_sensor_ros.core.frames import angular_error_deg
@@ -132,25 +131,11 @@ def class_describer(cls: Any, raw: np.ndarray, sun: np.ndarray, noise: float,
     Least squares in units of ``noise`` from the class's own starts; the simulator adds
     Gaussian noise and rounds to ``lsb`` (0: analog).
     """
-    lo, hi = cls.bounds()
     sigma = max(float(noise), 1e-12)
     x = np.asarray(raw, dtype=np.float64)
-
-    def fun(th: np.ndarray) -> np.ndarray:
-        r = (cls.predict(th, sun) - x).ravel() / sigma
-        return np.where(np.isfinite(r), r, 1e3)
-    best = None
-    for start in cls.starts(sun, x)[:3]:
-        try:
-            sol = least_squares(fun, np.clip(start, lo, hi), bounds=(lo, hi), x_scale='jac',
-                                method='trf', max_nfev=max_nfev)
-        except (ValueError, np.linalg.LinAlgError):
-            continue
-        if best is None or sol.cost < best.cost:
-            best = sol
-    if best is None:
+    theta = cls.fit(sun, x, lambda pred: (pred - x) / sigma, max_nfev)
+    if theta is None:
         return Describer(f'class {cls.name}', math.inf, lambda s, r: np.zeros((len(s), 0)))
-    theta = cls.wrap(best.x)
     resid = cls.predict(theta, sun) - x
     gof = float(np.sqrt(np.mean(resid * resid))) / sigma
 

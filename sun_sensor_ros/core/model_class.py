@@ -18,7 +18,7 @@ registry line each (for example :mod:`sun_sensor_ros.core.cosine_diodes`).
 """
 
 from abc import ABC, abstractmethod
-from typing import Any, Dict, List, Tuple
+from typing import Any, Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 
@@ -80,6 +80,32 @@ class ModelClass(ABC):
         """Return the names of the parameters of ``theta`` that ended at a bound."""
         return [p.name for p, v in zip(self.params, np.asarray(theta, dtype=np.float64))
                 if p.at_bound(float(v))]
+
+    def fit(self, sun: np.ndarray, raw: np.ndarray,
+            whitened: Callable[[np.ndarray], np.ndarray], max_nfev: int
+            ) -> Optional[np.ndarray]:
+        """Fit the class to raw samples of sun vectors (n, 3); return theta (P,) or None.
+
+        Bounded least squares of ``whitened(prediction)`` (the residuals in units of the
+        noise, any shape; non-finite ones count as 1e3) from each of the first three
+        :meth:`starts`; the best is returned wrapped, None when every start failed.
+        """
+        from scipy.optimize import least_squares   # (the tools' dependency, not the node's)
+        lo, hi = self.bounds()
+
+        def fun(th: np.ndarray) -> np.ndarray:
+            r = np.ravel(whitened(self.predict(th, sun)))
+            return np.where(np.isfinite(r), r, 1e3)
+        best = None
+        for start in self.starts(sun, raw)[:3]:
+            try:
+                sol = least_squares(fun, np.clip(start, lo, hi), bounds=(lo, hi),
+                                    x_scale='jac', method='trf', max_nfev=max_nfev)
+            except (ValueError, np.linalg.LinAlgError):
+                continue
+            if best is None or sol.cost < best.cost:
+                best = sol
+        return None if best is None else self.wrap(best.x)
 
     def describe(self, theta: np.ndarray) -> Dict[str, Any]:
         """Return the parameter values as a JSON-friendly dict."""

@@ -33,7 +33,6 @@ array's 1-bit likelihood) has no alternatives.
 from typing import Any, Dict, List, Optional, Sequence
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from sun_sensor_ros.core.model_class import ModelClass
 from sun_sensor_ros.core.registry import model_classes
@@ -80,21 +79,10 @@ def fit_class(model: Any, cls: ModelClass, fit_idx: np.ndarray, test: np.ndarray
     """
     sun = np.asarray(model.sun, dtype=np.float64)
     raw = np.asarray(model.ms.raw, dtype=np.float64)
-    lo, hi = cls.bounds()
-
-    def fun(th: np.ndarray) -> np.ndarray:
-        r = model.raw_whitened(cls.predict(th, sun[fit_idx]), fit_idx)
-        return np.where(np.isfinite(r), r, 1e3)
-    best = None
-    for start in cls.starts(sun[fit_idx], raw[fit_idx])[:3]:
-        try:
-            sol = least_squares(fun, np.clip(start, lo, hi), bounds=(lo, hi), x_scale='jac',
-                                method='trf', max_nfev=200)
-        except (ValueError, np.linalg.LinAlgError):
-            continue
-        if best is None or sol.cost < best.cost:
-            best = sol
-    theta = cls.wrap(best.x) if best is not None else cls.wrap(cls.starts(sun, raw)[0])
+    theta = cls.fit(sun[fit_idx], raw[fit_idx],
+                    lambda pred: model.raw_whitened(pred, fit_idx), 200)
+    if theta is None:
+        theta = cls.wrap(cls.starts(sun, raw)[0])
     pred = cls.predict(theta, sun[test])
     loss = model.raw_loss(pred, test)
     res = raw[test] - pred
