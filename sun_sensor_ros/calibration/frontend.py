@@ -128,8 +128,8 @@ def front_end_values(front: Optional[FrontEnd], base: Mapping[str, Any], raw: np
     """Return ``base`` with the front end of ``est`` (default ``front.estimate``) applied.
 
     Only the quantities ``stated`` does not name change, and the level parameters of
-    :data:`LEVELS` the base has and ``stated`` does not; ``front.values`` and
-    ``front.inferred`` record them. ``raw`` (N, C) are the training samples.
+    :data:`LEVELS` the base has and ``stated`` does not; ``front.inferred`` records
+    them (the report's values are the chosen candidate's). ``raw`` (N, C) are the training samples.
     """
     out = dict(base)
     if front is None:
@@ -171,8 +171,9 @@ def front_end_values(front: Optional[FrontEnd], base: Mapping[str, Any], raw: np
             if stated is not None and name in stated:
                 continue
             put(name, float(value))
-    front.values = {k: out[k] for k in inferred}
-    front.inferred = inferred
+    # (every candidate's front end adds to one record: the channel order read for one
+    # kind must not be dropped by the next call; the values come from the chosen one)
+    front.inferred += [k for k in inferred if k not in front.inferred]
     return out
 
 
@@ -202,7 +203,6 @@ def with_channel_order(front: Optional[FrontEnd], values: Mapping[str, Any], raw
     for name in (fe.DARK_OFFSET, fe.POLARITY, fe.GAIN):
         if name in out:
             out[name] = in_model_order(list(out[name]), order)
-    front.values[fe.CHANNEL_MAP] = list(order)
     if fe.CHANNEL_MAP not in front.inferred:
         front.inferred.append(fe.CHANNEL_MAP)
     return out

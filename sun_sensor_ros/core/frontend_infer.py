@@ -324,8 +324,8 @@ def intensity_reference(raw: np.ndarray, sun: np.ndarray, noise: Optional[float]
     # (the levels trade against the intensities where the light hardly varies with the
     # direction: a reading at the end of each channel's range, either sign, must fit
     # clearly worse, else the levels are not identified, or the fit did not converge)
-    for pol in (1.0, -1.0):
-        alt = np.min(x, axis=0) if pol > 0 else np.max(x, axis=0)
+    for pol in (1, -1):
+        alt = np.array(darkest_reading(x, [pol] * c))
         if _cost_at(x, basis, alt) <= cost + REFERENCE_MARGIN * c * sigma * sigma:
             return None, pred, how + (': the levels are not identified by it (the darkest '
                                       'readings as levels fit as well)')

@@ -94,6 +94,9 @@ def test_variant_front_end_goes_into_the_yaml(variant):
     assert list(values.get('signal.polarity', [1] * 4)) == list(truth['signal.polarity'])
     assert values.get('signal.unit', 'V') == truth['signal.unit']
     assert report['front_end']['inferred']
+    if list(truth['signal.channel_map']) != [0, 1, 2, 3]:       # the report says so too
+        assert report['front_end']['values']['signal.channel_map'] == list(
+            truth['signal.channel_map'])
 
 
 def test_a_sensor_no_class_describes_is_rejected(tmp_path, capsys):
