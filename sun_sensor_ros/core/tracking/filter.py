@@ -51,6 +51,12 @@ _entry = entry_decorator(source_stamp([os.path.join(_HERE, f) for f in (
     'filter.py', 'sphere.py', 'update.py')]), 'tracking')
 
 # ---- per-sample measurement codes (input) ------------------------------------------------
+#: Measurements enter as per-axis angles ``atan2(s_x, s_z)``, ``atan2(s_y, s_z)``:
+#: one-to-one on the front hemisphere only (a sun behind the sensor's plane maps to its
+#: mirror in front). A measured sun this close to that plane or beyond (cos 80 deg) is no
+#: measurement: a coarse sensor that sees the whole sphere updates the filter only in
+#: front of its boresight (the state, a vector, is propagated anywhere).
+MIN_BORESIGHT_Z = math.cos(math.radians(80.0))
 M_NONE = 0          # no sun direction in this sample (no sun, out of the field, bad input)
 M_VALID = 1         # the memoryless decoder's valid output
 M_RESOLVABLE = 2    # rejected by the memoryless decoder for a reason a prediction may resolve
@@ -417,6 +423,8 @@ def run(i0, resumed, stamps, m_code, m_vec, m_sig, m_half, m_cov, g_t, g_w, gi, 
                     req[0], req[1], req[2], req[3], req[4] = a1, a2, s11, s12, s22
                     return i, gi
                 code = M_UNRESOLVED
+        if (code == M_VALID or code == M_TRACKED) and not m_vec[i, 2] > MIN_BORESIGHT_Z:
+            code = M_NONE           # beyond the hemisphere the angles describe (below)
         z1 = z2 = math.nan
         if code == M_VALID or code == M_TRACKED:
             z1, z2 = angles((m_vec[i, 0], m_vec[i, 1], m_vec[i, 2]))

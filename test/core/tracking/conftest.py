@@ -1,6 +1,6 @@
 # Copyright 2026 sun_sensor_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Fixtures of the tracking tests: the shipped quadrant and array configurations."""
+"""Fixtures of the tracking tests: the shipped quadrant, array and CSS configurations."""
 
 from pathlib import Path
 
@@ -28,3 +28,9 @@ def quadrant():
 def array():
     """Return (kind, configuration) of the shipped DESCENT array YAML."""
     return _shipped('array', 'descent_array.yaml')
+
+
+@pytest.fixture(scope='session')
+def css():
+    """Return (kind, configuration) of the shipped six-face coarse sun sensor YAML."""
+    return _shipped('css', 'css_six_faces.yaml')
